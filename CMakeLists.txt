@@ -1,0 +1,139 @@
+cmake_minimum_required(VERSION 3.20)
+project(polyhit VERSION 0.1.0 LANGUAGES C)
+
+# Options. Zero-surprise defaults: release build, both library kinds, tests on.
+option(PH_BUILD_SHARED   "Build the shared library"                  ON)
+option(PH_BUILD_TESTS    "Build the tests and register them with CTest" ON)
+option(PH_BUILD_TOOLS    "Build the polyhit command-line tool"        ON)
+option(PH_WERROR         "Treat warnings in src/ as errors"           OFF)
+option(PH_SANITIZE       "Build with address and undefined sanitizers" OFF)
+option(PH_FORCE_SCALAR   "Never select SIMD kernels at run time"      OFF)
+option(PH_USE_OPENMP     "Use OpenMP for batch queries and builds"    ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+include(GNUInstallDirs)
+
+if(PH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Warnings for the library's own sources (STYLE.md: src/ is held to -Wconversion).
+set(PH_SRC_WARNINGS -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes
+    -Wvla -Wconversion -Wno-sign-conversion)
+if(PH_WERROR)
+  list(APPEND PH_SRC_WARNINGS -Werror)
+endif()
+# Shared edges must round identically in every face that uses them: no FMA
+# contraction anywhere in the library (DESIGN.md, "The robust path").
+set(PH_FP_FLAGS -ffp-contract=off -fno-fast-math)
+
+find_package(PNG)
+if(PH_USE_OPENMP)
+  find_package(OpenMP COMPONENTS C)
+endif()
+
+file(GLOB PH_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/geom/*.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/accel/*.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/scene/*.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/render/*.c)
+
+# One object library, compiled once, packaged as static and shared.
+add_library(polyhit_obj OBJECT ${PH_SOURCES})
+target_include_directories(polyhit_obj
+  PUBLIC  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_definitions(polyhit_obj PRIVATE PH_BUILDING_LIBRARY)
+target_compile_options(polyhit_obj PRIVATE ${PH_SRC_WARNINGS} ${PH_FP_FLAGS})
+set_target_properties(polyhit_obj PROPERTIES C_VISIBILITY_PRESET hidden)
+if(PH_FORCE_SCALAR)
+  target_compile_definitions(polyhit_obj PRIVATE PH_FORCE_SCALAR=1)
+endif()
+if(PNG_FOUND)
+  target_compile_definitions(polyhit_obj PRIVATE PH_HAVE_PNG=1)
+  target_include_directories(polyhit_obj PRIVATE ${PNG_INCLUDE_DIRS})
+endif()
+if(OpenMP_C_FOUND)
+  target_compile_options(polyhit_obj PRIVATE ${OpenMP_C_FLAGS})
+  target_compile_definitions(polyhit_obj PRIVATE PH_HAVE_OPENMP=1)
+endif()
+
+set(PH_LINK_LIBS m)
+if(PNG_FOUND)
+  list(APPEND PH_LINK_LIBS ${PNG_LIBRARIES})
+endif()
+if(OpenMP_C_FOUND)
+  list(APPEND PH_LINK_LIBS OpenMP::OpenMP_C)
+endif()
+
+add_library(polyhit_static STATIC $<TARGET_OBJECTS:polyhit_obj>)
+set_target_properties(polyhit_static PROPERTIES OUTPUT_NAME polyhit EXPORT_NAME polyhit_static)
+target_include_directories(polyhit_static PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_definitions(polyhit_static INTERFACE PH_STATIC)
+target_link_libraries(polyhit_static PUBLIC ${PH_LINK_LIBS})
+set(PH_INSTALL_TARGETS polyhit_static)
+
+if(PH_BUILD_SHARED)
+  add_library(polyhit_shared SHARED $<TARGET_OBJECTS:polyhit_obj>)
+  set_target_properties(polyhit_shared PROPERTIES OUTPUT_NAME polyhit EXPORT_NAME polyhit
+    VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+  target_include_directories(polyhit_shared PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(polyhit_shared PRIVATE ${PH_LINK_LIBS})
+  list(APPEND PH_INSTALL_TARGETS polyhit_shared)
+endif()
+
+if(PH_BUILD_TOOLS)
+  file(GLOB PH_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/polyhit/*.c)
+  add_executable(polyhit_cli ${PH_TOOL_SOURCES})
+  set_target_properties(polyhit_cli PROPERTIES OUTPUT_NAME polyhit)
+  target_include_directories(polyhit_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tools/polyhit)
+  target_compile_options(polyhit_cli PRIVATE -Wall -Wextra -Wshadow -Wvla ${PH_FP_FLAGS})
+  target_link_libraries(polyhit_cli PRIVATE polyhit_static)
+  install(TARGETS polyhit_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
+# Installation: headers, libraries, pkg-config file, CMake package.
+install(DIRECTORY include/polyhit DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS ${PH_INSTALL_TARGETS} EXPORT polyhitTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT polyhitTargets NAMESPACE polyhit:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/polyhit)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/polyhitConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/polyhitConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/polyhit)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/polyhitConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/polyhitConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/polyhitConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/polyhit)
+set(PH_PC_LIBS_PRIVATE "-lm")
+if(PNG_FOUND)
+  set(PH_PC_REQUIRES_PRIVATE "libpng")
+endif()
+if(OpenMP_C_FOUND)
+  set(PH_PC_LIBS_PRIVATE "${PH_PC_LIBS_PRIVATE} ${OpenMP_C_FLAGS}")
+endif()
+configure_file(cmake/polyhit.pc.in ${CMAKE_CURRENT_BINARY_DIR}/polyhit.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/polyhit.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+if(PH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

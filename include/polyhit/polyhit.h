@@ -1,0 +1,13 @@
+/*
+ * polyhit/polyhit.h - the umbrella header: include this one.
+ *
+ *   core.h   vectors, rays, boxes, status codes, error records, allocator hooks
+ *   geom.h   the lecture layer: one ray, one polygon, step by step
+ */
+#ifndef POLYHIT_POLYHIT_H
+#define POLYHIT_POLYHIT_H
+
+#include "core.h"
+#include "geom.h"
+
+#endif /* POLYHIT_POLYHIT_H */

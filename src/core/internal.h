@@ -1,0 +1,47 @@
+/*
+ * core/internal.h - helpers shared by the library's sources. Not installed.
+ * All of these are hidden symbols (-fvisibility=hidden): the double underscore
+ * marks them as internal.
+ */
+#ifndef PH_CORE_INTERNAL_H
+#define PH_CORE_INTERNAL_H
+
+#include "polyhit/core.h"
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#if defined(__GNUC__)
+#  define PH_PRINTF(f, a) __attribute__((format(printf, f, a)))
+#  define PH_LIKELY(x) __builtin_expect(!!(x), 1)
+#  define PH_UNLIKELY(x) __builtin_expect(!!(x), 0)
+#else
+#  define PH_PRINTF(f, a)
+#  define PH_LIKELY(x) (x)
+#  define PH_UNLIKELY(x) (x)
+#endif
+
+/* Sets err->status and err->message (printf-style) when err is not NULL, and
+ * returns status so that `return ph__error_set(err, ...)` reads naturally. */
+ph_status ph__error_set(ph_error *err, ph_status status, const char *fmt, ...) PH_PRINTF(3, 4);
+
+/* Sets where an error happened: file (may be NULL to keep it), 1-based line and
+ * column (0 if none), byte offset. No-op when err is NULL. */
+void ph__error_where(ph_error *err, const char *file, size_t line, size_t column, uint64_t offset);
+
+/* Overflow-checked size arithmetic: false (and *out untouched) on overflow. */
+bool ph__mul_size(size_t a, size_t b, size_t *out);
+bool ph__add_size(size_t a, size_t b, size_t *out);
+
+/* Allocation through the optional hooks (a may be NULL: malloc and friends).
+ * The _array forms check count * size for overflow and return NULL on it. */
+void *ph__alloc(const ph_allocator *a, size_t size);
+void *ph__alloc_array(const ph_allocator *a, size_t count, size_t size);
+void *ph__calloc_array(const ph_allocator *a, size_t count, size_t size);
+void *ph__realloc(const ph_allocator *a, void *ptr, size_t old_size, size_t new_size);
+void *ph__realloc_array(const ph_allocator *a, void *ptr, size_t old_count, size_t new_count,
+                        size_t size);
+void  ph__free(const ph_allocator *a, void *ptr, size_t size);
+
+#endif /* PH_CORE_INTERNAL_H */

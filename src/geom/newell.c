@@ -1,0 +1,55 @@
+/*
+ * newell.c - Newell's polygon normal (M. E. Newell, 1972; described in
+ * Sutherland, Sproull & Schumacker, "A Characterization of Ten Hidden-Surface
+ * Algorithms", 1974): the vector whose components are twice the areas of the
+ * polygon's projections onto the three coordinate planes. It is defined for any
+ * polygon, planar or not, convex or not, and its length is twice the area.
+ */
+#include "geom/internal.h"
+
+#include <math.h>
+
+void ph__newell_normal_indexed_d(const float *pos, const uint32_t *idx, size_t n, double out[3])
+{
+    out[0] = out[1] = out[2] = 0.0;
+    if (n < 3)
+        return;
+    const float *p0 = pos + 3 * (idx ? (size_t)idx[0] : 0);
+    /* Summing cross(v[i]-v[0], v[i+1]-v[0]) over the fan is Newell's sum
+     * translated to v[0]: the same vector, with smaller terms. */
+    const float *p1 = pos + 3 * (idx ? (size_t)idx[1] : 1);
+    double ax = (double)p1[0] - p0[0], ay = (double)p1[1] - p0[1], az = (double)p1[2] - p0[2];
+    for (size_t i = 2; i < n; i++) {
+        const float *p = pos + 3 * (idx ? (size_t)idx[i] : i);
+        const double bx = (double)p[0] - p0[0], by = (double)p[1] - p0[1], bz = (double)p[2] - p0[2];
+        out[0] += ay * bz - az * by;
+        out[1] += az * bx - ax * bz;
+        out[2] += ax * by - ay * bx;
+        ax = bx; ay = by; az = bz;
+    }
+}
+
+void ph__newell_normal_d(const ph_vec3 *v, size_t n, double out[3])
+{
+    ph__newell_normal_indexed_d(&v[0].x, NULL, n, out);
+}
+
+ph_vec3 ph_polygon_newell_normal(const ph_vec3 *v, size_t n)
+{
+    double d[3] = { 0.0, 0.0, 0.0 };
+    if (v && n >= 3)
+        ph__newell_normal_d(v, n, d);
+    return ph_vec3_make((float)d[0], (float)d[1], (float)d[2]);
+}
+
+bool ph__polygon_has_zero_area(const ph_vec3 *v, size_t n)
+{
+    if (!v || n < 3)
+        return true;
+    for (size_t i = 0; i < n; i++)
+        if (!ph_vec3_is_finite(v[i]))
+            return true;
+    double d[3];
+    ph__newell_normal_d(v, n, d);
+    return !(d[0] != 0.0 || d[1] != 0.0 || d[2] != 0.0) || !isfinite(d[0] + d[1] + d[2]);
+}

@@ -1,0 +1,257 @@
+/*
+ * geom/ray_space.h - the watertight ray-space polygon kernel, shared by the
+ * lecture-layer function ph_intersect_watertight and by the scene's leaf tests.
+ *
+ * Woop, Benthin & Wald, "Watertight Ray/Triangle Intersection", JCGT 2(1), 2013:
+ * permute the axes so that the ray direction's largest component becomes z
+ * (swapping x and y when that component is negative, which keeps handedness),
+ * then shear so that the ray is the +z axis through the origin. A vertex p maps
+ * to A = p - org, (A[kx] - Sx A[kz], A[ky] - Sy A[kz], Sz A[kz]); on the ray,
+ * the third coordinate is t.
+ *
+ * polyhit generalises the triangle test to any polygon: the ray hits the
+ * polygon iff the polygon's winding number around the 2D origin is inside under
+ * the fill rule. The winding number counts crossings of the +x axis (Hormann &
+ * Agathos 2001) with
+ *   - a half-open rule on y: an edge a->b crosses upward iff ay <= 0 < by, and
+ *     downward iff by <= 0 < ay, so a vertex on the axis belongs to one side;
+ *   - a strict rule on the edge function e(a, b) = ax*by - ay*bx (e > 0: the
+ *     origin is left of a->b): an upward edge counts +1 iff e > 0, a downward one
+ *     -1 iff e < 0, and e == 0 counts nothing.
+ * Both decisions depend only on the edge's two projected endpoints, and for the
+ * reversed edge b->a of a neighbouring face they give exactly the opposite
+ * answer (fl(x*y) = fl(y*x) and fl(p - q) = -fl(q - p) without FMA
+ * contraction), so the shared edge's contributions cancel and a ray through it
+ * lands in exactly one of the two faces. A non-zero float e always has the exact
+ * sign, because rounding is monotonic; only e == 0 (and the NaN of an overflow)
+ * is re-evaluated in double, where the products of two floats are exact and
+ * the sign is therefore exact.
+ *
+ * The kernel must be compiled without FMA contraction (-ffp-contract=off).
+ */
+#ifndef PH_GEOM_RAY_SPACE_H
+#define PH_GEOM_RAY_SPACE_H
+
+#include "polyhit/geom.h"
+
+#include <math.h>
+
+#if defined(__GNUC__)
+#  define PH__RS_LIKELY(x) __builtin_expect(!!(x), 1)
+#else
+#  define PH__RS_LIKELY(x) (x)
+#endif
+
+/* A ray prepared for ray-space tests: computed once per ray. */
+typedef struct ph_rs_ray {
+    float org[3];   /* ray origin */
+    int   kx, ky, kz; /* axis permutation: kz is the dominant axis of dir */
+    float sx, sy, sz; /* shear: dir[kx]/dir[kz], dir[ky]/dir[kz], 1/dir[kz] */
+    float tmin, tmax; /* the closed interval */
+} ph_rs_ray;
+
+/* Prepares a ray. Returns false (a ray that hits nothing) when the direction is
+ * zero or not finite. */
+static inline bool ph__rs_setup(const ph_ray *ray, ph_rs_ray *rs)
+{
+    const float d[3] = { ray->dir.x, ray->dir.y, ray->dir.z };
+    const float ad[3] = { fabsf(d[0]), fabsf(d[1]), fabsf(d[2]) };
+    int kz = 0;
+    if (ad[1] > ad[kz]) kz = 1;
+    if (ad[2] > ad[kz]) kz = 2;
+    if (!(ad[kz] > 0.0f) || !isfinite(ad[0]) || !isfinite(ad[1]) || !isfinite(ad[2]))
+        return false;
+    int kx = kz == 2 ? 0 : kz + 1;
+    int ky = kx == 2 ? 0 : kx + 1;
+    if (d[kz] < 0.0f) {
+        int tmp = kx;
+        kx = ky;
+        ky = tmp;
+    }
+    rs->org[0] = ray->org.x;
+    rs->org[1] = ray->org.y;
+    rs->org[2] = ray->org.z;
+    rs->kx = kx;
+    rs->ky = ky;
+    rs->kz = kz;
+    rs->sx = d[kx] / d[kz];
+    rs->sy = d[ky] / d[kz];
+    rs->sz = 1.0f / d[kz];
+    rs->tmin = ray->tmin;
+    rs->tmax = ray->tmax;
+    return true;
+}
+
+/* Projects vertex p into ray space: out[0], out[1] in the 2D plane, out[2] = the
+ * ray parameter of p's foot on the ray's axis. A vertex always projects to the
+ * same three floats for the same ray, whichever face asks. */
+static inline void ph__rs_project(const ph_rs_ray *rs, const float *p, float out[3])
+{
+    const float a[3] = { p[0] - rs->org[0], p[1] - rs->org[1], p[2] - rs->org[2] };
+    const float az = a[rs->kz];
+    out[0] = a[rs->kx] - rs->sx * az;
+    out[1] = a[rs->ky] - rs->sy * az;
+    out[2] = rs->sz * az;
+}
+
+/* The 2D edge function e(a, b) = ax*by - ay*bx in float (twice the signed area
+ * of the triangle (origin, a, b)). */
+static inline float ph__rs_edge(float ax, float ay, float bx, float by)
+{
+    return ax * by - ay * bx;
+}
+
+/* The exact sign (-1, 0, +1) of the edge function, given its float value e. */
+static inline int ph__rs_edge_sign(float e, float ax, float ay, float bx, float by)
+{
+    if (e > 0.0f) return 1;
+    if (e < 0.0f) return -1;
+    /* Zero, or NaN from inf - inf when both products overflowed (coordinates
+     * near 1e30): the double products are exact and do not overflow. A NaN
+     * coordinate stays NaN and counts nothing. */
+    const double d = (double)ax * (double)by - (double)ay * (double)bx;
+    return (d > 0.0) - (d < 0.0);
+}
+
+/* One edge's contribution to the winding number around the origin, given the
+ * sign of its edge function (computed lazily by the caller only when the edge
+ * crosses the x axis). */
+static inline int ph__rs_crossing(float ay, float by)
+{
+    if (ay <= 0.0f)
+        return by > 0.0f ? 1 : 0;   /* upward */
+    return by <= 0.0f ? -1 : 0;     /* downward */
+}
+
+static inline bool ph__rs_rule_inside(int winding, ph_fill_rule rule)
+{
+    return rule == PH_RULE_NONZERO ? winding != 0 : (winding & 1) != 0;
+}
+
+/* The winding number in ray space has the opposite sign to the one polyhit
+ * reports: a polygon counter-clockwise about its normal, hit from the front,
+ * appears clockwise looking along the ray. Reported windings are > 0 for front. */
+#define PH__RS_FRONT_SIGN (-1)
+
+/* Vertex i of a face: pos + 3 * (idx ? idx[i] : i). */
+static inline const float *ph__rs_vertex(const float *pos, const uint32_t *idx, size_t i)
+{
+    return pos + 3 * (idx ? (size_t)idx[i] : i);
+}
+
+/* Triangle a, b, c (3 floats each). On a hit within the interval fills *out. */
+static inline bool ph__rs_triangle(const ph_rs_ray *rs, const float *pa, const float *pb,
+                                   const float *pc, ph_fill_rule rule, ph_ray_space_hit *out)
+{
+    float a[3], b[3], c[3];
+    ph__rs_project(rs, pa, a);
+    ph__rs_project(rs, pb, b);
+    ph__rs_project(rs, pc, c);
+    /* Edge functions of the edges opposite a, b and c: the unnormalised
+     * barycentric weights of a, b and c. */
+    const float ea = ph__rs_edge(b[0], b[1], c[0], c[1]);
+    const float eb = ph__rs_edge(c[0], c[1], a[0], a[1]);
+    const float ec = ph__rs_edge(a[0], a[1], b[0], b[1]);
+    int w = 0;
+    int cab = ph__rs_crossing(a[1], b[1]);
+    int cbc = ph__rs_crossing(b[1], c[1]);
+    int cca = ph__rs_crossing(c[1], a[1]);
+    if (cab && ph__rs_edge_sign(ec, a[0], a[1], b[0], b[1]) == cab) w += cab;
+    if (cbc && ph__rs_edge_sign(ea, b[0], b[1], c[0], c[1]) == cbc) w += cbc;
+    if (cca && ph__rs_edge_sign(eb, c[0], c[1], a[0], a[1]) == cca) w += cca;
+    if (!ph__rs_rule_inside(w, rule))
+        return false;
+    float t, u, v;
+    const float det = ea + eb + ec;
+    if (PH__RS_LIKELY(ea != 0.0f && eb != 0.0f && ec != 0.0f && isfinite(det) && det != 0.0f)) {
+        const float inv = 1.0f / det;
+        t = (ea * a[2] + eb * b[2] + ec * c[2]) * inv;
+        u = eb * inv;
+        v = ec * inv;
+    } else {
+        /* On an edge or a vertex, or overflowing in float: weights and t from
+         * the exact double products. */
+        const double da = (double)b[0] * c[1] - (double)b[1] * c[0];
+        const double db = (double)c[0] * a[1] - (double)c[1] * a[0];
+        const double dc = (double)a[0] * b[1] - (double)a[1] * b[0];
+        const double dd = da + db + dc;
+        if (!(dd != 0.0))
+            return false;
+        t = (float)((da * a[2] + db * b[2] + dc * c[2]) / dd);
+        u = (float)(db / dd);
+        v = (float)(dc / dd);
+    }
+    if (!(t >= rs->tmin && t <= rs->tmax))
+        return false;
+    if (out) {
+        out->t = t;
+        out->winding = PH__RS_FRONT_SIGN * w;
+        out->u = u;
+        out->v = v;
+    }
+    return true;
+}
+
+/* Any polygon of n >= 3 vertices, vertex i at ph__rs_vertex(pos, idx, i). t is
+ * where the ray meets the Newell plane of the ray-space vertices through their
+ * centroid, in double. No allocation; one pass over the vertices. */
+static inline bool ph__rs_polygon(const ph_rs_ray *rs, const float *pos, const uint32_t *idx,
+                                  size_t n, ph_fill_rule rule, ph_ray_space_hit *out)
+{
+    if (n == 3)
+        return ph__rs_triangle(rs, ph__rs_vertex(pos, idx, 0), ph__rs_vertex(pos, idx, 1),
+                               ph__rs_vertex(pos, idx, 2), rule, out);
+    if (n < 3)
+        return false;
+    float first[3], a[3], b[3];
+    ph__rs_project(rs, ph__rs_vertex(pos, idx, 0), first);
+    a[0] = first[0]; a[1] = first[1]; a[2] = first[2];
+    int w = 0;
+    for (size_t i = 1; i <= n; i++) {
+        if (i < n) {
+            ph__rs_project(rs, ph__rs_vertex(pos, idx, i), b);
+        } else {
+            b[0] = first[0]; b[1] = first[1]; b[2] = first[2];
+        }
+        const int c = ph__rs_crossing(a[1], b[1]);
+        if (c && ph__rs_edge_sign(ph__rs_edge(a[0], a[1], b[0], b[1]), a[0], a[1], b[0], b[1]) == c)
+            w += c;
+        a[0] = b[0]; a[1] = b[1]; a[2] = b[2];
+    }
+    if (!ph__rs_rule_inside(w, rule))
+        return false;
+    /* Second pass for the plane: only for hits, so misses cost one pass. */
+    double cx = 0, cy = 0, cz = 0, nx = 0, ny = 0, nz = 0;
+    double px, py, pz;
+    {
+        float p0[3];
+        ph__rs_project(rs, ph__rs_vertex(pos, idx, n - 1), p0);
+        px = p0[0]; py = p0[1]; pz = p0[2];
+    }
+    for (size_t i = 0; i < n; i++) {
+        float q[3];
+        ph__rs_project(rs, ph__rs_vertex(pos, idx, i), q);
+        const double qx = q[0], qy = q[1], qz = q[2];
+        nx += (py - qy) * (pz + qz);
+        ny += (pz - qz) * (px + qx);
+        nz += (px - qx) * (py + qy);
+        cx += qx; cy += qy; cz += qz;
+        px = qx; py = qy; pz = qz;
+    }
+    if (!(nz != 0.0))
+        return false;
+    const double inv_n = 1.0 / (double)n;
+    cx *= inv_n; cy *= inv_n; cz *= inv_n;
+    const float t = (float)(cz + (nx * cx + ny * cy) / nz);
+    if (!(t >= rs->tmin && t <= rs->tmax))
+        return false;
+    if (out) {
+        out->t = t;
+        out->winding = PH__RS_FRONT_SIGN * w;
+        out->u = 0.0f;
+        out->v = 0.0f;
+    }
+    return true;
+}
+
+#endif /* PH_GEOM_RAY_SPACE_H */

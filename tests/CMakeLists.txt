@@ -1,0 +1,22 @@
+# One executable per area (tests/test_<area>.c), each registered with CTest.
+# Tests link the static library so they can also check internal kernels.
+file(GLOB PH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
+foreach(src ${PH_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
+  target_compile_options(${name} PRIVATE -Wall -Wextra -ffp-contract=off)
+  target_compile_definitions(${name} PRIVATE PH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+                                             PH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(${name} PRIVATE polyhit_static)
+  add_test(NAME ${name} COMMAND ${name})
+endforeach()
+
+# Tests that drive the command-line tool are shell scripts: tests/cli_<name>.sh.
+if(PH_BUILD_TOOLS)
+  file(GLOB PH_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli_*.sh)
+  foreach(script ${PH_CLI_TESTS})
+    get_filename_component(name ${script} NAME_WE)
+    add_test(NAME ${name} COMMAND bash ${script} $<TARGET_FILE:polyhit_cli> ${CMAKE_CURRENT_SOURCE_DIR})
+  endforeach()
+endif()

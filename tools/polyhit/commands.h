@@ -1,0 +1,20 @@
+/*
+ * commands.h - the polyhit CLI's subcommands. Each lives in its own cmd_<name>.c
+ * and returns the process exit status (0 success, 1 failure, 2 usage error).
+ * The CLI is the only part of polyhit that prints.
+ */
+#ifndef PH_TOOL_COMMANDS_H
+#define PH_TOOL_COMMANDS_H
+
+typedef int (*ph_tool_command_fn)(int argc, char **argv);
+
+typedef struct ph_tool_command {
+    const char        *name;    /* the word after "polyhit" */
+    ph_tool_command_fn run;     /* argv[0] is the command name */
+    const char        *summary; /* one line for `polyhit --help` */
+} ph_tool_command;
+
+/* The table, terminated by a NULL name (commands.c). */
+extern const ph_tool_command ph_tool_commands[];
+
+#endif /* PH_TOOL_COMMANDS_H */
