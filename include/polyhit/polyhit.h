@@ -3,11 +3,13 @@
  *
  *   core.h   vectors, rays, boxes, status codes, error records, allocator hooks
  *   geom.h   the lecture layer: one ray, one polygon, step by step
+ *   mesh.h   polygon meshes and their loaders (OBJ, OFF, PLY, STL)
  */
 #ifndef POLYHIT_POLYHIT_H
 #define POLYHIT_POLYHIT_H
 
 #include "core.h"
 #include "geom.h"
+#include "mesh.h"
 
 #endif /* POLYHIT_POLYHIT_H */
