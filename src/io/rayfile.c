@@ -1,0 +1,474 @@
+/*
+ * rayfile.c - polyhit's ray, hit, occlusion and count files in their binary
+ * (fixed-size little-endian records) and text (one record a line) forms; the
+ * formats are specified in include/polyhit/rays.h and docs/formats.md.
+ */
+#include "polyhit/rays.h"
+
+#include "core/internal.h"
+#include "io/file.h"
+
+#include <ctype.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+_Static_assert(sizeof(ph_hit_record) == 16, "ph_hit_record matches one hit-file record");
+
+#define PH_RAY_FILE_LIMIT ((size_t)1 << 40) /* 1 TiB: larger inputs are a limit error */
+#define PH_TEXT_TOKEN_MAX 64                /* longest number accepted in a text file */
+
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+#  define PH_HOST_BIG_ENDIAN 1
+#else
+#  define PH_HOST_BIG_ENDIAN 0
+#endif
+
+/* Swaps 4-byte words in place on big-endian hosts (the files are little-endian). */
+static void le32_words(void *p, size_t words)
+{
+#if PH_HOST_BIG_ENDIAN
+    unsigned char *b = p;
+    for (size_t i = 0; i < words; i++, b += 4) {
+        unsigned char t0 = b[0], t1 = b[1];
+        b[0] = b[3]; b[1] = b[2]; b[2] = t1; b[3] = t0;
+    }
+#else
+    (void)p;
+    (void)words;
+#endif
+}
+
+ph_file_form ph_file_form_for_name(const char *name)
+{
+    if (!name)
+        return PH_FORM_BINARY;
+    size_t n = strlen(name);
+    if (n >= 4 && name[n - 4] == '.' && tolower((unsigned char)name[n - 3]) == 't' &&
+        tolower((unsigned char)name[n - 2]) == 'x' && tolower((unsigned char)name[n - 1]) == 't')
+        return PH_FORM_TEXT;
+    return PH_FORM_BINARY;
+}
+
+/* ------------------------------------------------------------ text lines */
+
+typedef struct text_cursor {
+    const char *p, *end;
+    size_t line; /* 1-based number of the current line */
+} text_cursor;
+
+/* Splits the current line into at most `max` number tokens parsed as floats
+ * (strtof, so text round-trips floats exactly) and, when `dout` is not NULL,
+ * as doubles too (exact for integers such as face indices).
+ * Returns the count, or -1 for a token that is not a number (the bad token is
+ * copied to `bad`), or max + 1 when there are more tokens. Comments ('#' to the
+ * end of the line) are ignored. Advances to the next line. */
+static int text_line_floats(text_cursor *c, float *out, double *dout, int max, bool *is_miss,
+                            char bad[PH_TEXT_TOKEN_MAX])
+{
+    int n = 0;
+    *is_miss = false;
+    bool words = false;
+    while (c->p < c->end && *c->p != '\n') {
+        char ch = *c->p;
+        if (ch == '#') {
+            while (c->p < c->end && *c->p != '\n') c->p++;
+            break;
+        }
+        if (ch == ' ' || ch == '\t' || ch == '\r' || ch == ',') {
+            c->p++;
+            continue;
+        }
+        const char *s = c->p;
+        while (c->p < c->end && !strchr(" \t\r\n,#", *c->p)) c->p++;
+        size_t len = (size_t)(c->p - s);
+        char tok[PH_TEXT_TOKEN_MAX];
+        size_t keep = len < PH_TEXT_TOKEN_MAX - 1 ? len : PH_TEXT_TOKEN_MAX - 1;
+        memcpy(tok, s, keep);
+        tok[keep] = '\0';
+        if (len == 4 && !strncmp(s, "miss", 4) && n == 0 && !words) {
+            *is_miss = true;
+            words = true;
+            continue;
+        }
+        char *endp = NULL;
+        float v = strtof(tok, &endp);
+        if (len >= PH_TEXT_TOKEN_MAX - 1 || endp == tok || *endp != '\0' || words) {
+            memcpy(bad, tok, keep + 1);
+            while (c->p < c->end && *c->p != '\n') c->p++;
+            if (c->p < c->end) c->p++;
+            c->line++;
+            return -1;
+        }
+        if (n < max) {
+            out[n] = v;
+            if (dout)
+                dout[n] = strtod(tok, NULL);
+        }
+        n++;
+    }
+    if (c->p < c->end) c->p++; /* the newline */
+    c->line++;
+    if (*is_miss && n > 0) {
+        snprintf(bad, PH_TEXT_TOKEN_MAX, "miss");
+        return -1;
+    }
+    return n > max ? max + 1 : n;
+}
+
+/* A growing array of fixed-size records. */
+typedef struct grow {
+    const ph_allocator *alloc;
+    unsigned char *data;
+    size_t count, cap, elem;
+} grow;
+
+static bool grow_push(grow *g, const void *rec)
+{
+    if (g->count == g->cap) {
+        size_t ncap = g->cap ? g->cap * 2 : 256;
+        if (ncap < g->cap) return false;
+        void *nd = ph__realloc_array(g->alloc, g->data, g->cap, ncap, g->elem);
+        if (!nd) return false;
+        g->data = nd;
+        g->cap = ncap;
+    }
+    memcpy(g->data + g->count * g->elem, rec, g->elem);
+    g->count++;
+    return true;
+}
+
+static void grow_free(grow *g)
+{
+    ph__free(g->alloc, g->data, g->cap * g->elem);
+    g->data = NULL;
+}
+
+/* Hands the records to the caller in a block of exactly count * elem bytes (the
+ * size ph_array_free is given). Returns false when that block cannot be made;
+ * an empty array is NULL. */
+static bool grow_take(grow *g, void **out, size_t *count)
+{
+    *out = NULL;
+    *count = 0;
+    if (g->count == 0) {
+        grow_free(g);
+        return true;
+    }
+    if (g->cap != g->count) {
+        void *nd = ph__realloc_array(g->alloc, g->data, g->cap, g->count, g->elem);
+        if (!nd) {
+            grow_free(g);
+            return false;
+        }
+        g->data = nd;
+        g->cap = g->count;
+    }
+    *out = g->data;
+    *count = g->count;
+    g->data = NULL;
+    return true;
+}
+
+static ph_status parse_error_line(ph_error *err, const char *name, size_t line, const char *fmt,
+                                  const char *what)
+{
+    ph__error_where(err, name ? name : "", line, 0, 0);
+    return ph__error_set(err, PH_ERROR_PARSE, fmt, what);
+}
+
+/* ------------------------------------------------------------------ rays */
+
+ph_status ph_rays_parse(const void *data, size_t size, ph_file_form form, const char *name,
+                        const ph_allocator *alloc, ph_ray **rays, size_t *count, ph_error *err)
+{
+    if (!rays || !count || (!data && size))
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "ph_rays_parse: NULL argument");
+    *rays = NULL;
+    *count = 0;
+    if (form == PH_FORM_AUTO)
+        form = ph_file_form_for_name(name);
+    if (form == PH_FORM_BINARY) {
+        if (size % sizeof(ph_ray) != 0) {
+            ph__error_where(err, name ? name : "", 0, 0, (uint64_t)(size - size % sizeof(ph_ray)));
+            return ph__error_set(err, PH_ERROR_PARSE,
+                                 "ray file size %zu is not a multiple of 32 bytes (incomplete last ray)",
+                                 size);
+        }
+        size_t n = size / sizeof(ph_ray);
+        if (n == 0)
+            return PH_OK;
+        ph_ray *r = ph__alloc_array(alloc, n, sizeof(ph_ray));
+        if (!r)
+            return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory for %zu rays", n);
+        memcpy(r, data, n * sizeof(ph_ray));
+        le32_words(r, n * 8);
+        *rays = r;
+        *count = n;
+        return PH_OK;
+    }
+    grow g = { alloc, NULL, 0, 0, sizeof(ph_ray) };
+    text_cursor c = { data, (const char *)data + size, 1 };
+    while (c.p < c.end) {
+        float f[8];
+        bool miss;
+        char bad[PH_TEXT_TOKEN_MAX];
+        size_t line = c.line;
+        int n = text_line_floats(&c, f, NULL, 8, &miss, bad);
+        if (n == 0 && !miss)
+            continue;
+        if (n < 0 || miss) {
+            grow_free(&g);
+            return parse_error_line(err, name, line, "'%s' is not a number", miss ? "miss" : bad);
+        }
+        ph_ray r;
+        if (n == 6) {
+            r.org = (ph_vec3){ f[0], f[1], f[2] };
+            r.tmin = 0.0f;
+            r.dir = (ph_vec3){ f[3], f[4], f[5] };
+            r.tmax = INFINITY;
+        } else if (n == 8) {
+            r.org = (ph_vec3){ f[0], f[1], f[2] };
+            r.tmin = f[3];
+            r.dir = (ph_vec3){ f[4], f[5], f[6] };
+            r.tmax = f[7];
+        } else {
+            grow_free(&g);
+            ph__error_where(err, name ? name : "", line, 0, 0);
+            return ph__error_set(err, PH_ERROR_PARSE,
+                                 "a ray needs 6 numbers (ox oy oz dx dy dz) or 8 (ox oy oz tmin dx dy dz tmax), found %s%d",
+                                 n > 8 ? "more than " : "", n > 8 ? 8 : n);
+        }
+        if (!grow_push(&g, &r)) {
+            grow_free(&g);
+            return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory reading rays");
+        }
+    }
+    void *out;
+    if (!grow_take(&g, &out, count))
+        return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory reading rays");
+    *rays = out;
+    return PH_OK;
+}
+
+static ph_status read_whole(const char *path, const ph_allocator *alloc, char **data, size_t *size,
+                            ph_error *err)
+{
+    return ph__file_read_all(path, alloc, PH_RAY_FILE_LIMIT, data, size, err);
+}
+
+ph_status ph_rays_read_file(const char *path, const ph_allocator *alloc, ph_ray **rays,
+                            size_t *count, ph_error *err)
+{
+    char *data;
+    size_t size;
+    ph_status st = read_whole(path, alloc, &data, &size, err);
+    if (st != PH_OK)
+        return st;
+    st = ph_rays_parse(data, size, PH_FORM_AUTO, path, alloc, rays, count, err);
+    ph__free(alloc, data, size + 1);
+    return st;
+}
+
+/* Writes `count` records of `words` 4-byte words each, little-endian. */
+static bool write_le_words(FILE *f, const void *recs, size_t count, size_t words)
+{
+#if PH_HOST_BIG_ENDIAN
+    unsigned char buf[64];
+    const unsigned char *p = recs;
+    for (size_t i = 0; i < count; i++, p += words * 4) {
+        memcpy(buf, p, words * 4);
+        le32_words(buf, words);
+        if (fwrite(buf, 4, words, f) != words) return false;
+    }
+    return true;
+#else
+    (void)words;
+    return count == 0 || fwrite(recs, words * 4, count, f) == count;
+#endif
+}
+
+ph_status ph_rays_write_file(const char *path, const ph_ray *rays, size_t count, ph_error *err)
+{
+    if (!rays && count)
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "ph_rays_write_file: NULL rays");
+    ph_atomic_file af;
+    ph_status st = ph__atomic_open(&af, path, err);
+    if (st != PH_OK)
+        return st;
+    if (ph_file_form_for_name(path) == PH_FORM_TEXT) {
+        fprintf(af.f, "# polyhit rays: ox oy oz tmin dx dy dz tmax\n");
+        for (size_t i = 0; i < count; i++) {
+            const ph_ray *r = &rays[i];
+            fprintf(af.f, "%.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", (double)r->org.x,
+                    (double)r->org.y, (double)r->org.z, (double)r->tmin, (double)r->dir.x,
+                    (double)r->dir.y, (double)r->dir.z, (double)r->tmax);
+        }
+    } else if (!write_le_words(af.f, rays, count, 8)) {
+        ph__atomic_abort(&af);
+        ph__error_where(err, path, 0, 0, 0);
+        return ph__error_set(err, PH_ERROR_IO, "write failed");
+    }
+    return ph__atomic_commit(&af, err);
+}
+
+/* ------------------------------------------------------------------ hits */
+
+ph_status ph_hits_parse(const void *data, size_t size, ph_file_form form, const char *name,
+                        const ph_allocator *alloc, ph_hit_record **hits, size_t *count,
+                        ph_error *err)
+{
+    if (!hits || !count || (!data && size))
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "ph_hits_parse: NULL argument");
+    *hits = NULL;
+    *count = 0;
+    if (form == PH_FORM_AUTO)
+        form = ph_file_form_for_name(name);
+    if (form == PH_FORM_BINARY) {
+        if (size % sizeof(ph_hit_record) != 0) {
+            ph__error_where(err, name ? name : "", 0, 0,
+                            (uint64_t)(size - size % sizeof(ph_hit_record)));
+            return ph__error_set(err, PH_ERROR_PARSE,
+                                 "hit file size %zu is not a multiple of 16 bytes (incomplete last hit)",
+                                 size);
+        }
+        size_t n = size / sizeof(ph_hit_record);
+        if (n == 0)
+            return PH_OK;
+        ph_hit_record *h = ph__alloc_array(alloc, n, sizeof *h);
+        if (!h)
+            return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory for %zu hits", n);
+        memcpy(h, data, n * sizeof *h);
+        le32_words(h, n * 4);
+        *hits = h;
+        *count = n;
+        return PH_OK;
+    }
+    grow g = { alloc, NULL, 0, 0, sizeof(ph_hit_record) };
+    text_cursor c = { data, (const char *)data + size, 1 };
+    while (c.p < c.end) {
+        float f[4];
+        double d[4];
+        bool miss;
+        char bad[PH_TEXT_TOKEN_MAX];
+        size_t line = c.line;
+        int n = text_line_floats(&c, f, d, 4, &miss, bad);
+        if (n == 0 && !miss)
+            continue;
+        if (n < 0) {
+            grow_free(&g);
+            return parse_error_line(err, name, line, "'%s' is not a number", bad);
+        }
+        ph_hit_record h = { INFINITY, PH_FACE_NONE, 0.0f, 0.0f };
+        if (!miss) {
+            if (n != 4) {
+                grow_free(&g);
+                ph__error_where(err, name ? name : "", line, 0, 0);
+                return ph__error_set(err, PH_ERROR_PARSE,
+                                     "a hit needs 4 numbers (t face u v) or the word miss, found %s%d",
+                                     n > 4 ? "more than " : "", n > 4 ? 4 : n);
+            }
+            if (!(d[1] >= 0.0 && d[1] < 4294967295.0 && d[1] == floor(d[1]))) {
+                grow_free(&g);
+                ph__error_where(err, name ? name : "", line, 0, 0);
+                return ph__error_set(err, PH_ERROR_PARSE, "face %.17g is not a face index", d[1]);
+            }
+            h.t = f[0];
+            h.face = (uint32_t)d[1];
+            h.u = f[2];
+            h.v = f[3];
+        }
+        if (!grow_push(&g, &h)) {
+            grow_free(&g);
+            return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory reading hits");
+        }
+    }
+    void *out;
+    if (!grow_take(&g, &out, count))
+        return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory reading hits");
+    *hits = out;
+    return PH_OK;
+}
+
+ph_status ph_hits_read_file(const char *path, const ph_allocator *alloc, ph_hit_record **hits,
+                            size_t *count, ph_error *err)
+{
+    char *data;
+    size_t size;
+    ph_status st = read_whole(path, alloc, &data, &size, err);
+    if (st != PH_OK)
+        return st;
+    st = ph_hits_parse(data, size, PH_FORM_AUTO, path, alloc, hits, count, err);
+    ph__free(alloc, data, size + 1);
+    return st;
+}
+
+ph_status ph_hits_write_file(const char *path, const ph_hit_record *hits, size_t count,
+                             ph_error *err)
+{
+    if (!hits && count)
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "ph_hits_write_file: NULL hits");
+    ph_atomic_file af;
+    ph_status st = ph__atomic_open(&af, path, err);
+    if (st != PH_OK)
+        return st;
+    if (ph_file_form_for_name(path) == PH_FORM_TEXT) {
+        fprintf(af.f, "# polyhit hits: t face u v, or miss\n");
+        for (size_t i = 0; i < count; i++) {
+            const ph_hit_record *h = &hits[i];
+            if (h->face == PH_FACE_NONE)
+                fputs("miss\n", af.f);
+            else
+                fprintf(af.f, "%.9g %u %.9g %.9g\n", (double)h->t, (unsigned)h->face, (double)h->u,
+                        (double)h->v);
+        }
+    } else if (!write_le_words(af.f, hits, count, 4)) {
+        ph__atomic_abort(&af);
+        ph__error_where(err, path, 0, 0, 0);
+        return ph__error_set(err, PH_ERROR_IO, "write failed");
+    }
+    return ph__atomic_commit(&af, err);
+}
+
+ph_status ph_bytes_write_file(const char *path, const uint8_t *values, size_t count, ph_error *err)
+{
+    if (!values && count)
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "ph_bytes_write_file: NULL values");
+    ph_atomic_file af;
+    ph_status st = ph__atomic_open(&af, path, err);
+    if (st != PH_OK)
+        return st;
+    if (ph_file_form_for_name(path) == PH_FORM_TEXT) {
+        for (size_t i = 0; i < count; i++)
+            fprintf(af.f, "%u\n", (unsigned)values[i]);
+    } else if (count && fwrite(values, 1, count, af.f) != count) {
+        ph__atomic_abort(&af);
+        ph__error_where(err, path, 0, 0, 0);
+        return ph__error_set(err, PH_ERROR_IO, "write failed");
+    }
+    return ph__atomic_commit(&af, err);
+}
+
+ph_status ph_counts_write_file(const char *path, const uint32_t *values, size_t count, ph_error *err)
+{
+    if (!values && count)
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "ph_counts_write_file: NULL values");
+    ph_atomic_file af;
+    ph_status st = ph__atomic_open(&af, path, err);
+    if (st != PH_OK)
+        return st;
+    if (ph_file_form_for_name(path) == PH_FORM_TEXT) {
+        for (size_t i = 0; i < count; i++)
+            fprintf(af.f, "%u\n", (unsigned)values[i]);
+    } else if (!write_le_words(af.f, values, count, 1)) {
+        ph__atomic_abort(&af);
+        ph__error_where(err, path, 0, 0, 0);
+        return ph__error_set(err, PH_ERROR_IO, "write failed");
+    }
+    return ph__atomic_commit(&af, err);
+}
+
+void ph_array_free(const ph_allocator *alloc, void *ptr, size_t bytes)
+{
+    ph__free(alloc, ptr, bytes);
+}
