@@ -5,6 +5,7 @@
  *   geom.h   the lecture layer: one ray, one polygon, step by step
  *   mesh.h   polygon meshes and their loaders (OBJ, OFF, PLY, STL)
  *   rays.h   ray, hit, occlusion and count files
+ *   analysis.h  a mesh report: degrees, defects, open and non-manifold edges, closedness
  */
 #ifndef POLYHIT_POLYHIT_H
 #define POLYHIT_POLYHIT_H
@@ -13,5 +14,6 @@
 #include "geom.h"
 #include "mesh.h"
 #include "rays.h"
+#include "analysis.h"
 
 #endif /* POLYHIT_POLYHIT_H */
