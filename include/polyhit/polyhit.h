@@ -6,6 +6,7 @@
  *   mesh.h   polygon meshes and their loaders (OBJ, OFF, PLY, STL)
  *   rays.h   ray, hit, occlusion and count files
  *   analysis.h  a mesh report: degrees, defects, open and non-manifold edges, closedness
+ *   image.h  PNG, PPM and PFM writers
  */
 #ifndef POLYHIT_POLYHIT_H
 #define POLYHIT_POLYHIT_H
@@ -15,5 +16,6 @@
 #include "mesh.h"
 #include "rays.h"
 #include "analysis.h"
+#include "image.h"
 
 #endif /* POLYHIT_POLYHIT_H */
