@@ -7,6 +7,8 @@
  *   rays.h   ray, hit, occlusion and count files
  *   analysis.h  a mesh report: degrees, defects, open and non-manifold edges, closedness
  *   image.h  PNG, PPM and PFM writers
+ *   mesh_ops.h  midpoint subdivision, OFF writer
+ *   camera.h  a pinhole camera
  */
 #ifndef POLYHIT_POLYHIT_H
 #define POLYHIT_POLYHIT_H
@@ -17,5 +19,7 @@
 #include "rays.h"
 #include "analysis.h"
 #include "image.h"
+#include "mesh_ops.h"
+#include "camera.h"
 
 #endif /* POLYHIT_POLYHIT_H */

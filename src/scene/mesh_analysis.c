@@ -1,51 +1,19 @@
 /*
  * mesh_analysis.c - a mesh's report: face degrees, per-face defects through
  * ph_polygon_analyze, and edge topology from one pass over the directed edges
- * into an open-addressing hash table keyed by the undirected edge (linear
- * probing; Knuth, TAOCP vol. 3, 6.4). An edge is manifold and consistently
- * oriented iff it is used exactly once in each direction (the half-edge view of
- * an oriented 2-manifold; Botsch et al., "Polygon Mesh Processing", 2010, 2.2).
+ * into a hash table keyed by the undirected edge (scene/edge_map.c). An edge
+ * is manifold and consistently oriented iff it is used exactly once in each
+ * direction (the half-edge view of an oriented 2-manifold; Botsch et al.,
+ * "Polygon Mesh Processing", 2010, 2.2).
  */
 #include "polyhit/analysis.h"
 #include "polyhit/geom.h"
 
 #include "core/internal.h"
+#include "scene/edge_map.h"
 
 #include <math.h>
 #include <string.h>
-
-#define PH_EDGE_TABLE_LOAD 2 /* table slots per directed edge: load factor <= 1/2 */
-
-typedef struct edge_slot {
-    uint64_t key;     /* (min << 32 | max) + 1; 0 marks an empty slot */
-    uint32_t forward; /* uses as min -> max */
-    uint32_t backward;/* uses as max -> min */
-} edge_slot;
-
-static uint64_t mix64(uint64_t z)
-{
-    /* splitmix64's finaliser (Steele, Lea & Flood, OOPSLA 2014): a cheap, well-mixed hash. */
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-}
-
-static void count_edge(edge_slot *table, size_t mask, uint32_t a, uint32_t b, size_t *distinct)
-{
-    const uint32_t lo = a < b ? a : b, hi = a < b ? b : a;
-    const uint64_t key = (((uint64_t)lo << 32) | hi) + 1;
-    size_t i = (size_t)mix64(key) & mask;
-    while (table[i].key && table[i].key != key)
-        i = (i + 1) & mask;
-    if (!table[i].key) {
-        table[i].key = key;
-        (*distinct)++;
-    }
-    if (a < b)
-        table[i].forward++;
-    else
-        table[i].backward++;
-}
 
 ph_status ph_mesh_analyze(const ph_mesh *mesh, float planarity_tolerance, ph_mesh_report *report,
                           ph_error *err)
@@ -88,19 +56,17 @@ ph_status ph_mesh_analyze(const ph_mesh *mesh, float planarity_tolerance, ph_mes
                                  mesh->corner_vertex[c], mesh->vertex_count);
     report->max_degree = max_degree;
 
-    size_t slots = 16;
-    while (slots < mesh->corner_count * PH_EDGE_TABLE_LOAD) {
-        if (slots > SIZE_MAX / 4)
-            return ph__error_set(err, PH_ERROR_LIMIT, "too many edges to analyse");
-        slots *= 2;
-    }
-    edge_slot *table = ph__calloc_array(alloc, slots, sizeof *table);
-    ph_vec3 *scratch = ph__alloc_array(alloc, max_degree ? max_degree : 1, sizeof *scratch);
-    uint8_t *used = ph__calloc_array(alloc, mesh->vertex_count ? mesh->vertex_count : 1, 1);
-    if (!table || !scratch || !used) {
-        ph__free(alloc, table, slots * sizeof *table);
-        ph__free(alloc, scratch, (max_degree ? max_degree : 1) * sizeof *scratch);
-        ph__free(alloc, used, mesh->vertex_count ? mesh->vertex_count : 1);
+    ph_edge_map edges;
+    ph_status st = ph__edge_map_init(&edges, mesh->corner_count, alloc, err);
+    if (st != PH_OK)
+        return st;
+    const size_t scratch_n = max_degree ? max_degree : 1, used_n = mesh->vertex_count ? mesh->vertex_count : 1;
+    ph_vec3 *scratch = ph__alloc_array(alloc, scratch_n, sizeof *scratch);
+    uint8_t *used = ph__calloc_array(alloc, used_n, 1);
+    if (!scratch || !used) {
+        ph__edge_map_free(&edges);
+        ph__free(alloc, scratch, scratch_n * sizeof *scratch);
+        ph__free(alloc, used, used_n);
         return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory analysing %zu faces",
                              mesh->face_count);
     }
@@ -114,7 +80,7 @@ ph_status ph_mesh_analyze(const ph_mesh *mesh, float planarity_tolerance, ph_mes
             const uint32_t vi = mesh->corner_vertex[b + i];
             used[vi] = 1;
             scratch[i] = ph_vec3_make(pos[3 * (size_t)vi], pos[3 * (size_t)vi + 1], pos[3 * (size_t)vi + 2]);
-            count_edge(table, slots - 1, vi, mesh->corner_vertex[b + (i + 1) % n], &report->edge_count);
+            ph__edge_map_use(&edges, vi, mesh->corner_vertex[b + (i + 1) % n], NULL);
         }
         ph_polygon_info info;
         const uint32_t defects = ph_polygon_analyze(scratch, n, planarity_tolerance, &info);
@@ -130,15 +96,17 @@ ph_status ph_mesh_analyze(const ph_mesh *mesh, float planarity_tolerance, ph_mes
         else if (!info.convex)
             report->nonconvex_faces++;
     }
-    for (size_t s = 0; s < slots; s++) {
-        if (!table[s].key)
+    report->edge_count = edges.count;
+    for (size_t s = 0; s <= edges.mask; s++) {
+        const ph_edge_slot *e = &edges.slots[s];
+        if (!e->key)
             continue;
-        const uint32_t total = table[s].forward + table[s].backward;
+        const uint32_t total = e->forward + e->backward;
         if (total == 1)
             report->open_edges++;
         else if (total > 2)
             report->nonmanifold_edges++;
-        else if (table[s].forward != 1)
+        else if (e->forward != 1)
             report->misoriented_edges++;
     }
     for (size_t v = 0; v < mesh->vertex_count; v++) {
@@ -159,8 +127,8 @@ ph_status ph_mesh_analyze(const ph_mesh *mesh, float planarity_tolerance, ph_mes
     }
     report->closed = mesh->face_count > 0 && report->open_edges == 0 &&
                      report->nonmanifold_edges == 0 && report->misoriented_edges == 0;
-    ph__free(alloc, table, slots * sizeof *table);
-    ph__free(alloc, scratch, (max_degree ? max_degree : 1) * sizeof *scratch);
-    ph__free(alloc, used, mesh->vertex_count ? mesh->vertex_count : 1);
+    ph__edge_map_free(&edges);
+    ph__free(alloc, scratch, scratch_n * sizeof *scratch);
+    ph__free(alloc, used, used_n);
     return PH_OK;
 }
