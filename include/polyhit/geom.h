@@ -122,8 +122,10 @@ PH_API bool ph_interval_contains(const ph_ray *ray, float t);
 /* The point on the ray: p0 + t d. */
 PH_API ph_vec3 ph_ray_at(const ph_ray *ray, float t);
 
-/* Steps 1 and 2 together: true iff the ray meets the plane at a t inside its
- * interval; then *t_out and *p_out (each may be NULL) receive t and the point. */
+/* Steps 1 and 2 together: true iff the ray meets the plane at a finite t inside
+ * its interval (a t that overflows to infinity is not a hit, even for
+ * tmax = INFINITY); then *t_out and *p_out (each may be NULL) receive t and the
+ * point. */
 PH_API bool ph_ray_plane_intersect(const ph_plane *plane, const ph_ray *ray,
                                    float *t_out, ph_vec3 *p_out);
 
@@ -154,7 +156,9 @@ PH_API bool ph_inside_half_space(const ph_vec3 *v, size_t n, ph_vec3 normal, ph_
  * <v[i], edge> with <p, edge>, dotting with the edge direction instead of with the
  * half-space normal cross(n, edge). That tests which side of the plane through
  * v[i] *perpendicular to the edge* p lies on, so it rejects points that are inside
- * (docs/03-inside.md draws the counter-example). Do not use it for anything else. */
+ * (docs/03-inside.md draws the counter-example). In fact it rejects every point
+ * of every polygon: sum_i <p - v[i], edge_i> = 1/2 sum_i |edge_i|^2 > 0, so some
+ * edge always says "outside". Do not use it for anything else. */
 PH_API bool ph_inside_half_space_lecture(const ph_vec3 *v, size_t n, ph_vec3 normal, ph_vec3 p);
 
 /* Crossing (infinite ray, even-odd) test: projects the polygon and p to 2D by
