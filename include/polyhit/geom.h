@@ -92,8 +92,9 @@ PH_API bool    ph_vec3_is_finite(ph_vec3 a);
 PH_API ph_vec3 ph_polygon_newell_normal(const ph_vec3 *v, size_t n);
 
 /* The plane of a polygon: unit Newell normal and dist = <n, centroid of the
- * vertices>. Returns PH_OK, PH_ERROR_INVALID_ARGUMENT (v or out NULL, n < 3) or
- * PH_ERROR_DEGENERATE (zero area or non-finite coordinates; *out is zeroed). */
+ * vertices>, computed in double. Returns PH_OK, PH_ERROR_INVALID_ARGUMENT (v or
+ * out NULL, n < 3) or PH_ERROR_DEGENERATE (zero area, non-finite coordinates,
+ * or a dist beyond float range). On failure *out (if not NULL) is zeroed. */
 PH_API ph_status ph_plane_from_polygon(const ph_vec3 *v, size_t n, ph_plane *out);
 
 /* Signed distance of x from the plane: <n, x> - dist (in units of |n|). */

@@ -127,6 +127,9 @@ bool ph_inside_half_space_lecture(const ph_vec3 *v, size_t n, ph_vec3 normal, ph
         const float d2 = ph_vec3_dot(p, edge);
         if (d < d2)
             return false;
+        /* Not on the slide: NaN compares false above, and would pass. */
+        if (isnan(d) || isnan(d2))
+            return false;
     }
     return true;
 }
