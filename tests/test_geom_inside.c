@@ -65,8 +65,8 @@ static ph_vec3 random_unit(unsigned long long *s)
 
 static void frame(ph_vec3 n, ph_vec3 *e1, ph_vec3 *e2)
 {
-    const ph_vec3 helper = fabsf(n.x) < 0.6f ? V(1, 0, 0) : V(0, 1, 0);
-    *e1 = ph_vec3_normalize(ph_vec3_cross(helper, n));
+    const ph_vec3 other = fabsf(n.x) < 0.6f ? V(1, 0, 0) : V(0, 1, 0);
+    *e1 = ph_vec3_normalize(ph_vec3_cross(other, n));
     *e2 = ph_vec3_cross(n, *e1);
 }
 
@@ -383,11 +383,11 @@ static void test_random_stars(void)
     int checked = 0;
     for (int it = 0; it < 300; it++) {
         const int k = 5 + it % 7;
-        int m = 2 + (int)(test_rng_next(&s) % (unsigned long long)((k - 1) / 2 - 1 + 1));
-        if (m > (k - 1) / 2) m = (k - 1) / 2;
+        /* {k/m} with 2 <= m <= (k-1)/2 and gcd(k, m) = 1 is a single star. */
+        const int m = 2 + (int)(test_rng_next(&s) % (unsigned long long)((k - 1) / 2 - 1));
         int g = k, h = m;
         while (h) { const int r = g % h; g = h; h = r; }
-        if (g != 1 || m < 2)
+        if (g != 1)
             continue;
         const double scale = pow(10.0, test_rng_uniform(&s, -1, 2));
         const ph_vec3 n = random_unit(&s);
@@ -978,14 +978,16 @@ static void test_inside_nonfinite(void)
         CHECK_EQ_INT(ph_winding_number(sq, 4, n, bad_p[i]), 0);
     }
     /* A NaN normal: the half-space test fails; the projection falls back to
-     * axis 0 (a defined, if useless, answer) and nothing crashes. */
+     * axis 0, where this square is a segment, so nothing is inside. */
     CHECK(!ph_inside_half_space(sq, 4, V(NAN, NAN, NAN), c));
-    (void)ph_inside_crossing(sq, 4, V(NAN, NAN, NAN), c);
-    (void)ph_winding_number(sq, 4, V(NAN, 0, INFINITY), c);
-    /* A NaN vertex: the half-space test fails; crossing and winding ignore the
-     * edges they cannot decide, so the answer is defined. */
+    CHECK(!ph_inside_crossing(sq, 4, V(NAN, NAN, NAN), c));
+    CHECK_EQ_INT(ph_winding_number(sq, 4, V(NAN, 0, INFINITY), c), 0);
+    /* A NaN vertex: the half-space test fails; crossing and winding count
+     * nothing for an edge whose determinant is NaN: here no edge right of c
+     * remains, so c is outside. */
     CHECK(!ph_inside_half_space(nq, 4, n, c));
-    (void)ph_inside_crossing(nq, 4, n, c);
+    CHECK(!ph_inside_crossing(nq, 4, n, c));
+    CHECK_EQ_INT(ph_winding_number(nq, 4, n, c), 0);
     /* NULL and too few vertices. */
     CHECK_EQ_INT(inside_mask(NULL, 4, n, c) & 7, 0);
     CHECK_EQ_INT(inside_mask(sq, 2, n, c), 0);

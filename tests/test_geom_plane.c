@@ -256,8 +256,8 @@ static void test_random_planes(void)
         ph_vec3 n = ph_vec3_normalize(V((float)test_rng_uniform(&s, -1, 1),
                                         (float)test_rng_uniform(&s, -1, 1),
                                         (float)test_rng_uniform(&s, -1, 1)));
-        ph_vec3 helper = fabsf(n.x) < 0.5f ? V(1, 0, 0) : V(0, 1, 0);
-        ph_vec3 e1 = ph_vec3_normalize(ph_vec3_cross(helper, n));
+        ph_vec3 other = fabsf(n.x) < 0.5f ? V(1, 0, 0) : V(0, 1, 0);
+        ph_vec3 e1 = ph_vec3_normalize(ph_vec3_cross(other, n));
         ph_vec3 e2 = ph_vec3_cross(n, e1);
         const float scale = (float)pow(10.0, test_rng_uniform(&s, -2, 3));
         const ph_vec3 c = V((float)test_rng_uniform(&s, -5, 5) * scale,
