@@ -17,4 +17,7 @@ typedef struct ph_tool_command {
 /* The table, terminated by a NULL name (commands.c). */
 extern const ph_tool_command ph_tool_commands[];
 
+/* The subcommands (cmd_<name>.c). */
+int ph_cmd_hit(int argc, char **argv); /* polyhit hit: the lecture's steps for one ray, one polygon */
+
 #endif /* PH_TOOL_COMMANDS_H */
