@@ -20,3 +20,16 @@ if(PH_BUILD_TOOLS)
     add_test(NAME ${name} COMMAND bash ${script} $<TARGET_FILE:polyhit_cli> ${CMAKE_CURRENT_SOURCE_DIR})
   endforeach()
 endif()
+
+# The installed package: cmake --install into a temporary prefix, then examples/
+# built against it with find_package(polyhit) and with pkg-config.
+if(NOT PH_SANITIZE)
+  set(PH_INSTALL_TEST_FLAGS "")
+else()
+  set(PH_INSTALL_TEST_FLAGS "-fsanitize=address,undefined")
+endif()
+add_test(NAME install_test
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+          ${CMAKE_C_COMPILER} "${PH_INSTALL_TEST_FLAGS}")
+# It installs the whole build: run it after everything else is built and alone.
+set_tests_properties(install_test PROPERTIES RUN_SERIAL TRUE)

@@ -270,6 +270,8 @@ typedef struct hit_report {
     ph_vec2 p2d;
     float  *edge_value;     /* n values <cross(n, e_i), p - v_i> */
     bool    inside_half_space, inside_lecture, inside_crossing, inside_winding;
+    size_t  lecture_edge;   /* first edge where the slide's d < d2 rejects p; n if none */
+    float   lecture_d, lecture_d2;
     int     winding_number;
     float   area_abc, area_pbc, area_apc, area_abp;
     float   bary[3];
@@ -334,6 +336,19 @@ static void hit_compute(hit_report *r, int test_sel)
         }
         r->inside_half_space = ph_inside_half_space(r->v, r->n, nn, r->p);
         r->inside_lecture = ph_inside_half_space_lecture(r->v, r->n, nn, r->p);
+        /* The slide's d = <v[i], edge> and d2 = <p, edge>, for the first edge
+         * that rejects p, to show where its test goes wrong. */
+        r->lecture_edge = r->n;
+        for (size_t i = 0; i < r->n; i++) {
+            const ph_vec3 e = ph_vec3_sub(r->v[(i + 1) % r->n], r->v[i]);
+            const float d = ph_vec3_dot(r->v[i], e), d2 = ph_vec3_dot(r->p, e);
+            if (d < d2) {
+                r->lecture_edge = i;
+                r->lecture_d = d;
+                r->lecture_d2 = d2;
+                break;
+            }
+        }
         r->inside_crossing = ph_inside_crossing(r->v, r->n, nn, r->p);
         r->winding_number = ph_winding_number(r->v, r->n, nn, r->p);
         r->inside_winding = ph_inside_winding(r->v, r->n, nn, r->p);
@@ -558,10 +573,14 @@ static void print_text(FILE *f, const hit_report *r)
                 fputs("                               (the polygon is not convex: this is the intersection of\n"
                       "                               the edges' half-spaces, not the polygon)\n", f);
         }
-        if (r->shown[TEST_LECTURE])
+        if (r->shown[TEST_LECTURE]) {
             fprintf(f, "  lecture pseudocode   %-7s contrast only: the slide dots p with the edge instead of with\n"
                        "                               the half-space normal cross(n, edge) (docs/03-inside.md)\n",
                     inside_word(r->inside_lecture));
+            if (r->lecture_edge < r->n)
+                fprintf(f, "                               edge %zu: d = <v%zu, edge> = %s < d2 = <p, edge> = %s, so it rejects p\n",
+                        r->lecture_edge, r->lecture_edge, F(&fr, r->lecture_d), F(&fr, r->lecture_d2));
+        }
         if (r->shown[TEST_CROSSING])
             fprintf(f, "  crossing (even-odd)  %-7s a ray along +x from p crosses the edges an %s number of times\n",
                     inside_word(r->inside_crossing), r->inside_crossing ? "odd" : "even");
