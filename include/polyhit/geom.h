@@ -237,7 +237,7 @@ PH_API bool ph_intersect_polygon(const ph_ray *ray, const ph_polygon *poly, ph_m
 enum {
     PH_DEFECT_TOO_FEW_VERTICES  = 1u << 0, /* fewer than 3 vertices (rejected) */
     PH_DEFECT_NONFINITE         = 1u << 1, /* a NaN or infinite coordinate (rejected) */
-    PH_DEFECT_ZERO_AREA         = 1u << 2, /* Newell normal is zero: no plane (rejected) */
+    PH_DEFECT_ZERO_AREA         = 1u << 2, /* no plane: area <= PH_ZERO_AREA_TOLERANCE * diagonal^2 (rejected) */
     PH_DEFECT_REPEATED_VERTEX   = 1u << 3, /* two consecutive vertices are equal */
     PH_DEFECT_COLLINEAR         = 1u << 4, /* three consecutive vertices on a line */
     PH_DEFECT_NONPLANAR         = 1u << 5, /* a vertex is farther from the plane than the tolerance */
@@ -247,6 +247,13 @@ enum {
 #define PH_SELF_INTERSECTION_MAX_N 64  /* the O(n^2) edge-pair check runs only up to this degree */
 #define PH_PLANARITY_TOLERANCE 1e-4f   /* default: distance from the plane relative to the bounding-box diagonal */
 #define PH_COLLINEAR_TOLERANCE 1e-6f   /* |cross(e1, e2)| <= tol * |e1| |e2| counts as collinear */
+/* Zero area: the Newell area |N| / 2 (computed in double) is at most this times
+ * the squared bounding-box diagonal; an exactly zero Newell normal always is.
+ * Far above the rounding of the double Newell sum (about n * 1e-16 diagonal^2)
+ * and far below the thinnest sliver that float coordinates of the polygon's
+ * size can describe away from the origin (about 1e-7 diagonal^2): what it
+ * catches is collinear points and lobes that cancel (a bow-tie). */
+#define PH_ZERO_AREA_TOLERANCE 1e-12f
 
 /* The short name of one defect bit ("zero area", ...); "unknown defect" otherwise. */
 PH_API const char *ph_defect_name(uint32_t defect);
@@ -258,30 +265,53 @@ typedef enum ph_orientation {
     PH_ORIENTATION_CW              /* clockwise as seen looking along view_dir */
 } ph_orientation;
 
-/* What ph_polygon_analyze finds. */
+/* What ph_polygon_analyze finds. When a rejecting defect is found, normal,
+ * plane, planarity_error and convex are zero/false; with a non-finite
+ * coordinate area, diagonal and planarity_error are NaN. */
 typedef struct ph_polygon_info {
-    ph_vec3  normal;           /* unit Newell normal; zero vector if degenerate */
+    ph_vec3  normal;           /* unit Newell normal; zero vector if rejected */
     float    area;             /* |Newell normal| / 2 */
-    ph_plane plane;            /* the plane of ph_plane_from_polygon */
+    ph_plane plane;            /* the plane of ph_plane_from_polygon; zero if rejected */
     float    planarity_error;  /* max distance of a vertex from the plane (absolute units) */
     float    diagonal;         /* length of the bounding-box diagonal */
     bool     convex;           /* every turn has the same sign about the normal (collinear turns allowed) and the polygon winds once */
     uint32_t defects;          /* PH_DEFECT_* bits */
-    size_t   defect_vertex[7]; /* for each defect bit k set, the first vertex index where it was seen */
+    size_t   defect_vertex[7]; /* for each defect bit 1u << k set, the first vertex index where it was seen; 0 otherwise */
 } ph_polygon_info;
 
 /* Analyses a polygon: normal, area, plane, planarity, convexity and defects.
- * planarity_tolerance is relative to the bounding-box diagonal; 0 means
- * PH_PLANARITY_TOLERANCE. Returns the defect bits (also in info->defects).
- * info must not be NULL; v may be NULL only when n == 0. */
+ * Returns the defect bits (also in info->defects). info must not be NULL (if it
+ * is, PH_DEFECT_TOO_FEW_VERTICES is returned); v NULL is treated as n == 0.
+ * planarity_tolerance is relative to the bounding-box diagonal; 0, a negative
+ * value or NaN mean PH_PLANARITY_TOLERANCE.
+ *   - too few vertices (defect_vertex 0), or a non-finite coordinate (the first
+ *     such vertex): nothing else is examined.
+ *   - zero area (defect_vertex 0): see PH_ZERO_AREA_TOLERANCE. Repeated and
+ *     collinear vertices are still reported; planarity, self-intersection and
+ *     convexity, which need a plane, are not.
+ *   - repeated vertex: v[i] == v[i+1] exactly (also v[n-1] == v[0]); reports i.
+ *   - collinear: the turn at a vertex, between its nearest distinct neighbours
+ *     (so a repeated vertex is not also collinear), has
+ *     |cross(e1, e2)| <= PH_COLLINEAR_TOLERANCE |e1| |e2|; a reversal (spike)
+ *     counts too. Reports the vertex.
+ *   - non-planar: a vertex farther than tolerance * diagonal from the plane.
+ *   - self-intersecting: for n <= PH_SELF_INTERSECTION_MAX_N, two non-adjacent
+ *     edges (between distinct vertices) cross or touch in the 2D projection that
+ *     drops the dominant axis of the normal; reports the lowest vertex index
+ *     that starts such an edge.
+ * Convex needs no rejecting defect and no self-intersection. Thread-safe. */
 PH_API uint32_t ph_polygon_analyze(const ph_vec3 *v, size_t n, float planarity_tolerance,
                                    ph_polygon_info *info);
 
-/* Orientation seen by an eye looking along view_dir: CCW iff <Newell n, view_dir> < 0. */
+/* Orientation seen by an eye looking along view_dir: CCW iff <Newell n, view_dir> < 0,
+ * CW iff > 0. PH_ORIENTATION_DEGENERATE when v is NULL, n < 3, a coordinate or
+ * view_dir is not finite, the area is zero by the rule of ph_polygon_analyze, or
+ * view_dir is exactly edge-on. */
 PH_API ph_orientation ph_polygon_orientation(const ph_vec3 *v, size_t n, ph_vec3 view_dir);
 
 /* Area of the polygon, |Newell normal| / 2 (for self-intersecting polygons the
- * magnitude of the signed area, in which oppositely wound lobes cancel). */
+ * magnitude of the signed area, in which oppositely wound lobes cancel). 0 when
+ * v is NULL or n < 3; NaN when a coordinate is not finite. */
 PH_API float ph_polygon_area(const ph_vec3 *v, size_t n);
 
 /* -------------------------------------------- weights and interpolation */
@@ -295,40 +325,67 @@ typedef enum ph_weights_kind {
 
 PH_API const char *ph_weights_name(ph_weights_kind kind);
 
+/* Common rules of the weight functions below: w receives n floats (3 for
+ * ph_weights_barycentric) and is written on every return except when v or w is
+ * NULL (PH_ERROR_INVALID_ARGUMENT); n < 3 gives PH_ERROR_INVALID_ARGUMENT with
+ * w[0 .. n) set to NaN; a non-finite p, a non-finite coordinate or a polygon
+ * whose Newell normal is exactly zero gives PH_ERROR_DEGENERATE with NaN
+ * weights. They allocate nothing and are thread-safe. */
+
 /* Barycentric weights of p in triangle abc (p projected onto the triangle's
- * plane): w[0] + w[1] + w[2] = 1 and p = w0 a + w1 b + w2 c. Returns
- * PH_ERROR_DEGENERATE (w set to NaN) for a zero-area triangle. */
+ * plane): signed areas of the sub-triangles pbc, apc, abp along the triangle's
+ * normal over that of abc, computed in double. w[0] + w[1] + w[2] = 1 and
+ * p = w0 a + w1 b + w2 c. Exact at the vertices. Returns PH_ERROR_DEGENERATE
+ * (w set to NaN) for a zero-area triangle or non-finite input. */
 PH_API ph_status ph_weights_barycentric(ph_vec3 a, ph_vec3 b, ph_vec3 c, ph_vec3 p, float w[3]);
 
-/* Mean value coordinates of p (projected onto the polygon's plane) with respect to
- * a simple polygon, convex or not, with the numerically stable formula of Hormann
- * & Floater 2006 ("Mean value coordinates for arbitrary planar polygons", ACM TOG
- * 25(4)). Exact (a unit vector) at a vertex and linear along an edge. w has n
- * entries, sums to 1 and reproduces linear functions. Computed in double without
- * allocation. PH_ERROR_DEGENERATE for degenerate polygons (w set to NaN). */
+/* Mean value coordinates of p with respect to a simple polygon, convex or not,
+ * with the numerically stable formula of Hormann & Floater 2006 ("Mean value
+ * coordinates for arbitrary planar polygons", ACM TOG 25(4)). The polygon and p
+ * are flattened by orthogonal projection along the unit Newell normal, so the
+ * weights do not depend on the polygon's placement in space. Exact (a unit
+ * vector) when p equals a vertex and linear along an edge (only the edge's two
+ * weights non-zero when p lies exactly on it). w has n entries, sums to 1 and
+ * reproduces linear functions: sum w_i v_i is p projected onto the plane of a
+ * planar polygon. Positive inside convex polygons. Computed in double without
+ * allocation for any n. PH_ERROR_DEGENERATE (w set to NaN) for degenerate
+ * polygons and for the points outside a polygon where the weights' sum vanishes
+ * and they do not exist. */
 PH_API ph_status ph_weights_mean_value(const ph_vec3 *v, size_t n, ph_vec3 p, float *w);
 
 /* Wachspress coordinates for a convex polygon (Meyer, Barr, Lee & Desbrun 2002
- * form). Exact at vertices and on edges. PH_ERROR_DEGENERATE for degenerate
- * polygons; for non-convex polygons the weights may be negative or undefined. */
+ * area form w_i = C_i / (A_i-1 A_i)), flattened like the mean value ones. Exact
+ * at vertices and on edges, positive inside, sum to 1, reproduce linear
+ * functions; a vertex on a straight run of edges gets weight 0 inside. Computed
+ * in double without allocation. PH_ERROR_DEGENERATE (NaN weights) for degenerate
+ * polygons and for points on the line of an edge outside the polygon (a pole);
+ * for non-convex polygons the weights may be negative or undefined. */
 PH_API ph_status ph_weights_wachspress(const ph_vec3 *v, size_t n, ph_vec3 p, float *w);
 
 /* Fan weights: the barycentric weights of p in the first fan triangle
- * (v[0], v[i], v[i+1]), i = 1 .. n-2, that contains it; all other weights are 0.
- * If no fan triangle contains p, the nearest one's (possibly negative) weights.
- * This is what a renderer that triangulates polygons as a fan interpolates. */
+ * (v[0], v[i], v[i+1]), i = 1 .. n-2, that contains it (all three weights >= 0,
+ * p projected onto that triangle's plane); all other weights are 0. Zero-area
+ * fan triangles are skipped. If no fan triangle contains p, the weights of the
+ * one whose most negative weight is largest (the first such). This is what a
+ * renderer that triangulates polygons as a fan interpolates.
+ * PH_ERROR_DEGENERATE (NaN weights) when every fan triangle has zero area. */
 PH_API ph_status ph_weights_fan(const ph_vec3 *v, size_t n, ph_vec3 p, float *w);
 
-/* Dispatches on kind. PH_WEIGHTS_BARYCENTRIC requires n == 3. */
+/* Dispatches on kind. PH_WEIGHTS_BARYCENTRIC requires n == 3
+ * (PH_ERROR_INVALID_ARGUMENT and NaN weights otherwise); an unknown kind gives
+ * PH_ERROR_INVALID_ARGUMENT with w untouched. */
 PH_API ph_status ph_polygon_weights(ph_weights_kind kind, const ph_vec3 *v, size_t n,
                                     ph_vec3 p, float *w);
 
-/* out[k] = sum_i w[i] * attr[i*dim + k] for k < dim: interpolates any per-vertex
- * attribute (colours, texture coordinates, ...). out must not alias attr. */
+/* out[k] = sum_i w[i] * attr[i*dim + k] for k < dim, summed in double:
+ * interpolates any per-vertex attribute (colours, texture coordinates, ...).
+ * out must not alias attr. Does nothing when out is NULL; out is zeroed when w
+ * or attr is NULL. NaN weights give NaN. */
 PH_API void ph_interpolate(const float *w, size_t n, const float *attr, size_t dim, float *out);
 
 /* Interpolates per-vertex normals and renormalises the result to unit length.
- * Returns the zero vector if the weighted sum is zero. */
+ * Returns the zero vector if the weighted sum is zero or not finite (e.g. NaN
+ * weights) or if w or normals is NULL. */
 PH_API ph_vec3 ph_interpolate_normal(const float *w, size_t n, const ph_vec3 *normals);
 
 #ifdef __cplusplus
