@@ -88,7 +88,7 @@ expect_line readme "$out" "^  Moller-Trumbore +skipped \(triangles only\)"
 expect_line readme "$out" "^  watertight +hit +winding number 1 .*front face, t = 1$"
 expect_line readme "$out" "^  lecture pseudocode +(inside|outside) +contrast only"
 expect_contains readme "$out" "HIT at t = 1, point (0.2, 0.3, 0), front side"
-expect_contains readme "$out" "Weights (mean value)"
+expect_contains readme "$out" "Weights (mean-value)"
 # Mean value weights are a partition of unity.
 expect_contains readme "$out" "(sum 1)"
 

@@ -558,7 +558,7 @@ static void print_text(FILE *f, const hit_report *r)
 
     fputs("Step 3: is p inside the polygon?\n", f);
     if (!r->have_point) {
-        fputs("  2D tests skipped: there is no point p (step 1 failed)\n", f);
+        fputs("  2D tests skipped: there is no point p (no plane, or step 1 failed)\n", f);
     } else {
         fprintf(f, "  2D projection: drop %s (the largest component of n), p -> (%s, %s)%s\n",
                 axis_name(r->axis), F(&fr, r->p2d.x), F(&fr, r->p2d.y),
