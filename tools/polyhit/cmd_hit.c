@@ -409,11 +409,19 @@ static const char *fmt_f(char *buf, float x)
         strcpy(buf, "nan");
         return buf;
     }
-    for (int prec = 1; prec <= HIT_FLOAT_DIGITS; prec++) {
+    int prec = 1;
+    for (; prec < HIT_FLOAT_DIGITS; prec++) {
         snprintf(buf, 32, "%.*g", prec, (double)x);
         if (strtof(buf, NULL) == x)
             break;
     }
+    /* %g switches to an exponent when the exponent reaches the precision
+     * ("1e+01" for 10); more digits give the plain form, which reads better. */
+    const double ax = fabs((double)x);
+    while (strchr(buf, 'e') && ax >= 1e-4 && ax < 1e9 && prec < HIT_FLOAT_DIGITS)
+        snprintf(buf, 32, "%.*g", ++prec, (double)x);
+    if (prec == HIT_FLOAT_DIGITS)
+        snprintf(buf, 32, "%.*g", prec, (double)x);
     return buf;
 }
 
