@@ -313,7 +313,9 @@ static void hit_compute(hit_report *r, int test_sel)
     if (r->have_plane) {
         r->ndotd = ph_plane_ray_dot(&r->plane, &r->ray);
         r->meets = ph_ray_meets_plane(&r->plane, &r->ray);
-        r->ndotp0 = ph_vec3_dot(r->plane.n, r->ray.org);
+        /* In double, as ph_ray_plane_t evaluates it (plane.c). */
+        r->ndotp0 = (float)((double)r->plane.n.x * r->ray.org.x + (double)r->plane.n.y * r->ray.org.y +
+                            (double)r->plane.n.z * r->ray.org.z);
         if (r->meets) {
             r->t = ph_ray_plane_t(&r->plane, &r->ray);
             r->have_point = isfinite(r->t);
