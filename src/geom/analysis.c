@@ -147,6 +147,16 @@ static bool segments_meet(const double a[2], const double b[2], const double c[2
            (o3 == 0 && in_segment_box(c, d, a)) || (o4 == 0 && in_segment_box(c, d, b));
 }
 
+/* The rule of ph_dominant_axis (largest |component|, ties to the lower axis),
+ * on the double normal. */
+static int dominant_axis_d(const double n[3])
+{
+    const double ax = fabs(n[0]), ay = fabs(n[1]), az = fabs(n[2]);
+    if (ax >= ay && ax >= az)
+        return 0;
+    return ay >= az ? 1 : 2;
+}
+
 static void project_2d(ph_vec3 p, int axis, double out[2])
 {
     const double c[3] = { p.x, p.y, p.z };
@@ -304,7 +314,7 @@ uint32_t ph_polygon_analyze(const ph_vec3 *v, size_t n, float planarity_toleranc
 
     size_t crossing_at = 0;
     if (n <= PH_SELF_INTERSECTION_MAX_N && start < n &&
-        find_self_intersection(v, n, start, ph_dominant_axis(info->normal), &crossing_at))
+        find_self_intersection(v, n, start, dominant_axis_d(normal), &crossing_at))
         flag(info, PH_DEFECT_SELF_INTERSECTING, crossing_at);
 
     /* Turning once around: the sum of exterior angles is 2 pi for a convex

@@ -5,7 +5,8 @@
  *   - Triangles: signed areas of the sub-triangles p b c, a p c, a b p over the
  *     area of a b c, measured along the triangle's normal, which is the
  *     lecture's D(PBC)/D(ABC) in 3D.
- *   - Mean value coordinates (Floater 2003), evaluated with the stable formula
+ *   - Mean value coordinates (Floater, "Mean value coordinates", CAGD 20(1),
+ *     2003), evaluated with the stable formula
  *     of Hormann & Floater, "Mean value coordinates for arbitrary planar
  *     polygons", ACM TOG 25(4), 2006: with s_i = v_i - p, r_i = |s_i|,
  *     A_i = det(s_i, s_i+1) / 2 and D_i = <s_i, s_i+1>,
@@ -312,7 +313,9 @@ ph_status ph_weights_fan(const ph_vec3 *v, size_t n, ph_vec3 p, float *w)
         fill_nan(w, n);
         return PH_ERROR_INVALID_ARGUMENT;
     }
-    if (!ph_vec3_is_finite(p)) {
+    /* The same rejections as the other weights, although one fan triangle
+     * might still be usable: a polygon with a non-finite vertex has no answer. */
+    if (!ph_vec3_is_finite(p) || ph__polygon_has_zero_area(v, n)) {
         fill_nan(w, n);
         return PH_ERROR_DEGENERATE;
     }
