@@ -6,9 +6,9 @@
  *     area of a b c, measured along the triangle's normal, which is the
  *     lecture's D(PBC)/D(ABC) in 3D.
  *   - Mean value coordinates (Floater, "Mean value coordinates", CAGD 20(1),
- *     2003), evaluated with the stable formula
- *     of Hormann & Floater, "Mean value coordinates for arbitrary planar
- *     polygons", ACM TOG 25(4), 2006: with s_i = v_i - p, r_i = |s_i|,
+ *     2003), evaluated with the stable formula of Hormann & Floater, "Mean
+ *     value coordinates for arbitrary planar polygons", ACM TOG 25(4), 2006:
+ *     with s_i = v_i - p, r_i = |s_i|,
  *     A_i = det(s_i, s_i+1) / 2 and D_i = <s_i, s_i+1>,
  *         w_i = (r_i-1 - D_i-1 / r_i) / A_i-1 + (r_i+1 - D_i / r_i) / A_i,
  *     a term dropped when its A is 0, and exact special cases at a vertex
