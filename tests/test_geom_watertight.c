@@ -44,8 +44,10 @@ static void test_shared_edge_exactly_once(void)
     CHECK_EQ_INT(corner_double, 0);
 }
 
-/* The diagonal case from the issue: Moller-Trumbore in float misses both
- * triangles, the watertight test hits exactly one. */
+/* The diagonal case from the issue: the ray aims exactly at the shared
+ * diagonal; the watertight test hits exactly one of the two triangles
+ * (Moller-Trumbore hits both here, and misses both for nearby rays:
+ * tests/test_geom_inside.c). */
 static void test_diagonal_leak(void)
 {
     const ph_vec3 t1[3] = { V(-5, -5, 0), V(5, -5, 0), V(5, 5, 0) };

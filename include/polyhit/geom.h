@@ -258,7 +258,7 @@ enum {
  * and far below the thinnest sliver that float coordinates of the polygon's
  * size can describe away from the origin (about 1e-7 diagonal^2): what it
  * catches is collinear points and lobes that cancel (a bow-tie). */
-#define PH_ZERO_AREA_TOLERANCE 1e-12f
+#define PH_ZERO_AREA_TOLERANCE 1e-12f /* the one rule of analysis, intersection and scenes alike */
 
 /* The short name of one defect bit ("zero area", ...); "unknown defect" otherwise. */
 PH_API const char *ph_defect_name(uint32_t defect);

@@ -83,17 +83,6 @@ static double bbox_diagonal_d(const ph_vec3 *v, size_t n)
     return sqrt(dot_d(d, d));
 }
 
-/* The zero-area rule shared by ph_polygon_analyze and ph_polygon_orientation:
- * the Newell normal is exactly zero, or the area |N|/2 is at most
- * PH_ZERO_AREA_TOLERANCE * diagonal^2. */
-static bool area_is_negligible(const double normal[3], double diagonal)
-{
-    const double len = sqrt(dot_d(normal, normal));
-    if (!(len > 0.0) || !isfinite(len))
-        return true;
-    return 0.5 * len <= (double)PH_ZERO_AREA_TOLERANCE * diagonal * diagonal;
-}
-
 /* The plane of ph_plane_from_polygon, from an already computed Newell normal:
  * unit normal and dist = <n, centroid of the vertices>. Also returns the unit
  * normal and dist in double, which the planarity test uses so that it measures
@@ -145,16 +134,6 @@ static bool segments_meet(const double a[2], const double b[2], const double c[2
         return true;
     return (o1 == 0 && in_segment_box(a, b, c)) || (o2 == 0 && in_segment_box(a, b, d)) ||
            (o3 == 0 && in_segment_box(c, d, a)) || (o4 == 0 && in_segment_box(c, d, b));
-}
-
-/* The rule of ph_dominant_axis (largest |component|, ties to the lower axis),
- * on the double normal. */
-static int dominant_axis_d(const double n[3])
-{
-    const double ax = fabs(n[0]), ay = fabs(n[1]), az = fabs(n[2]);
-    if (ax >= ay && ax >= az)
-        return 0;
-    return ay >= az ? 1 : 2;
 }
 
 static void project_2d(ph_vec3 p, int axis, double out[2])
@@ -244,7 +223,7 @@ uint32_t ph_polygon_analyze(const ph_vec3 *v, size_t n, float planarity_toleranc
     ph__newell_normal_d(v, n, normal);
     info->diagonal = (float)diagonal;
     info->area = (float)(0.5 * sqrt(dot_d(normal, normal)));
-    if (area_is_negligible(normal, diagonal))
+    if (ph__area_is_negligible(normal, diagonal))
         flag(info, PH_DEFECT_ZERO_AREA, 0);
 
     for (size_t i = 0; i < n; i++)
@@ -314,7 +293,7 @@ uint32_t ph_polygon_analyze(const ph_vec3 *v, size_t n, float planarity_toleranc
 
     size_t crossing_at = 0;
     if (n <= PH_SELF_INTERSECTION_MAX_N && start < n &&
-        find_self_intersection(v, n, start, dominant_axis_d(normal), &crossing_at))
+        find_self_intersection(v, n, start, ph_dominant_axis(info->normal), &crossing_at))
         flag(info, PH_DEFECT_SELF_INTERSECTING, crossing_at);
 
     /* Turning once around: the sum of exterior angles is 2 pi for a convex
@@ -333,7 +312,7 @@ ph_orientation ph_polygon_orientation(const ph_vec3 *v, size_t n, ph_vec3 view_d
             return PH_ORIENTATION_DEGENERATE;
     double normal[3];
     ph__newell_normal_d(v, n, normal);
-    if (area_is_negligible(normal, bbox_diagonal_d(v, n)))
+    if (ph__area_is_negligible(normal, bbox_diagonal_d(v, n)))
         return PH_ORIENTATION_DEGENERATE;
     const double d[3] = { view_dir.x, view_dir.y, view_dir.z };
     const double s = dot_d(normal, d);

@@ -14,8 +14,19 @@ void ph__newell_normal_d(const ph_vec3 *v, size_t n, double out[3]);
 /* Same, for vertices given as pos + 3 * idx[i] (idx may be NULL: identity). */
 void ph__newell_normal_indexed_d(const float *pos, const uint32_t *idx, size_t n, double out[3]);
 
-/* True when the polygon has no plane: n < 3, a non-finite coordinate, or a
- * Newell normal that is exactly zero. */
+/* polyhit's one zero-area rule, used by analysis, intersection and scenes
+ * alike: the Newell normal is zero or not finite, or the area |N|/2 is at most
+ * PH_ZERO_AREA_TOLERANCE * diagonal^2 (diagonal: of the bounding box). */
+bool ph__area_is_negligible(const double normal[3], double diagonal);
+
+/* True when the polygon has no plane: n < 3, a non-finite coordinate, or zero
+ * area by ph__area_is_negligible. */
 bool ph__polygon_has_zero_area(const ph_vec3 *v, size_t n);
+
+/* Same test for vertices pos + 3 * idx[i] (idx may be NULL: identity). When
+ * normal is not NULL it receives the Newell normal (zero when the test failed
+ * before computing it). */
+bool ph__polygon_has_zero_area_indexed(const float *pos, const uint32_t *idx, size_t n,
+                                       double normal[3]);
 
 #endif /* PH_GEOM_INTERNAL_H */

@@ -42,14 +42,42 @@ ph_vec3 ph_polygon_newell_normal(const ph_vec3 *v, size_t n)
     return ph_vec3_make((float)d[0], (float)d[1], (float)d[2]);
 }
 
+bool ph__area_is_negligible(const double normal[3], double diagonal)
+{
+    const double len = sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
+    if (!(len > 0.0) || !isfinite(len))
+        return true;
+    return 0.5 * len <= (double)PH_ZERO_AREA_TOLERANCE * diagonal * diagonal;
+}
+
+bool ph__polygon_has_zero_area_indexed(const float *pos, const uint32_t *idx, size_t n,
+                                       double normal[3])
+{
+    double d[3] = { 0.0, 0.0, 0.0 };
+    double lo[3] = { INFINITY, INFINITY, INFINITY }, hi[3] = { -INFINITY, -INFINITY, -INFINITY };
+    bool zero = !pos || n < 3;
+    for (size_t i = 0; i < n && !zero; i++) {
+        const float *p = pos + 3 * (idx ? (size_t)idx[i] : i);
+        zero = !isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2]);
+        for (int k = 0; k < 3 && !zero; k++) {
+            lo[k] = fmin(lo[k], p[k]);
+            hi[k] = fmax(hi[k], p[k]);
+        }
+    }
+    if (!zero) {
+        ph__newell_normal_indexed_d(pos, idx, n, d);
+        const double e[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
+        zero = ph__area_is_negligible(d, sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]));
+    }
+    if (normal) {
+        normal[0] = d[0];
+        normal[1] = d[1];
+        normal[2] = d[2];
+    }
+    return zero;
+}
+
 bool ph__polygon_has_zero_area(const ph_vec3 *v, size_t n)
 {
-    if (!v || n < 3)
-        return true;
-    for (size_t i = 0; i < n; i++)
-        if (!ph_vec3_is_finite(v[i]))
-            return true;
-    double d[3];
-    ph__newell_normal_d(v, n, d);
-    return !(d[0] != 0.0 || d[1] != 0.0 || d[2] != 0.0) || !isfinite(d[0] + d[1] + d[2]);
+    return ph__polygon_has_zero_area_indexed(v ? &v[0].x : NULL, NULL, n, NULL);
 }
