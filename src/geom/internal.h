@@ -18,4 +18,10 @@ void ph__newell_normal_indexed_d(const float *pos, const uint32_t *idx, size_t n
  * Newell normal that is exactly zero. */
 bool ph__polygon_has_zero_area(const ph_vec3 *v, size_t n);
 
+/* Same test for vertices pos + 3 * idx[i] (idx may be NULL: identity). When
+ * normal is not NULL it receives the Newell normal (zero when the test failed
+ * before computing it). */
+bool ph__polygon_has_zero_area_indexed(const float *pos, const uint32_t *idx, size_t n,
+                                       double normal[3]);
+
 #endif /* PH_GEOM_INTERNAL_H */

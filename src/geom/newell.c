@@ -42,14 +42,28 @@ ph_vec3 ph_polygon_newell_normal(const ph_vec3 *v, size_t n)
     return ph_vec3_make((float)d[0], (float)d[1], (float)d[2]);
 }
 
+bool ph__polygon_has_zero_area_indexed(const float *pos, const uint32_t *idx, size_t n,
+                                       double normal[3])
+{
+    double d[3] = { 0.0, 0.0, 0.0 };
+    bool zero = !pos || n < 3;
+    for (size_t i = 0; i < n && !zero; i++) {
+        const float *p = pos + 3 * (idx ? (size_t)idx[i] : i);
+        zero = !isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2]);
+    }
+    if (!zero) {
+        ph__newell_normal_indexed_d(pos, idx, n, d);
+        zero = !(d[0] != 0.0 || d[1] != 0.0 || d[2] != 0.0) || !isfinite(d[0] + d[1] + d[2]);
+    }
+    if (normal) {
+        normal[0] = d[0];
+        normal[1] = d[1];
+        normal[2] = d[2];
+    }
+    return zero;
+}
+
 bool ph__polygon_has_zero_area(const ph_vec3 *v, size_t n)
 {
-    if (!v || n < 3)
-        return true;
-    for (size_t i = 0; i < n; i++)
-        if (!ph_vec3_is_finite(v[i]))
-            return true;
-    double d[3];
-    ph__newell_normal_d(v, n, d);
-    return !(d[0] != 0.0 || d[1] != 0.0 || d[2] != 0.0) || !isfinite(d[0] + d[1] + d[2]);
+    return ph__polygon_has_zero_area_indexed(v ? &v[0].x : NULL, NULL, n, NULL);
 }

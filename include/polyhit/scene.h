@@ -1,0 +1,187 @@
+/*
+ * polyhit/scene.h - scenes of polygon meshes behind a BVH, and the ray queries
+ * on them: closest hit, any hit (occlusion), all hits along a ray, and batches
+ * of each over threads.
+ *
+ * Life cycle: ph_scene_create, then ph_scene_add_mesh once per mesh, then
+ * ph_scene_commit (per-face precompute and BVH build), then any number of
+ * queries, then ph_scene_destroy.
+ *
+ * Faces keep their degree: triangles, quads and n-gons are intersected as what
+ * they are, with the watertight ray-space test (see ph_intersect_watertight in
+ * geom.h): a ray through a shared edge or vertex of a consistently oriented
+ * mesh hits exactly one of the faces around it, and a ray crosses a closed
+ * surface exactly once per crossing.
+ *
+ * Thread safety: a committed scene is immutable; any number of threads may
+ * query it at once. ph_scene_add_mesh, ph_scene_commit and ph_scene_destroy
+ * need exclusive access to the scene (no query or other call may run on it at
+ * the same time). Different scenes are independent.
+ *
+ * Queries never allocate and never print. A query on a scene that is not
+ * committed (or on NULL) is a miss.
+ */
+#ifndef POLYHIT_SCENE_H
+#define POLYHIT_SCENE_H
+
+#include "core.h"
+#include "geom.h"
+#include "mesh.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* An opaque scene. */
+typedef struct ph_scene ph_scene;
+
+/* How much effort the BVH build spends on tree quality. */
+typedef enum ph_build_quality {
+    PH_BUILD_QUALITY_DEFAULT = 0, /* binned SAH over all three axes */
+    PH_BUILD_QUALITY_FAST,        /* binned SAH over the widest axis only, fewer bins */
+    PH_BUILD_QUALITY_HIGH         /* binned SAH over all three axes, more bins */
+} ph_build_quality;
+
+/* Options for ph_scene_create. A zero-initialised struct means the defaults. */
+typedef struct ph_scene_options {
+    ph_allocator     allocator;    /* hooks for every allocation of the scene; zero: malloc */
+    ph_fill_rule     rule;         /* what winding numbers are inside; zero: even-odd */
+    ph_build_quality quality;      /* BVH build effort; zero: default */
+    int              thread_count; /* threads for the build and for batches; 0: OpenMP's default */
+} ph_scene_options;
+
+/* The answer of a closest-hit query. Layout frozen: 36 bytes. */
+typedef struct ph_hit {
+    float    t;        /* ray parameter of the hit; +INFINITY on a miss */
+    uint32_t mesh_id;  /* the id ph_scene_add_mesh returned; PH_INDEX_NONE on a miss */
+    uint32_t face_id;  /* index of the face in its own mesh; PH_INDEX_NONE on a miss */
+    float    u;        /* triangles: barycentric weight of vertex 1 (as Embree);
+                          n-gons: weight of vertex fan+1 in the fan triangle (0, fan+1, fan+2) */
+    float    v;        /* triangles: barycentric weight of vertex 2; n-gons: of vertex fan+2 */
+    ph_vec3  ng;       /* unit geometric (Newell) normal of the face, towards its front side */
+    int8_t   winding;  /* winding number of the face around the ray: > 0 front, < 0 back;
+                          0 on a miss. Clamped to [-127, 127]. */
+    uint8_t  reserved; /* always 0 */
+    uint16_t fan;      /* n-gons: the fan triangle (0, fan+1, fan+2) that holds the hit;
+                          triangles: 0 */
+} ph_hit;
+
+#ifndef __cplusplus
+_Static_assert(sizeof(ph_hit) == 36, "ph_hit layout is frozen");
+_Static_assert(offsetof(ph_hit, t) == 0 && offsetof(ph_hit, mesh_id) == 4 &&
+               offsetof(ph_hit, face_id) == 8 && offsetof(ph_hit, u) == 12 &&
+               offsetof(ph_hit, v) == 16 && offsetof(ph_hit, ng) == 20 &&
+               offsetof(ph_hit, winding) == 32 && offsetof(ph_hit, fan) == 34,
+               "ph_hit field offsets are frozen");
+#endif
+
+/* What a committed scene holds. */
+typedef struct ph_scene_stats {
+    size_t   mesh_count;        /* meshes added */
+    size_t   face_count;        /* faces of all meshes, degenerate ones included */
+    size_t   primitive_count;   /* faces in the BVH: face_count - degenerate_count */
+    size_t   degenerate_count;  /* faces skipped: fewer than 3 corners, a non-finite
+                                   coordinate, or an exactly zero Newell normal */
+    uint32_t first_degenerate_mesh; /* mesh of the first skipped face; PH_INDEX_NONE if none */
+    uint32_t first_degenerate_face; /* face of the first skipped face; PH_INDEX_NONE if none */
+    size_t   triangle_count;    /* primitives with 3 corners */
+    size_t   quad_count;        /* primitives with 4 corners */
+    size_t   polygon_count;     /* primitives with 5 or more corners */
+    size_t   node_count;        /* BVH nodes, leaves included */
+    size_t   leaf_count;        /* BVH leaves */
+    size_t   max_depth;         /* depth of the deepest leaf; the root has depth 0 */
+    double   sah_cost;          /* surface area heuristic cost of the tree */
+    size_t   memory_bytes;      /* bytes the scene holds, approximately */
+} ph_scene_stats;
+
+/* Counters of one or more queries, for cost pictures and benchmarks. */
+typedef struct ph_trace_stats {
+    uint64_t rays;             /* queries counted */
+    uint64_t nodes_visited;    /* BVH nodes whose box the ray entered */
+    uint64_t boxes_tested;     /* ray-box tests */
+    uint64_t primitives_tested;/* leaf primitive tests */
+} ph_trace_stats;
+
+/* Flags for ph_scene_intersect_ex. */
+#define PH_TRACE_CLOSEST 0u /* closest hit, as ph_scene_intersect */
+#define PH_TRACE_ANY     1u /* any hit, as ph_scene_occluded; hit->t is that hit's t */
+
+/* Creates an empty scene. options may be NULL (defaults). On success *out is a
+ * new scene the caller destroys with ph_scene_destroy; on failure *out is NULL.
+ * Errors: PH_ERROR_INVALID_ARGUMENT (out NULL, alloc_fn without free_fn, a rule
+ * or quality out of range, a negative thread count), PH_ERROR_OUT_OF_MEMORY. */
+PH_API ph_status ph_scene_create(const ph_scene_options *options, ph_scene **out, ph_error *err);
+
+/* Adds a mesh to a scene that is not yet committed. The scene copies the
+ * positions, face offsets and corner indices it needs; the mesh may be freed
+ * or changed right after the call. Every face offset and corner index is
+ * checked: a failure names the mesh, face and corner, e.g. "mesh 0: face 3
+ * corner 1: vertex index 57 out of range (40 vertices)". Faces with fewer than
+ * three corners are accepted and counted as degenerate at commit. On success
+ * *mesh_id (may be NULL) gets the mesh's id: 0 for the first mesh, then 1, ...
+ * Errors: PH_ERROR_INVALID_ARGUMENT (NULL scene or mesh, NULL arrays with
+ * non-zero counts, bad offsets or indices), PH_ERROR_LIMIT (a face of more than
+ * PH_MESH_MAX_FACE_DEGREE corners, or 2^32 - 1 or more faces or corners in the
+ * scene), PH_ERROR_STATE (the scene is committed), PH_ERROR_OUT_OF_MEMORY. On any
+ * failure the scene is unchanged. */
+PH_API ph_status ph_scene_add_mesh(ph_scene *scene, const ph_mesh *mesh, uint32_t *mesh_id,
+                                   ph_error *err);
+
+/* Commits the scene: computes each face's plane and degeneracy, skips and
+ * counts degenerate faces, and builds the BVH (in parallel when OpenMP is
+ * available). Committing an empty scene is fine (every query misses), and
+ * committing again is a no-op. On failure (PH_ERROR_OUT_OF_MEMORY, or
+ * PH_ERROR_INVALID_ARGUMENT for a NULL scene) the scene stays uncommitted and
+ * unchanged, and commit may be called again. */
+PH_API ph_status ph_scene_commit(ph_scene *scene, ph_error *err);
+
+/* Frees the scene and everything it holds. NULL does nothing. */
+PH_API void ph_scene_destroy(ph_scene *scene);
+
+/* Fills *out with the scene's counts. Errors: PH_ERROR_INVALID_ARGUMENT (NULL),
+ * PH_ERROR_STATE (not committed). */
+PH_API ph_status ph_scene_get_stats(const ph_scene *scene, ph_scene_stats *out, ph_error *err);
+
+/* The closest hit of the ray in [tmin, tmax]: true and *hit filled on a hit,
+ * false and *hit set to a miss (t = +INFINITY, ids PH_INDEX_NONE) otherwise.
+ * hit may be NULL. When several faces are hit at the very same t, the one with
+ * the smallest (mesh_id, face_id) wins, so the answer never depends on the tree.
+ * Rays with a NaN or infinite origin, a zero or non-finite direction, a NaN
+ * bound or tmin > tmax miss. */
+PH_API bool ph_scene_intersect(const ph_scene *scene, const ph_ray *ray, ph_hit *hit);
+
+/* True iff the ray hits any face in [tmin, tmax]; stops at the first one found. */
+PH_API bool ph_scene_occluded(const ph_scene *scene, const ph_ray *ray);
+
+/* Every hit of the ray in [tmin, tmax], sorted by t (ties by mesh_id, then
+ * face_id), each face at most once: each surface crossing is reported exactly
+ * once. Writes the min(capacity, total) nearest hits to hits (may be NULL when
+ * capacity is 0) and returns the total number of hits, also when it exceeds
+ * capacity. *count (may be NULL) gets the same total. */
+PH_API size_t ph_scene_intersect_all(const ph_scene *scene, const ph_ray *ray, ph_hit *hits,
+                                     size_t capacity, size_t *count);
+
+/* ph_scene_intersect or ph_scene_occluded (flags PH_TRACE_CLOSEST or
+ * PH_TRACE_ANY) that also adds its work to *stats (may be NULL): zero the
+ * counters first, then sum over any number of rays. The answer is the same as
+ * without stats. */
+PH_API bool ph_scene_intersect_ex(const ph_scene *scene, const ph_ray *ray, unsigned flags,
+                                  ph_hit *hit, ph_trace_stats *stats);
+
+/* Closest hits of count rays into hits[0..count) (both arrays the caller's),
+ * over thread_count threads (0: the scene's thread_count option, then OpenMP's
+ * default). Each hit is exactly what ph_scene_intersect gives for its ray,
+ * whatever the number of threads. No allocation through the scene's hooks. */
+PH_API void ph_scene_intersect_batch(const ph_scene *scene, const ph_ray *rays, size_t count,
+                                     ph_hit *hits, int thread_count);
+
+/* Occlusion of count rays: occluded[i] = 1 when ray i hits anything, else 0.
+ * Threads as for ph_scene_intersect_batch. */
+PH_API void ph_scene_occluded_batch(const ph_scene *scene, const ph_ray *rays, size_t count,
+                                    uint8_t *occluded, int thread_count);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* POLYHIT_SCENE_H */

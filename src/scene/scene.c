@@ -1,0 +1,436 @@
+/*
+ * scene.c - the public scene: meshes copied and validated on add, per-face
+ * precompute (Newell normal and the exact zero-area test of geom/newell.c) and
+ * the BVH build on commit, and the closest / any / all-hit queries and their
+ * batches over OpenMP threads. The geometry is in accel/bvh.c and
+ * geom/ray_space.h (Woop, Benthin & Wald, JCGT 2013, generalised to n-gons).
+ */
+#include "polyhit/scene.h"
+
+#include "accel/bvh.h"
+#include "core/internal.h"
+#include "geom/internal.h"
+#include "geom/ray_space.h"
+
+#include <math.h>
+#include <string.h>
+
+#if defined(PH_HAVE_OPENMP)
+#  include <omp.h>
+#endif
+
+#define PH_BATCH_CHUNK 64           /* rays per static-schedule chunk of a batch */
+#define PH_BATCH_MIN_PARALLEL 256   /* smaller batches run on the calling thread */
+
+typedef struct scene_mesh {
+    size_t    vertex_count;
+    size_t    face_count;
+    size_t    corner_count;
+    float    *positions;     /* 3 * vertex_count */
+    uint32_t *face_offsets;  /* face_count + 1 */
+    uint32_t *corner_vertex; /* corner_count */
+} scene_mesh;
+
+struct ph_scene {
+    ph_allocator     alloc;
+    ph_fill_rule     rule;
+    ph_build_quality quality;
+    int              thread_count;
+    scene_mesh      *meshes;
+    size_t           mesh_count;
+    size_t           mesh_capacity;
+    size_t           total_faces;
+    size_t           total_corners;
+    bool             committed;
+    ph_bvh           bvh;
+    ph_scene_stats   stats;
+};
+
+/* ------------------------------------------------------------- life cycle */
+
+ph_status ph_scene_create(const ph_scene_options *options, ph_scene **out, ph_error *err)
+{
+    if (!out)
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "ph_scene_create: out is NULL");
+    *out = NULL;
+    ph_scene_options opt;
+    if (options)
+        opt = *options;
+    else
+        memset(&opt, 0, sizeof opt);
+    if (opt.allocator.alloc_fn && !opt.allocator.free_fn)
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT,
+                             "allocator: alloc_fn is set but free_fn is NULL");
+    if (opt.rule != PH_RULE_EVEN_ODD && opt.rule != PH_RULE_NONZERO)
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "unknown fill rule %d", (int)opt.rule);
+    if (opt.quality != PH_BUILD_QUALITY_DEFAULT && opt.quality != PH_BUILD_QUALITY_FAST &&
+        opt.quality != PH_BUILD_QUALITY_HIGH)
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "unknown build quality %d",
+                             (int)opt.quality);
+    if (opt.thread_count < 0)
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "thread count %d is negative",
+                             opt.thread_count);
+    ph_scene *s = ph__alloc(&opt.allocator, sizeof *s);
+    if (!s)
+        return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory creating a scene");
+    memset(s, 0, sizeof *s);
+    s->alloc = opt.allocator;
+    s->rule = opt.rule;
+    s->quality = opt.quality;
+    s->thread_count = opt.thread_count;
+    *out = s;
+    return PH_OK;
+}
+
+static void mesh_free(const ph_allocator *a, scene_mesh *m)
+{
+    ph__free(a, m->positions, m->vertex_count * 3 * sizeof(float));
+    ph__free(a, m->face_offsets, (m->face_count + 1) * sizeof(uint32_t));
+    ph__free(a, m->corner_vertex, m->corner_count * sizeof(uint32_t));
+    memset(m, 0, sizeof *m);
+}
+
+void ph_scene_destroy(ph_scene *scene)
+{
+    if (!scene)
+        return;
+    const ph_allocator a = scene->alloc;
+    for (size_t i = 0; i < scene->mesh_count; i++)
+        mesh_free(&a, &scene->meshes[i]);
+    ph__free(&a, scene->meshes, scene->mesh_capacity * sizeof(scene_mesh));
+    ph__bvh_free(&scene->bvh, &a);
+    ph__free(&a, scene, sizeof *scene);
+}
+
+/* Checks a mesh's arrays; every message names the mesh, and face and corner
+ * where there is one. */
+static ph_status mesh_validate(const ph_mesh *m, size_t id, ph_error *err)
+{
+    if (m->vertex_count >= PH_INDEX_NONE)
+        return ph__error_set(err, PH_ERROR_LIMIT, "mesh %zu: %zu vertices (limit %u)", id,
+                             m->vertex_count, PH_INDEX_NONE - 1u);
+    if (m->face_count >= PH_INDEX_NONE)
+        return ph__error_set(err, PH_ERROR_LIMIT, "mesh %zu: %zu faces (limit %u)", id,
+                             m->face_count, PH_INDEX_NONE - 1u);
+    if (m->corner_count >= PH_INDEX_NONE)
+        return ph__error_set(err, PH_ERROR_LIMIT, "mesh %zu: %zu corners (limit %u)", id,
+                             m->corner_count, PH_INDEX_NONE - 1u);
+    if (m->vertex_count && !m->positions)
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT,
+                             "mesh %zu: positions is NULL with %zu vertices", id, m->vertex_count);
+    if (m->face_count && !m->face_offsets)
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT,
+                             "mesh %zu: face_offsets is NULL with %zu faces", id, m->face_count);
+    if (m->corner_count && !m->corner_vertex)
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT,
+                             "mesh %zu: corner_vertex is NULL with %zu corners", id, m->corner_count);
+    if (m->face_count == 0) {
+        if (m->corner_count)
+            return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT,
+                                 "mesh %zu: %zu corners but no faces", id, m->corner_count);
+        return PH_OK;
+    }
+    if (m->face_offsets[0] != 0)
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT,
+                             "mesh %zu: face_offsets[0] is %u, not 0", id, m->face_offsets[0]);
+    for (size_t f = 0; f < m->face_count; f++) {
+        const uint32_t b = m->face_offsets[f], e = m->face_offsets[f + 1];
+        if (e < b)
+            return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT,
+                                 "mesh %zu: face %zu: offsets decrease (%u, then %u)", id, f, b, e);
+        if (e > m->corner_count)
+            return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT,
+                                 "mesh %zu: face %zu: corners end at %u, past corner_count %zu",
+                                 id, f, e, m->corner_count);
+        if (e - b > PH_MESH_MAX_FACE_DEGREE)
+            return ph__error_set(err, PH_ERROR_LIMIT, "mesh %zu: face %zu has %u corners (limit %u)",
+                                 id, f, e - b, PH_MESH_MAX_FACE_DEGREE);
+        for (uint32_t c = b; c < e; c++)
+            if (m->corner_vertex[c] >= m->vertex_count)
+                return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT,
+                                     "mesh %zu: face %zu corner %u: vertex index %u out of range "
+                                     "(%zu vertices)",
+                                     id, f, c - b, m->corner_vertex[c], m->vertex_count);
+    }
+    if (m->face_offsets[m->face_count] != m->corner_count)
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT,
+                             "mesh %zu: face_offsets[%zu] is %u but corner_count is %zu", id,
+                             m->face_count, m->face_offsets[m->face_count], m->corner_count);
+    return PH_OK;
+}
+
+ph_status ph_scene_add_mesh(ph_scene *scene, const ph_mesh *mesh, uint32_t *mesh_id, ph_error *err)
+{
+    if (!scene || !mesh)
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "ph_scene_add_mesh: %s is NULL",
+                             scene ? "mesh" : "scene");
+    if (scene->committed)
+        return ph__error_set(err, PH_ERROR_STATE,
+                             "scene is committed; meshes can only be added before ph_scene_commit");
+    const size_t id = scene->mesh_count;
+    if (id >= PH_INDEX_NONE - 1u)
+        return ph__error_set(err, PH_ERROR_LIMIT, "too many meshes in one scene");
+    ph_status st = mesh_validate(mesh, id, err);
+    if (st != PH_OK)
+        return st;
+    size_t faces, corners;
+    if (!ph__add_size(scene->total_faces, mesh->face_count, &faces) || faces >= UINT32_MAX / 2 ||
+        !ph__add_size(scene->total_corners, mesh->corner_count, &corners) ||
+        corners >= PH_INDEX_NONE)
+        return ph__error_set(err, PH_ERROR_LIMIT,
+                             "mesh %zu: the scene would hold more than %u faces or %u corners", id,
+                             (unsigned)(UINT32_MAX / 2), PH_INDEX_NONE - 1u);
+    const ph_allocator *a = &scene->alloc;
+    if (scene->mesh_count == scene->mesh_capacity) {
+        const size_t cap = scene->mesh_capacity ? 2 * scene->mesh_capacity : 4;
+        scene_mesh *grown = ph__realloc_array(a, scene->meshes, scene->mesh_capacity, cap,
+                                              sizeof(scene_mesh));
+        if (!grown)
+            return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "mesh %zu: out of memory", id);
+        scene->meshes = grown;
+        scene->mesh_capacity = cap;
+    }
+    scene_mesh m;
+    memset(&m, 0, sizeof m);
+    m.vertex_count = mesh->vertex_count;
+    m.face_count = mesh->face_count;
+    m.corner_count = mesh->corner_count;
+    m.positions = ph__alloc_array(a, m.vertex_count, 3 * sizeof(float));
+    m.face_offsets = ph__alloc_array(a, m.face_count + 1, sizeof(uint32_t));
+    m.corner_vertex = ph__alloc_array(a, m.corner_count, sizeof(uint32_t));
+    if (!m.positions || !m.face_offsets || !m.corner_vertex) {
+        mesh_free(a, &m);
+        return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "mesh %zu: out of memory copying it", id);
+    }
+    if (m.vertex_count)
+        memcpy(m.positions, mesh->positions, m.vertex_count * 3 * sizeof(float));
+    if (m.face_count)
+        memcpy(m.face_offsets, mesh->face_offsets, (m.face_count + 1) * sizeof(uint32_t));
+    else
+        m.face_offsets[0] = 0;
+    if (m.corner_count)
+        memcpy(m.corner_vertex, mesh->corner_vertex, m.corner_count * sizeof(uint32_t));
+    scene->meshes[scene->mesh_count++] = m;
+    scene->total_faces = faces;
+    scene->total_corners = corners;
+    if (mesh_id)
+        *mesh_id = (uint32_t)id;
+    return PH_OK;
+}
+
+ph_status ph_scene_commit(ph_scene *scene, ph_error *err)
+{
+    if (!scene)
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "ph_scene_commit: scene is NULL");
+    if (scene->committed)
+        return PH_OK;
+    const ph_allocator *a = &scene->alloc;
+    ph_scene_stats st;
+    memset(&st, 0, sizeof st);
+    st.mesh_count = scene->mesh_count;
+    st.face_count = scene->total_faces;
+    st.first_degenerate_mesh = PH_INDEX_NONE;
+    st.first_degenerate_face = PH_INDEX_NONE;
+    ph_bvh_source *src = ph__alloc_array(a, scene->total_faces, sizeof *src);
+    if (!src)
+        return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory committing %zu faces",
+                             scene->total_faces);
+    size_t n = 0;
+    for (size_t mi = 0; mi < scene->mesh_count; mi++) {
+        const scene_mesh *m = &scene->meshes[mi];
+        for (size_t f = 0; f < m->face_count; f++) {
+            const uint32_t b = m->face_offsets[f];
+            const size_t degree = m->face_offsets[f + 1] - b;
+            double nd[3];
+            if (ph__polygon_has_zero_area_indexed(m->positions, m->corner_vertex + b, degree, nd)) {
+                if (st.degenerate_count++ == 0) {
+                    st.first_degenerate_mesh = (uint32_t)mi;
+                    st.first_degenerate_face = (uint32_t)f;
+                }
+                continue;
+            }
+            ph_bvh_source *s = &src[n++];
+            s->pos = m->positions;
+            s->idx = m->corner_vertex + b;
+            s->degree = (uint32_t)degree;
+            s->mesh_id = (uint32_t)mi;
+            s->face_id = (uint32_t)f;
+            const double len = sqrt(nd[0] * nd[0] + nd[1] * nd[1] + nd[2] * nd[2]);
+            for (int k = 0; k < 3; k++)
+                s->ng[k] = (float)(nd[k] / len);
+            if (degree == 3)
+                st.triangle_count++;
+            else if (degree == 4)
+                st.quad_count++;
+            else
+                st.polygon_count++;
+        }
+    }
+    ph_bvh_params params;
+    params.quality = scene->quality;
+    params.thread_count = scene->thread_count;
+    ph_status status = ph__bvh_build(&scene->bvh, src, n, &params, a, err);
+    ph__free(a, src, scene->total_faces * sizeof *src);
+    if (status != PH_OK)
+        return status;
+    st.primitive_count = n;
+    st.node_count = scene->bvh.node_count;
+    st.leaf_count = scene->bvh.leaf_count;
+    st.max_depth = scene->bvh.max_depth;
+    st.sah_cost = scene->bvh.sah_cost;
+    size_t bytes = sizeof *scene + scene->mesh_capacity * sizeof(scene_mesh);
+    for (size_t mi = 0; mi < scene->mesh_count; mi++) {
+        const scene_mesh *m = &scene->meshes[mi];
+        bytes += m->vertex_count * 3 * sizeof(float) + (m->face_count + 1 + m->corner_count) * sizeof(uint32_t);
+    }
+    bytes += scene->bvh.node_count * sizeof(ph_bvh_node) + n * sizeof(ph_bvh_prim) +
+             scene->bvh.vert_count * 3 * sizeof(float) + n * 3 * sizeof(float);
+    st.memory_bytes = bytes;
+    scene->stats = st;
+    scene->committed = true;
+    return PH_OK;
+}
+
+ph_status ph_scene_get_stats(const ph_scene *scene, ph_scene_stats *out, ph_error *err)
+{
+    if (!scene || !out)
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "ph_scene_get_stats: %s is NULL",
+                             scene ? "out" : "scene");
+    if (!scene->committed)
+        return ph__error_set(err, PH_ERROR_STATE, "scene is not committed");
+    *out = scene->stats;
+    return PH_OK;
+}
+
+/* ---------------------------------------------------------------- queries */
+
+static void hit_clear(ph_hit *hit)
+{
+    memset(hit, 0, sizeof *hit);
+    hit->t = INFINITY;
+    hit->mesh_id = PH_INDEX_NONE;
+    hit->face_id = PH_INDEX_NONE;
+}
+
+/* Rays that can hit nothing are refused before any traversal: a NaN origin
+ * would otherwise pass every slab test and visit the whole tree. */
+static bool ray_prepare(const ph_scene *scene, const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br)
+{
+    if (!scene || !ray || !scene->committed || scene->bvh.node_count == 0)
+        return false;
+    if (!isfinite(ray->org.x) || !isfinite(ray->org.y) || !isfinite(ray->org.z) ||
+        isnan(ray->tmin) || isnan(ray->tmax) || !(ray->tmin <= ray->tmax))
+        return false;
+    if (!ph__rs_setup(ray, rs))
+        return false;
+    ph__bvh_ray_setup(ray, br);
+    return true;
+}
+
+bool ph_scene_intersect_ex(const ph_scene *scene, const ph_ray *ray, unsigned flags, ph_hit *hit,
+                           ph_trace_stats *stats)
+{
+    ph_rs_ray rs;
+    ph_bvh_ray br;
+    ph_bvh_hit bh;
+    bool found = false;
+    if (ray_prepare(scene, ray, &rs, &br)) {
+        if (flags & PH_TRACE_ANY)
+            found = ph__bvh_any(&scene->bvh, &rs, &br, scene->rule, &bh, stats);
+        else
+            found = ph__bvh_closest(&scene->bvh, &rs, &br, scene->rule, &bh, stats);
+    } else if (stats) {
+        stats->rays++;
+    }
+    if (hit) {
+        if (found)
+            ph__bvh_hit_fill(&scene->bvh, &rs, &bh, hit);
+        else
+            hit_clear(hit);
+    }
+    return found;
+}
+
+bool ph_scene_intersect(const ph_scene *scene, const ph_ray *ray, ph_hit *hit)
+{
+    return ph_scene_intersect_ex(scene, ray, PH_TRACE_CLOSEST, hit, NULL);
+}
+
+bool ph_scene_occluded(const ph_scene *scene, const ph_ray *ray)
+{
+    ph_rs_ray rs;
+    ph_bvh_ray br;
+    if (!ray_prepare(scene, ray, &rs, &br))
+        return false;
+    return ph__bvh_any(&scene->bvh, &rs, &br, scene->rule, NULL, NULL);
+}
+
+size_t ph_scene_intersect_all(const ph_scene *scene, const ph_ray *ray, ph_hit *hits,
+                              size_t capacity, size_t *count)
+{
+    ph_rs_ray rs;
+    ph_bvh_ray br;
+    size_t total = 0;
+    if (!hits)
+        capacity = 0;
+    if (ray_prepare(scene, ray, &rs, &br)) {
+        total = ph__bvh_all(&scene->bvh, &rs, &br, scene->rule, hits, capacity);
+    }
+    if (count)
+        *count = total;
+    return total;
+}
+
+static int batch_threads(const ph_scene *scene, int thread_count)
+{
+    if (thread_count > 0)
+        return thread_count;
+    if (scene && scene->thread_count > 0)
+        return scene->thread_count;
+#if defined(PH_HAVE_OPENMP)
+    return omp_get_max_threads();
+#else
+    return 1;
+#endif
+}
+
+void ph_scene_intersect_batch(const ph_scene *scene, const ph_ray *rays, size_t count, ph_hit *hits,
+                              int thread_count)
+{
+    if (!hits || count == 0)
+        return;
+    if (!rays) {
+        for (size_t i = 0; i < count; i++)
+            hit_clear(&hits[i]);
+        return;
+    }
+    const int threads = batch_threads(scene, thread_count);
+    const ptrdiff_t n = (ptrdiff_t)count;
+    (void)threads;
+#if defined(PH_HAVE_OPENMP)
+#  pragma omp parallel for schedule(static, PH_BATCH_CHUNK) num_threads(threads) \
+      if(n >= PH_BATCH_MIN_PARALLEL && threads > 1) default(none) shared(scene, rays, hits, n)
+#endif
+    for (ptrdiff_t i = 0; i < n; i++)
+        ph_scene_intersect(scene, &rays[i], &hits[i]);
+}
+
+void ph_scene_occluded_batch(const ph_scene *scene, const ph_ray *rays, size_t count,
+                             uint8_t *occluded, int thread_count)
+{
+    if (!occluded || count == 0)
+        return;
+    if (!rays) {
+        memset(occluded, 0, count);
+        return;
+    }
+    const int threads = batch_threads(scene, thread_count);
+    const ptrdiff_t n = (ptrdiff_t)count;
+    (void)threads;
+#if defined(PH_HAVE_OPENMP)
+#  pragma omp parallel for schedule(static, PH_BATCH_CHUNK) num_threads(threads) \
+      if(n >= PH_BATCH_MIN_PARALLEL && threads > 1) default(none) shared(scene, rays, occluded, n)
+#endif
+    for (ptrdiff_t i = 0; i < n; i++)
+        occluded[i] = ph_scene_occluded(scene, &rays[i]) ? 1u : 0u;
+}
