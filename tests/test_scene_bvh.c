@@ -1,0 +1,242 @@
+/*
+ * test_scene_bvh.c - the BVH changes nothing but speed: on many random rays,
+ * closest hit, any hit and all-hit lists equal a brute-force loop over every
+ * face running the same ray-space kernel, for triangles, quads, concave quads,
+ * hexagons, self-intersecting stars and triangle soups, for both fill rules
+ * and every build quality.
+ */
+#include "scene_meshes.h"
+
+#include "accel/bvh.h"
+
+/* Random pentagrams {5/2}: self-intersecting, so even-odd and nonzero differ
+ * in their centre. */
+static void tm_stars(tm_mesh *m, int n, unsigned long long seed)
+{
+    tm_init(m);
+    for (int i = 0; i < n; i++) {
+        const double c[3] = { test_rng_uniform(&seed, -1, 1), test_rng_uniform(&seed, -1, 1),
+                              test_rng_uniform(&seed, -1, 1) };
+        const double a = test_rng_uniform(&seed, 0, 3.14159), b = test_rng_uniform(&seed, 0, 3.14159);
+        /* An orthonormal pair spanning the star's plane. */
+        const double e1[3] = { cos(a), sin(a), 0 };
+        const double e2[3] = { -sin(a) * cos(b), cos(a) * cos(b), sin(b) };
+        uint32_t v[5];
+        for (int q = 0; q < 5; q++) {
+            const double ang = 2 * 3.14159265358979 * (2 * q % 5) / 5.0, r = 0.3;
+            v[q] = tm_vertex(m, (float)(c[0] + r * (cos(ang) * e1[0] + sin(ang) * e2[0])),
+                             (float)(c[1] + r * (cos(ang) * e1[1] + sin(ang) * e2[1])),
+                             (float)(c[2] + r * (cos(ang) * e1[2] + sin(ang) * e2[2])));
+        }
+        tm_face(m, v, 5);
+    }
+}
+
+typedef struct mismatch_counts {
+    int closest, any, all, capped, hits;
+} mismatch_counts;
+
+static void compare_scene(const tm_mesh *const *meshes, size_t count, ph_fill_rule rule,
+                          ph_build_quality quality, int rays, unsigned long long seed,
+                          mismatch_counts *mc)
+{
+    ph_scene_options opt;
+    memset(&opt, 0, sizeof opt);
+    opt.rule = rule;
+    opt.quality = quality;
+    ph_scene *scene = NULL;
+    ph_error err = { 0 };
+    CHECK_EQ_INT(ph_scene_create(&opt, &scene, &err), PH_OK);
+    for (size_t i = 0; i < count; i++) {
+        const ph_mesh pm = tm_view(meshes[i]);
+        uint32_t id = 99;
+        CHECK_EQ_INT(ph_scene_add_mesh(scene, &pm, &id, &err), PH_OK);
+        CHECK_EQ_INT(id, i);
+    }
+    CHECK_EQ_INT(ph_scene_commit(scene, &err), PH_OK);
+    const bf_scene bf = { meshes, count, rule };
+    enum { CAP = 512 };
+    static ph_hit ref[CAP], got[CAP];
+    for (int i = 0; i < rays; i++) {
+        const ph_ray r = tm_random_ray(&seed, 4.0f);
+        const size_t nb = bf_all(&bf, &r, ref, CAP);
+        ph_hit h;
+        const bool hit = ph_scene_intersect(scene, &r, &h);
+        mc->hits += hit;
+        if (hit != (nb > 0)) {
+            mc->closest++;
+        } else if (hit) {
+            bool same = h.t == ref[0].t && h.mesh_id == ref[0].mesh_id &&
+                        h.face_id == ref[0].face_id && h.winding == ref[0].winding;
+            const size_t deg = meshes[h.mesh_id]->off[h.face_id + 1] - meshes[h.mesh_id]->off[h.face_id];
+            if (deg == 3)
+                same = same && h.u == ref[0].u && h.v == ref[0].v && h.fan == 0;
+            if (!same)
+                mc->closest++;
+        } else if (!(h.t == INFINITY && h.mesh_id == PH_INDEX_NONE && h.face_id == PH_INDEX_NONE)) {
+            mc->closest++;
+        }
+        if (ph_scene_occluded(scene, &r) != (nb > 0))
+            mc->any++;
+        size_t total = 0;
+        const size_t na = ph_scene_intersect_all(scene, &r, got, CAP, &total);
+        if (na != nb || total != nb) {
+            mc->all++;
+        } else {
+            for (size_t j = 0; j < na && j < CAP; j++)
+                if (got[j].t != ref[j].t || got[j].mesh_id != ref[j].mesh_id ||
+                    got[j].face_id != ref[j].face_id || got[j].winding != ref[j].winding) {
+                    mc->all++;
+                    break;
+                }
+        }
+        /* With a small buffer: the true count, and the nearest hits first. */
+        ph_hit two[2];
+        const size_t nc = ph_scene_intersect_all(scene, &r, two, 2, NULL);
+        if (nc != nb)
+            mc->capped++;
+        for (size_t j = 0; j < nb && j < 2; j++)
+            if (two[j].t != ref[j].t || two[j].face_id != ref[j].face_id || two[j].mesh_id != ref[j].mesh_id)
+                mc->capped++;
+    }
+    ph_scene_destroy(scene);
+}
+
+static void run_set(const char *name, const tm_mesh *const *meshes, size_t count, int rays)
+{
+    const ph_fill_rule rules[2] = { PH_RULE_EVEN_ODD, PH_RULE_NONZERO };
+    const ph_build_quality qs[3] = { PH_BUILD_QUALITY_DEFAULT, PH_BUILD_QUALITY_FAST,
+                                     PH_BUILD_QUALITY_HIGH };
+    for (int r = 0; r < 2; r++)
+        for (int q = 0; q < 3; q++) {
+            mismatch_counts mc = { 0, 0, 0, 0, 0 };
+            compare_scene(meshes, count, rules[r], qs[q], rays, 1000u + (unsigned)(r * 3 + q), &mc);
+            if (mc.closest || mc.any || mc.all || mc.capped)
+                fprintf(stderr, "%s rule %d quality %d: %d closest, %d any, %d all, %d capped mismatches\n",
+                        name, r, q, mc.closest, mc.any, mc.all, mc.capped);
+            CHECK_EQ_INT(mc.closest, 0);
+            CHECK_EQ_INT(mc.any, 0);
+            CHECK_EQ_INT(mc.all, 0);
+            CHECK_EQ_INT(mc.capped, 0);
+            /* The rays must exercise hits, not only misses. */
+            CHECK(mc.hits > rays / 10);
+        }
+}
+
+static void test_triangle_sphere(void)
+{
+    tm_mesh m;
+    tm_uv_sphere(&m, 24, 40, 1.0f);
+    const tm_mesh *set[1] = { &m };
+    run_set("uv sphere", set, 1, 1500);
+    tm_free(&m);
+}
+
+static void test_quads_and_concave_quads(void)
+{
+    tm_mesh torus, cube, darts;
+    tm_torus(&torus, 40, 20, 0.8f, 0.3f, 0);
+    tm_cube(&cube, 7, 0);
+    tm_cube(&darts, 6, 1);
+    const tm_mesh *set[3] = { &torus, &cube, &darts };
+    run_set("quads", set, 1, 800);
+    run_set("cube", set + 1, 1, 800);
+    run_set("darts", set + 2, 1, 800);
+    tm_free(&torus);
+    tm_free(&cube);
+    tm_free(&darts);
+}
+
+static void test_hexagons(void)
+{
+    tm_mesh tri, hex;
+    tm_octa_sphere(&tri, 8);
+    tm_dual(&tri, &hex);
+    const tm_mesh *set[1] = { &hex };
+    run_set("hexagons", set, 1, 1000);
+    tm_free(&tri);
+    tm_free(&hex);
+}
+
+static void test_soup_and_stars(void)
+{
+    tm_mesh soup, stars;
+    tm_soup(&soup, 3000, 5);
+    tm_stars(&stars, 400, 6);
+    const tm_mesh *set[2] = { &soup, &stars };
+    run_set("soup", set, 1, 1000);
+    run_set("stars", set + 1, 1, 1000);
+    tm_free(&soup);
+    tm_free(&stars);
+}
+
+/* Several meshes in one scene, overlapping each other: ids and the tie rule. */
+static void test_mixed_scene(void)
+{
+    tm_mesh a, b, c, d, e;
+    tm_uv_sphere(&a, 12, 20, 0.9f);
+    tm_torus(&b, 30, 12, 0.7f, 0.25f, 1);
+    tm_cube(&c, 4, 1);
+    tm_soup(&d, 500, 9);
+    tm_cube(&e, 4, 0); /* coincides with c's outer vertices: exact ties between meshes */
+    const tm_mesh *set[5] = { &a, &b, &c, &d, &e };
+    run_set("mixed", set, 5, 600);
+    tm_free(&a);
+    tm_free(&b);
+    tm_free(&c);
+    tm_free(&d);
+    tm_free(&e);
+}
+
+/* The cost counters count work and do not change the answer; a BVH over a
+ * large mesh tests far fewer faces per ray than there are faces. */
+static void test_trace_stats(void)
+{
+    tm_mesh m;
+    tm_uv_sphere(&m, 64, 128, 1.0f);
+    ph_scene *scene = NULL;
+    CHECK_EQ_INT(ph_scene_create(NULL, &scene, NULL), PH_OK);
+    const ph_mesh pm = tm_view(&m);
+    CHECK_EQ_INT(ph_scene_add_mesh(scene, &pm, NULL, NULL), PH_OK);
+    CHECK_EQ_INT(ph_scene_commit(scene, NULL), PH_OK);
+    ph_trace_stats st;
+    memset(&st, 0, sizeof st);
+    unsigned long long seed = 3;
+    int differ = 0;
+    const int rays = 2000;
+    for (int i = 0; i < rays; i++) {
+        const ph_ray r = tm_random_ray(&seed, 4.0f);
+        ph_hit h1, h2, h3;
+        const bool a = ph_scene_intersect(scene, &r, &h1);
+        const bool b = ph_scene_intersect_ex(scene, &r, PH_TRACE_CLOSEST, &h2, &st);
+        const bool c = ph_scene_intersect_ex(scene, &r, PH_TRACE_ANY, &h3, &st);
+        differ += a != b || memcmp(&h1, &h2, sizeof h1) != 0 || c != a;
+    }
+    CHECK_EQ_INT(differ, 0);
+    CHECK_EQ_INT(st.rays, 2 * rays);
+    CHECK(st.nodes_visited >= st.rays / 2);
+    CHECK(st.boxes_tested >= st.nodes_visited);
+    CHECK(st.primitives_tested > 0);
+    CHECK(st.primitives_tested < (uint64_t)st.rays * m.nf / 20);
+    ph_scene_stats ss;
+    CHECK_EQ_INT(ph_scene_get_stats(scene, &ss, NULL), PH_OK);
+    CHECK_EQ_INT(ss.primitive_count, m.nf);
+    CHECK_EQ_INT(ss.triangle_count, m.nf);
+    CHECK(ss.leaf_count >= m.nf / PH_BVH_MAX_LEAF_SIZE);
+    CHECK_EQ_INT(ss.node_count, 2 * ss.leaf_count - 1);
+    CHECK(ss.max_depth < 64);
+    CHECK(ss.sah_cost > 1.0);
+    ph_scene_destroy(scene);
+    tm_free(&m);
+}
+
+int main(void)
+{
+    RUN(test_triangle_sphere);
+    RUN(test_quads_and_concave_quads);
+    RUN(test_hexagons);
+    RUN(test_soup_and_stars);
+    RUN(test_mixed_scene);
+    RUN(test_trace_stats);
+    return test_report();
+}
