@@ -363,6 +363,35 @@ static inline void tm_dual(const tm_mesh *tri, tm_mesh *out)
     free(fill);
 }
 
+/* A planar tiling of n x n convex hexagons (integer vertices, shared by
+ * index; translations (3, 1) and (0, 2)), scaled into about [-1, 1]^2 and
+ * placed on the plane z = 0.25 x + 0.5 y. */
+static inline void tm_hexgrid(tm_mesh *m, int n)
+{
+    tm_init(m);
+    static const int hx[6] = { 0, 2, 3, 2, 0, -1 }, hy[6] = { 0, 0, 1, 2, 2, 1 };
+    const int w = 3 * n + 4, h = 3 * n + 4;
+    uint32_t *map = malloc((size_t)w * (size_t)h * sizeof(uint32_t));
+    for (int i = 0; i < w * h; i++)
+        map[i] = UINT32_MAX;
+    const float scale = 2.0f / (float)(3 * n);
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++) {
+            uint32_t v[6];
+            for (int q = 0; q < 6; q++) {
+                const int x = 3 * i + hx[q] + 1, y = i + 2 * j + hy[q] - n + 1 + n;
+                uint32_t *slot = &map[(size_t)y * (size_t)w + (size_t)x];
+                if (*slot == UINT32_MAX) {
+                    const float fx = (float)x * scale - 1.0f, fy = (float)(y - n) * scale - 0.5f;
+                    *slot = tm_vertex(m, fx, fy, 0.25f * fx + 0.5f * fy);
+                }
+                v[q] = *slot;
+            }
+            tm_face(m, v, 6);
+        }
+    free(map);
+}
+
 /* n random triangles with vertices in [-1, 1]^3. */
 static inline void tm_soup(tm_mesh *m, int n, unsigned long long seed)
 {

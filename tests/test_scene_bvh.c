@@ -149,13 +149,16 @@ static void test_quads_and_concave_quads(void)
 
 static void test_hexagons(void)
 {
-    tm_mesh tri, hex;
+    tm_mesh tri, hex, grid;
     tm_octa_sphere(&tri, 8);
     tm_dual(&tri, &hex);
-    const tm_mesh *set[1] = { &hex };
-    run_set("hexagons", set, 1, 1000);
+    tm_hexgrid(&grid, 12);
+    const tm_mesh *set[2] = { &hex, &grid };
+    run_set("hexagon sphere", set, 1, 1000);
+    run_set("hexagon grid", set + 1, 1, 1000);
     tm_free(&tri);
     tm_free(&hex);
+    tm_free(&grid);
 }
 
 static void test_soup_and_stars(void)

@@ -16,7 +16,16 @@
  * hit, early exit for any hit. The ray-box slab test is made conservative as in
  * Ize, "Robust BVH Ray Traversal" (JCGT 2(2), 2013): the exit distance is
  * scaled by 1 + 2 gamma(3), which bounds the rounding of the slab arithmetic,
- * so a box never culls a ray that really meets it. Leaves run the shared
+ * so a box never culls a ray that really meets it. The leaf test decides on
+ * rounded ray-space coordinates, though, and may accept a ray that misses the
+ * exact face by a few ulps of |p - org| (and of |p|); a box must not cull those
+ * either, or a ray through a shared edge on a box boundary could escape. So
+ * the boxes are padded at build by a few ulps of their coordinates, and each
+ * slab distance t is widened by PH_BVH_PROJ_SLACK t |d| / |d_axis|, which is
+ * the parameter shift of a box grown by that error at distance t. Likewise
+ * the leaf's t carries rounding, so boxes are culled against the best hit only
+ * beyond a small relative slack: the closest hit is the exact minimum over the
+ * faces, ties broken by (mesh, face), whatever the tree. Leaves run the shared
  * watertight ray-space kernel (geom/ray_space.h) on triangles, quads and n-gons
  * natively.
  */
@@ -368,6 +377,17 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
     if (!out->nodes || !out->prims || !out->verts || !out->normals)
         goto oom;
     compact(tmp, out->nodes, &leaves, &depth, &sah);
+    for (size_t i = 0; i < node_count; i++) {
+        ph_bvh_node *nd = &out->nodes[i];
+        float m = 0.0f;
+        for (int k = 0; k < 3; k++)
+            m = fmaxf(m, fmaxf(fabsf(nd->lo[k]), fabsf(nd->hi[k])));
+        const float pad = m * PH_BVH_BOX_PAD_REL;
+        for (int k = 0; k < 3; k++) {
+            nd->lo[k] -= pad;
+            nd->hi[k] += pad;
+        }
+    }
     out->leaf_count = leaves;
     out->max_depth = depth;
     out->sah_cost = sah;
@@ -408,8 +428,13 @@ void ph__bvh_ray_setup(const ph_ray *ray, ph_bvh_ray *br)
     br->org[0] = ray->org.x;
     br->org[1] = ray->org.y;
     br->org[2] = ray->org.z;
-    for (int a = 0; a < 3; a++)
+    const float dmax = fmaxf(fabsf(d[0]), fmaxf(fabsf(d[1]), fabsf(d[2])));
+    for (int a = 0; a < 3; a++) {
         br->inv[a] = 1.0f / d[a]; /* +-0 gives +-inf, which the slab test expects */
+        /* A ray parallel to a slab projects that axis exactly up to the one
+         * subtraction that the box padding covers: no widening there. */
+        br->slack[a] = d[a] != 0.0f ? PH_BVH_PROJ_SLACK * dmax * fabsf(br->inv[a]) : 0.0f;
+    }
 }
 
 /* Conservative slab test against [tmin, tmax]. The near plane of each slab is
@@ -422,8 +447,10 @@ static inline bool slab(const ph_bvh_ray *br, const ph_bvh_node *nd, float tmin,
     float tn = tmin, tf = INFINITY;
     for (int a = 0; a < 3; a++) {
         const bool neg = signbit(br->inv[a]);
-        const float t0 = ((neg ? nd->hi[a] : nd->lo[a]) - br->org[a]) * br->inv[a];
-        const float t1 = ((neg ? nd->lo[a] : nd->hi[a]) - br->org[a]) * br->inv[a];
+        float t0 = ((neg ? nd->hi[a] : nd->lo[a]) - br->org[a]) * br->inv[a];
+        float t1 = ((neg ? nd->lo[a] : nd->hi[a]) - br->org[a]) * br->inv[a];
+        t0 -= fabsf(t0) * br->slack[a];
+        t1 += fabsf(t1) * br->slack[a];
         tn = t0 > tn ? t0 : tn;
         tf = t1 < tf ? t1 : tf;
     }
@@ -519,7 +546,9 @@ static inline size_t traverse(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_
     size_t sp = 0;
     uint32_t cur = 0;
     float tn;
-    if (!slab(br, &nodes[0], rs.tmin, rs.tmax, &tn))
+    const float cull_tmin = rs.tmin - fabsf(rs.tmin) * PH_BVH_CULL_SLACK;
+    float cull_tmax = rs.tmax + fabsf(rs.tmax) * PH_BVH_CULL_SLACK;
+    if (!slab(br, &nodes[0], cull_tmin, cull_tmax, &tn))
         goto done;
     for (;;) {
         const ph_bvh_node *nd = &nodes[cur];
@@ -541,6 +570,7 @@ static inline size_t traverse(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_
                         hits[0] = h;
                         found = 1;
                         rs.tmax = h.t; /* closed interval: ties still reach the leaves */
+                        cull_tmax = h.t + fabsf(h.t) * PH_BVH_CULL_SLACK;
                     }
                 } else {
                     /* Keep the `capacity` nearest in order; count them all. */
@@ -563,8 +593,8 @@ static inline size_t traverse(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_
         } else {
             const uint32_t l = nd->first;
             float tl, tr;
-            const bool hl = slab(br, &nodes[l], rs.tmin, rs.tmax, &tl);
-            const bool hr = slab(br, &nodes[l + 1], rs.tmin, rs.tmax, &tr);
+            const bool hl = slab(br, &nodes[l], cull_tmin, cull_tmax, &tl);
+            const bool hr = slab(br, &nodes[l + 1], cull_tmin, cull_tmax, &tr);
             boxes += 2;
             if (hl && hr) {
                 if (tr < tl) {
@@ -593,7 +623,7 @@ static inline size_t traverse(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_
             if (sp == 0)
                 goto done;
             sp--;
-            if (stack[sp].tnear <= rs.tmax) {
+            if (stack[sp].tnear <= cull_tmax) {
                 cur = stack[sp].node;
                 break;
             }

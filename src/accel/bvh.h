@@ -35,6 +35,9 @@
 #define PH_BVH_SAH_DEPTH_LIMIT 64    /* deeper than this, split at the object median */
 #define PH_BVH_STACK_SIZE 128        /* > SAH depth limit + log2(2^32) median levels */
 #define PH_BVH_TASK_MIN_PRIMS 4096   /* smaller subtrees are built by one task */
+#define PH_BVH_BOX_PAD_REL 0x1p-20f  /* node boxes grow by this times their largest |coordinate| */
+#define PH_BVH_PROJ_SLACK 0x1p-20f   /* leaf projection error bound, relative to |p - org| */
+#define PH_BVH_CULL_SLACK 0x1p-16f   /* boxes are culled only beyond t (1 + this) of the best hit */
 
 /* A node. Inner: count == 0 and children at first, first + 1. Leaf: count > 0
  * primitives starting at prims[first]. */
@@ -94,6 +97,7 @@ void ph__bvh_free(ph_bvh *bvh, const ph_allocator *a);
 typedef struct ph_bvh_ray {
     float org[3];
     float inv[3];  /* 1 / dir per axis (+-inf for a zero component) */
+    float slack[3];/* relative widening of the slab distances per axis, see bvh.c */
 } ph_bvh_ray;
 
 void ph__bvh_ray_setup(const ph_ray *ray, ph_bvh_ray *br);
