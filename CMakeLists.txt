@@ -9,6 +9,7 @@ option(PH_WERROR         "Treat warnings in src/ as errors"           OFF)
 option(PH_SANITIZE       "Build with address and undefined sanitizers" OFF)
 option(PH_FORCE_SCALAR   "Never select SIMD kernels at run time"      OFF)
 option(PH_USE_OPENMP     "Use OpenMP for batch queries and builds"    ON)
+option(PH_BUILD_BENCH    "Build the benchmark programs in bench/"     ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -105,6 +106,13 @@ if(PH_BUILD_TOOLS)
   target_compile_options(polyhit_cli PRIVATE -Wall -Wextra -Wshadow -Wvla ${PH_FP_FLAGS})
   target_link_libraries(polyhit_cli PRIVATE polyhit_static)
   install(TARGETS polyhit_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
+# Benchmarks are programs, never tests: they print timings and assert nothing.
+if(PH_BUILD_BENCH)
+  add_executable(bench_scene bench/bench_scene.c)
+  target_compile_options(bench_scene PRIVATE -Wall -Wextra ${PH_FP_FLAGS})
+  target_link_libraries(bench_scene PRIVATE polyhit_static)
 endif()
 
 # Installation: headers, libraries, pkg-config file, CMake package.

@@ -36,6 +36,14 @@
 #include <math.h>
 #include <string.h>
 
+/* The traversal loops inline the leaf kernel, whose size puts it just past
+ * the compiler's own inlining limits. */
+#if defined(__GNUC__)
+#  define PH_FLATTEN __attribute__((flatten))
+#else
+#  define PH_FLATTEN
+#endif
+
 #if defined(PH_HAVE_OPENMP)
 #  include <omp.h>
 #  define PH_OMP(x) _Pragma(#x)
@@ -639,19 +647,19 @@ done:
     return found;
 }
 
-bool ph__bvh_closest(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
+PH_FLATTEN bool ph__bvh_closest(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
                      ph_fill_rule rule, ph_bvh_hit *hit, ph_trace_stats *stats)
 {
     return traverse(bvh, rs, br, rule, MODE_CLOSEST, hit, NULL, 0, stats) != 0;
 }
 
-bool ph__bvh_any(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
+PH_FLATTEN bool ph__bvh_any(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
                  ph_fill_rule rule, ph_bvh_hit *hit, ph_trace_stats *stats)
 {
     return traverse(bvh, rs, br, rule, MODE_ANY, hit, NULL, 0, stats) != 0;
 }
 
-size_t ph__bvh_all(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
+PH_FLATTEN size_t ph__bvh_all(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
                    ph_fill_rule rule, ph_hit *hits, size_t capacity)
 {
     return traverse(bvh, rs, br, rule, MODE_ALL, NULL, hits, capacity, NULL);
