@@ -283,7 +283,7 @@ ph_status ph__builder_vertex_color(ph__mesh_builder *b, const float rgb[3])
 
 ph_status ph__builder_normal(ph__mesh_builder *b, float x, float y, float z)
 {
-    if (b->normals.count / 3 >= PH__MESH_MAX_COUNT)
+    if (b->normals.count >= PH__MESH_MAX_COUNT)
         return builder_limit(b, "normals");
     float *p = ph__array_grow(&b->alloc, &b->normals, 3 * sizeof(float), 1);
     if (!p)
@@ -296,7 +296,7 @@ ph_status ph__builder_normal(ph__mesh_builder *b, float x, float y, float z)
 
 ph_status ph__builder_uv(ph__mesh_builder *b, float u, float v)
 {
-    if (b->uvs.count / 2 >= PH__MESH_MAX_COUNT)
+    if (b->uvs.count >= PH__MESH_MAX_COUNT)
         return builder_limit(b, "texture coordinates");
     float *p = ph__array_grow(&b->alloc, &b->uvs, 2 * sizeof(float), 1);
     if (!p)
@@ -459,7 +459,7 @@ ph_status ph__builder_finish(ph__mesh_builder *b, ph_mesh *out)
      * them pass for per-vertex attributes (a NULL corner array means that). */
     if (!b->has_corner_normal && b->normals.count != b->positions.count)
         ph__array_free(a, &b->normals, 3 * sizeof(float));
-    if (!b->has_corner_uv && b->uvs.count / 2 != b->positions.count / 3)
+    if (!b->has_corner_uv && b->uvs.count != b->positions.count)
         ph__array_free(a, &b->uvs, 2 * sizeof(float));
     if (!ph__array_shrink(a, &b->positions, 3 * sizeof(float)) ||
         !ph__array_shrink(a, &b->vertex_colors, 3 * sizeof(float)) ||
@@ -478,17 +478,17 @@ ph_status ph__builder_finish(ph__mesh_builder *b, ph_mesh *out)
         return ph__builder_oom(b);
     }
     memset(out, 0, sizeof *out);
-    out->vertex_count = b->positions.count / 3;
+    out->vertex_count = b->positions.count;
     out->positions = b->positions.data;
     out->vertex_colors = b->vertex_colors.data;
     out->face_count = b->face_offsets.count - 1;
     out->face_offsets = b->face_offsets.data;
     out->corner_count = b->corner_vertex.count;
     out->corner_vertex = b->corner_vertex.data;
-    out->normal_count = b->normals.count / 3;
+    out->normal_count = b->normals.count;
     out->normals = b->normals.data;
     out->corner_normal = b->corner_normal.data;
-    out->uv_count = b->uvs.count / 2;
+    out->uv_count = b->uvs.count;
     out->uvs = b->uvs.data;
     out->corner_uv = b->corner_uv.data;
     out->face_colors = b->face_colors.data;

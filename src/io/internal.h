@@ -133,8 +133,8 @@ ph__quoted ph__quote(const char *tok, size_t len);
 typedef struct ph__mesh_builder {
     ph_allocator alloc;       /* the options' hooks, copied into the mesh */
     ph__source  *src;         /* for the messages */
-    ph__array positions;      /* float[3] */
-    ph__array vertex_colors;  /* float[3]; active when data != NULL or count > 0 */
+    ph__array positions;      /* elements of float[3]; counts are in elements */
+    ph__array vertex_colors;  /* float[3], once has_vertex_colors */
     bool      has_vertex_colors;
     ph__array face_offsets;   /* uint32; starts with the 0 of face 0 */
     ph__array corner_vertex;  /* uint32 */
@@ -193,7 +193,7 @@ static inline size_t ph__builder_open_degree(const ph__mesh_builder *b)
 }
 static inline size_t ph__builder_vertex_count(const ph__mesh_builder *b)
 {
-    return b->positions.count / 3;
+    return b->positions.count;
 }
 static inline size_t ph__builder_face_count(const ph__mesh_builder *b)
 {

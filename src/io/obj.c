@@ -92,10 +92,10 @@ static ph_status read_corner(obj_reader *r, const char *tok, size_t len)
     ph_status st = resolve(&r->src, parts[0], lens[0], ph__builder_vertex_count(&r->b), "face",
                            "vertices", &v);
     if (st == PH_OK && n >= 2 && lens[1] > 0)
-        st = resolve(&r->src, parts[1], lens[1], r->b.uvs.count / 2, "texture coordinate",
+        st = resolve(&r->src, parts[1], lens[1], r->b.uvs.count, "texture coordinate",
                      "texture coordinates", &vt);
     if (st == PH_OK && n == 3)
-        st = resolve(&r->src, parts[2], lens[2], r->b.normals.count / 3, "normal", "normals",
+        st = resolve(&r->src, parts[2], lens[2], r->b.normals.count, "normal", "normals",
                      &vn);
     if (st != PH_OK)
         return st;

@@ -41,7 +41,7 @@ static ph_status weld_corner(stl_reader *r, const float p[3])
         if ((st = ph__builder_vertex(&r->b, key[0], key[1], key[2])) != PH_OK)
             return st;
         if (!ph__map_insert(&r->b.alloc, &r->weld, h, v)) {
-            r->b.positions.count -= 3;
+            r->b.positions.count -= 1;
             return ph__builder_oom(&r->b);
         }
     }
