@@ -39,6 +39,7 @@ typedef struct ply_element {
     uint64_t    count;
     size_t      first;      /* index of its first property */
     size_t      props;      /* number of properties */
+    size_t      line;       /* header line that declares it, for messages */
 } ply_element;
 
 typedef enum ply_format { PLY_ASCII, PLY_LE, PLY_BE } ply_format;
@@ -170,6 +171,7 @@ static ph_status parse_header(ply_reader *r)
             el->count = (uint64_t)count;
             el->first = r->props.count;
             el->props = 0;
+            el->line = r->src.line;
         } else if (ph__token_is(tok, len, "property")) {
             if (!el)
                 return ph__source_error(&r->src, PH_ERROR_PARSE, "'property' before any 'element'");
@@ -512,6 +514,7 @@ static ph_status check_counts(ply_reader *r, size_t *faces)
 {
     const ply_element *els = r->elements.data;
     const uint64_t left = (uint64_t)(r->text.end - r->text.p) + (r->format == PLY_ASCII);
+    const size_t header_end_line = r->src.line;
     uint64_t need = 0;
     bool seen_vertex = false, seen_face = false;
     *faces = 0;
@@ -520,6 +523,7 @@ static ph_status check_counts(ply_reader *r, size_t *faces)
         const uint64_t per = min_instance_bytes(r, el);
         const bool vertex = ph__token_is(el->name, el->name_len, "vertex");
         const bool face = ph__token_is(el->name, el->name_len, "face");
+        r->src.line = el->line;
         if ((vertex || face) && el->count > PH__MESH_MAX_COUNT)
             return ph__source_error(&r->src, PH_ERROR_LIMIT, "%llu %s (at most %zu)",
                                     (unsigned long long)el->count, vertex ? "vertices" : "faces",
@@ -543,6 +547,7 @@ static ph_status check_counts(ply_reader *r, size_t *faces)
                                     (unsigned long long)(left - (r->format == PLY_ASCII)));
         need += el->count * per;
     }
+    r->src.line = header_end_line;
     return PH_OK;
 }
 
