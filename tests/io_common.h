@@ -22,7 +22,7 @@ typedef struct counting_alloc {
  * back can be checked. */
 #define CA_HEADER 16
 
-static void *ca_alloc(void *user, size_t size)
+static inline void *ca_alloc(void *user, size_t size)
 {
     counting_alloc *c = user;
     if (++c->calls == c->fail_at)
@@ -36,7 +36,7 @@ static void *ca_alloc(void *user, size_t size)
     return p + CA_HEADER;
 }
 
-static void ca_free(void *user, void *ptr, size_t size)
+static inline void ca_free(void *user, void *ptr, size_t size)
 {
     counting_alloc *c = user;
     if (!ptr)
@@ -52,7 +52,7 @@ static void ca_free(void *user, void *ptr, size_t size)
     free(p);
 }
 
-static void *ca_realloc(void *user, void *ptr, size_t old_size, size_t new_size)
+static inline void *ca_realloc(void *user, void *ptr, size_t old_size, size_t new_size)
 {
     counting_alloc *c = user;
     if (++c->calls == c->fail_at)
@@ -74,7 +74,7 @@ static void *ca_realloc(void *user, void *ptr, size_t old_size, size_t new_size)
     return q + CA_HEADER;
 }
 
-static ph_allocator ca_hooks(counting_alloc *c, int with_realloc)
+static inline ph_allocator ca_hooks(counting_alloc *c, int with_realloc)
 {
     ph_allocator a;
     a.alloc_fn = ca_alloc;
@@ -84,7 +84,7 @@ static ph_allocator ca_hooks(counting_alloc *c, int with_realloc)
     return a;
 }
 
-static int mesh_is_zero(const ph_mesh *m)
+static inline int mesh_is_zero(const ph_mesh *m)
 {
     static const ph_mesh zero;
     return memcmp(m, &zero, sizeof zero) == 0;
@@ -97,7 +97,7 @@ typedef ph_status (*loader_fn)(const void *, size_t, const ph_mesh_load_options 
  * until the load succeeds: every failure must be a clean PH_ERROR_OUT_OF_MEMORY
  * with a zeroed mesh and nothing left allocated, and the final success must
  * free exactly what it allocated. Returns the number of failure points seen. */
-static long alloc_sweep(loader_fn load, const void *data, size_t size,
+static inline long alloc_sweep(loader_fn load, const void *data, size_t size,
                         const ph_mesh_load_options *base)
 {
     long points = 0;
@@ -136,7 +136,7 @@ static long alloc_sweep(loader_fn load, const void *data, size_t size,
 }
 
 /* Loads a NUL-terminated text with a file name for the messages. */
-static ph_status load_text(loader_fn load, const char *text, const char *name, ph_mesh *m,
+static inline ph_status load_text(loader_fn load, const char *text, const char *name, ph_mesh *m,
                            ph_error *err)
 {
     ph_mesh_load_options opt;
@@ -148,7 +148,7 @@ static ph_status load_text(loader_fn load, const char *text, const char *name, p
 
 /* Expects the text to fail with status st and a formatted message containing
  * `want` (e.g. "t.obj:3: face index 9 out of range"); the mesh must be zeroed. */
-static void expect_error(loader_fn load, const char *text, ph_status st, const char *want)
+static inline void expect_error(loader_fn load, const char *text, ph_status st, const char *want)
 {
     ph_mesh m;
     ph_error err;
