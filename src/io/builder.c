@@ -379,6 +379,13 @@ ph_status ph__builder_face_color(ph__mesh_builder *b, const float rgb[3])
     return PH_OK;
 }
 
+/* Names are kept as C strings: a NUL byte in the file ends them there. */
+static size_t name_length(const char *name, size_t len)
+{
+    const char *nul = memchr(name, '\0', len);
+    return nul ? (size_t)(nul - name) : len;
+}
+
 typedef struct name_key {
     const char *s;
     size_t      len;
@@ -394,6 +401,7 @@ static bool material_eq(const void *ctx, uint32_t index, const void *key)
 ph_status ph__builder_material(ph__mesh_builder *b, const char *name, size_t len, uint32_t *index)
 {
     const size_t max = sizeof(((ph_material *)0)->name) - 1;
+    len = name_length(name, len);
     name_key key = { name, len < max ? len : max };
     const uint32_t h = ph__hash_bytes(key.s, key.len);
     uint32_t i = ph__map_find(&b->material_map, h, material_eq, b->materials.data, &key);
@@ -424,6 +432,7 @@ static bool group_eq(const void *ctx, uint32_t index, const void *key)
 
 ph_status ph__builder_use_group(ph__mesh_builder *b, const char *name, size_t len)
 {
+    len = name_length(name, len);
     name_key key = { name, len };
     const uint32_t h = ph__hash_bytes(name, len);
     uint32_t i = ph__map_find(&b->group_map, h, group_eq, b->group_names.data, &key);
