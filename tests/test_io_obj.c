@@ -356,13 +356,13 @@ static void test_alloc_sweep(void)
             ph_error err = { 0 };
             ph_status st = ph_mesh_load_file(PH_TEST_DATA_DIR "/cube.obj", &fopt, &m, &err);
             if (st == PH_OK) {
-                CHECK_EQ_INT(m.material_count, 2); /* the library was read, not lost */
+                CHECK_NEAR(m.face_colors[3 * 5 + 2], 1.0, 0); /* the library was read, not lost */
+                CHECK_NEAR(m.face_colors[3 * 5 + 0], 0.0, 0);
                 ph_mesh_destroy(&m);
                 CHECK_EQ_INT(c.live, 0);
                 break;
             }
-            /* A library lost to a failed allocation is "missing", and the load
-             * goes on; so either the load fails cleanly or it succeeds. */
+            /* A library lost to a failed allocation fails the load too. */
             CHECK_EQ_INT(st, PH_ERROR_OUT_OF_MEMORY);
             CHECK_EQ_INT(c.live, 0);
             CHECK_EQ_INT(c.bad_sizes, 0);

@@ -31,7 +31,11 @@ static void put_bytes(wbuf *b, const void *p, size_t n)
 static void put_u8(wbuf *b, unsigned v) { unsigned char c = (unsigned char)v; put_bytes(b, &c, 1); }
 static void put_i8(wbuf *b, int v) { signed char c = (signed char)v; put_bytes(b, &c, 1); }
 static void put_i16(wbuf *b, int v) { short s = (short)v; put_bytes(b, &s, 2); }
-static void put_u16(wbuf *b, unsigned v) { unsigned short s = (unsigned short)v; put_bytes(b, &s, 2); }
+static void put_u16(wbuf *b, unsigned v)
+{
+    unsigned short s = (unsigned short)v;
+    put_bytes(b, &s, 2);
+}
 static void put_i32(wbuf *b, int v) { put_bytes(b, &v, 4); }
 static void put_u32(wbuf *b, unsigned v) { put_bytes(b, &v, 4); }
 static void put_f32(wbuf *b, float v) { put_bytes(b, &v, 4); }

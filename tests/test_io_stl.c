@@ -89,7 +89,8 @@ static void test_weld(void)
     CHECK_EQ_INT(ph_mesh_load_stl_memory(b, size, NULL, &m, &err), PH_OK);
     CHECK_EQ_INT(m.vertex_count, 41 * 41);
     CHECK_EQ_INT(m.face_count, 2 * 40 * 40);
-    /* the diagonal of the first square: triangle 0 has corners 0 and 2, triangle 1 corners 0 and 1 */
+    /* the diagonal of the first square: corners 0 and 2 of triangle 0 are
+     * corners 0 and 1 of triangle 1 */
     CHECK_EQ_INT(m.corner_vertex[0], m.corner_vertex[3]);
     CHECK_EQ_INT(m.corner_vertex[2], m.corner_vertex[4]);
     int negzero = 0;

@@ -100,8 +100,9 @@ typedef struct ph_mesh_load_options {
  * *out. Reads v (x y z, an optional w ignored, or x y z r g b vertex colours),
  * vt, vn and f of any degree in the forms v, v/vt, v//vn and v/vt/vn, with
  * 1-based or negative (relative) indices that must refer to elements defined
- * earlier in the file; o and g name groups (face_group, group_names; a repeated
- * name is the same group); usemtl selects a material (face_material, and
+ * earlier in the file; o and g name groups (face_group, group_names; the rest of
+ * the line is the name, so "g a b" is the one group "a b"; a repeated name is the
+ * same group; "g" alone is the group "default"); usemtl selects a material (face_material, and
  * face_colors from its Kd) and mtllib reads libraries through opt->mtl_resolve
  * (newmtl and Kd; other statements skipped). A backslash at the end of a line
  * continues it; # starts a comment; CRLF, blank lines and unknown statements
@@ -112,7 +113,7 @@ typedef struct ph_mesh_load_options {
  * Returns PH_OK, or PH_ERROR_PARSE / PH_ERROR_LIMIT / PH_ERROR_OUT_OF_MEMORY /
  * PH_ERROR_INVALID_ARGUMENT with err (may be NULL) naming opt->file_name, the
  * line and the problem, e.g. "bunny.obj:812: face index 57 out of range (40
- * vertices)". On failure *out is zeroed and nothing is allocated. On success
+ * vertices)". On failure *out is zeroed and nothing stays allocated. On success
  * the caller owns *out and frees it with ph_mesh_destroy. *out is overwritten,
  * not freed. data may be NULL only when size is 0; out must not be NULL.
  * Thread safety: reentrant; concurrent calls on different outputs are safe
@@ -191,7 +192,8 @@ PH_API ph_status ph_mesh_load_memory(const void *data, size_t size,
  * one its extension names (.obj .off .ply .stl, case-insensitive), or the one
  * its content shows. opt->file_name is ignored: errors name path. For OBJ
  * files, when opt->mtl_resolve is NULL, mtllib names are read as files relative
- * to the OBJ's directory (a missing library is not an error). Returns
+ * to the OBJ's directory (a library that is missing or unreadable is skipped;
+ * one lost to a failed allocation fails the load). Returns
  * PH_ERROR_IO naming the path and the reason when the file cannot be opened or
  * read or is a directory; otherwise as ph_mesh_load_memory.
  * Ownership, NULL rules and thread safety as ph_mesh_load_obj_memory. */

@@ -240,6 +240,7 @@ typedef struct file_resolver {
     const char   *dir;     /* the OBJ's directory, with its trailing separator */
     size_t        dir_len;
     ph_allocator  alloc;
+    bool          out_of_memory; /* a library was lost to a failed allocation */
 } file_resolver;
 
 static const void *resolve_file(void *user, const char *name, size_t *size)
@@ -252,8 +253,10 @@ static const void *resolve_file(void *user, const char *name, size_t *size)
     if (!ph__add_size(prefix, n, &bytes) || !ph__add_size(bytes, 1, &bytes))
         return NULL;
     char *path = ph__alloc(&r->alloc, bytes);
-    if (!path)
+    if (!path) {
+        r->out_of_memory = true;
         return NULL;
+    }
     memcpy(path, r->dir, prefix);
     memcpy(path + prefix, name, n + 1);
     void *data = NULL;
@@ -262,6 +265,8 @@ static const void *resolve_file(void *user, const char *name, size_t *size)
      * libraries that were never shipped with them. */
     ph_status st = ph__read_file(&r->alloc, path, &data, size, NULL);
     ph__free(&r->alloc, path, bytes);
+    if (st == PH_ERROR_OUT_OF_MEMORY)
+        r->out_of_memory = true;
     if (st != PH_OK)
         return NULL;
     if (!data) /* an empty library: non-NULL so that it counts as found */
@@ -304,6 +309,7 @@ ph_status ph_mesh_load_file(const char *path, const ph_mesh_load_options *opt, p
     if (f == PH_MESH_FORMAT_AUTO && data)
         f = format_from_content(data, size);
     file_resolver r;
+    memset(&r, 0, sizeof r);
     if (f == PH_MESH_FORMAT_OBJ && !o.mtl_resolve) {
         const char *slash = strrchr(path, '/');
         const char *back = strrchr(path, '\\');
@@ -312,11 +318,20 @@ ph_status ph_mesh_load_file(const char *path, const ph_mesh_load_options *opt, p
         r.dir = path;
         r.dir_len = slash ? (size_t)(slash - path) + 1 : 0;
         r.alloc = o.allocator;
+        r.out_of_memory = false;
         o.mtl_resolve = resolve_file;
         o.mtl_release = release_file;
         o.mtl_user = &r;
     }
     st = load_as(f, data, size, &o, out, err);
     ph__free(&o.allocator, data, size);
+    if (st == PH_OK && o.mtl_resolve == resolve_file && r.out_of_memory) {
+        /* A missing library is fine, one lost to memory is not: the colours
+         * would silently differ. */
+        ph_mesh_destroy(out);
+        ph__error_where(err, path, 0, 0, 0);
+        return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY,
+                             "out of memory reading a material library");
+    }
     return st;
 }

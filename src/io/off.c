@@ -133,7 +133,8 @@ static ph_status read_face(ph__mesh_builder *b, ph__text *t, size_t i, size_t nf
         return ph__source_error(src, PH_ERROR_PARSE, "malformed vertex count '%s' of face %zu",
                                 ph__quote(tok, len).s, i);
     if (k < 3)
-        return ph__source_error(src, PH_ERROR_PARSE, "face %zu has %lld vertices (at least 3 needed)",
+        return ph__source_error(src, PH_ERROR_PARSE,
+                                "face %zu has %lld vertices (at least 3 needed)",
                                 i, (long long)k);
     if (k > (int64_t)PH_MESH_MAX_FACE_DEGREE)
         return ph__source_error(src, PH_ERROR_LIMIT, "face %zu has %lld vertices (at most %u)", i,
@@ -149,7 +150,8 @@ static ph_status read_face(ph__mesh_builder *b, ph__text *t, size_t i, size_t nf
             return ph__source_error(src, PH_ERROR_PARSE, "malformed face index '%s'",
                                     ph__quote(tok, len).s);
         if (v < 0 || (uint64_t)v >= (uint64_t)nv)
-            return ph__source_error(src, PH_ERROR_PARSE, "face index %lld out of range (%zu vertices)",
+            return ph__source_error(src, PH_ERROR_PARSE,
+                                    "face index %lld out of range (%zu vertices)",
                                     (long long)v, nv);
         if ((st = ph__builder_corner(b, (uint32_t)v, PH_INDEX_NONE, PH_INDEX_NONE)) != PH_OK)
             return st;

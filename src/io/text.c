@@ -278,7 +278,8 @@ bool ph__parse_number(const char *tok, size_t len, double *out, bool *is_integer
     double v;
     if (mant == 0) {
         v = 0.0;
-    } else if (mant < (UINT64_C(1) << 53) && e >= -PH__FAST_PATH_POW10 && e <= PH__FAST_PATH_POW10) {
+    } else if (mant < (UINT64_C(1) << 53) && e >= -PH__FAST_PATH_POW10 &&
+               e <= PH__FAST_PATH_POW10) {
         const double m = (double)mant;
         const double p = (double)pow10_ld(e < 0 ? -e : e); /* exact up to 10^22 */
         v = e < 0 ? m / p : m * p;
