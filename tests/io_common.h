@@ -1,7 +1,7 @@
 /*
  * io_common.h - what the loader tests share: a counting allocator that can fail
  * its k-th call and checks that every free names the size that was allocated,
- * the allocation-failure sweep, and small helpers for messages and memory input.
+ * the allocation-failure sweep, and short functions for messages and memory input.
  */
 #ifndef PH_TEST_IO_COMMON_H
 #define PH_TEST_IO_COMMON_H
