@@ -17,7 +17,7 @@ static void usage(FILE *f)
             "\n"
             "commands:\n");
     for (const ph_tool_command *c = ph_tool_commands; c->name; c++)
-        fprintf(f, "  %-8s %s\n", c->name, c->summary);
+        fprintf(f, "  %-10s %s\n", c->name, c->summary);
     fprintf(f,
             "\n"
             "Run `polyhit COMMAND --help` for a command's options.\n"
