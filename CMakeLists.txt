@@ -109,10 +109,19 @@ if(PH_BUILD_TOOLS)
 endif()
 
 # Benchmarks are programs, never tests: they print timings and assert nothing.
+# Each bench/<name>.c is one program; they may use internal headers under src/.
 if(PH_BUILD_BENCH)
-  add_executable(bench_scene bench/bench_scene.c)
-  target_compile_options(bench_scene PRIVATE -Wall -Wextra ${PH_FP_FLAGS})
-  target_link_libraries(bench_scene PRIVATE polyhit_static)
+  file(GLOB PH_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.c)
+  foreach(src ${PH_BENCH_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+    target_compile_options(${name} PRIVATE -Wall -Wextra ${PH_FP_FLAGS})
+    target_link_libraries(${name} PRIVATE polyhit_static)
+    if(OpenMP_C_FOUND)
+      target_compile_options(${name} PRIVATE ${OpenMP_C_FLAGS})
+    endif()
+  endforeach()
 endif()
 
 # Installation: headers, libraries, pkg-config file, CMake package.

@@ -536,13 +536,14 @@ typedef struct stack_item {
     float    tnear;
 } stack_item;
 
-enum { MODE_CLOSEST, MODE_ANY, MODE_ALL };
+enum { MODE_CLOSEST, MODE_ANY, MODE_ALL, MODE_VISIT };
 
 /* One traversal loop for the three queries; `mode` is a constant at each call
  * site, so the compiler specialises it. */
 static inline size_t traverse(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br,
                               ph_fill_rule rule, int mode, ph_bvh_hit *hits, ph_hit *all,
-                              size_t capacity, ph_trace_stats *stats)
+                              size_t capacity, ph_trace_stats *stats, ph_bvh_visit_fn visit,
+                              void *user)
 {
     if (bvh->node_count == 0)
         return 0;
@@ -580,6 +581,10 @@ static inline size_t traverse(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_
                         rs.tmax = h.t; /* closed interval: ties still reach the leaves */
                         cull_tmax = h.t + fabsf(h.t) * PH_BVH_CULL_SLACK;
                     }
+                } else if (mode == MODE_VISIT) {
+                    found++;
+                    if (!visit(user, bvh, &h))
+                        goto done;
                 } else {
                     /* Keep the `capacity` nearest in order; count them all. */
                     found++;
@@ -650,19 +655,25 @@ done:
 PH_FLATTEN bool ph__bvh_closest(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
                      ph_fill_rule rule, ph_bvh_hit *hit, ph_trace_stats *stats)
 {
-    return traverse(bvh, rs, br, rule, MODE_CLOSEST, hit, NULL, 0, stats) != 0;
+    return traverse(bvh, rs, br, rule, MODE_CLOSEST, hit, NULL, 0, stats, NULL, NULL) != 0;
 }
 
 PH_FLATTEN bool ph__bvh_any(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
                  ph_fill_rule rule, ph_bvh_hit *hit, ph_trace_stats *stats)
 {
-    return traverse(bvh, rs, br, rule, MODE_ANY, hit, NULL, 0, stats) != 0;
+    return traverse(bvh, rs, br, rule, MODE_ANY, hit, NULL, 0, stats, NULL, NULL) != 0;
 }
 
 PH_FLATTEN size_t ph__bvh_all(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
                    ph_fill_rule rule, ph_hit *hits, size_t capacity)
 {
-    return traverse(bvh, rs, br, rule, MODE_ALL, NULL, hits, capacity, NULL);
+    return traverse(bvh, rs, br, rule, MODE_ALL, NULL, hits, capacity, NULL, NULL, NULL);
+}
+
+PH_FLATTEN size_t ph__bvh_visit(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
+                                ph_fill_rule rule, ph_bvh_visit_fn visit, void *user)
+{
+    return traverse(bvh, rs, br, rule, MODE_VISIT, NULL, NULL, 0, NULL, visit, user);
 }
 
 void ph__bvh_fan_weights(const ph_rs_ray *rs, const float *verts, size_t n, int winding,

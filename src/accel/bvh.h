@@ -124,6 +124,14 @@ bool ph__bvh_any(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
 size_t ph__bvh_all(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
                    ph_fill_rule rule, ph_hit *hits, size_t capacity);
 
+/* Calls visit(user, bvh, hit) for every hit within the interval, in no
+ * particular order, each face at most once; stops early when visit returns
+ * false. Returns the number of hits visited. The building block of crossing
+ * counts and other whole-ray queries. */
+typedef bool (*ph_bvh_visit_fn)(void *user, const ph_bvh *bvh, const ph_bvh_hit *hit);
+size_t ph__bvh_visit(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
+                     ph_fill_rule rule, ph_bvh_visit_fn visit, void *user);
+
 /* The public hit for a candidate: ids, unit normal, clamped winding, and for
  * n-gons the fan triangle and its weights. */
 void ph__bvh_hit_fill(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_hit *bh, ph_hit *out);
