@@ -24,26 +24,29 @@ static ph_status subdivide_once(const ph_mesh *in, ph_mesh *out, ph_error *err)
     ph_status st = ph__edge_map_init(&edges, in->corner_count, a, err);
     if (st != PH_OK)
         return st;
-    /* Count the result first, so every array is allocated once, exactly. */
-    uint64_t nv = in->vertex_count, nf = 0, nc = 0;
+    /* Count the result first, so every array is allocated once, exactly.
+     * Edge midpoints are numbered in order of first use, after the old
+     * vertices; face centres come after all midpoints. */
+    uint64_t centres = 0, nf = 0, nc = 0;
     for (size_t f = 0; f < in->face_count; f++) {
         const uint32_t b = in->face_offsets[f], n = in->face_offsets[f + 1] - b;
         for (uint32_t i = 0; i < n; i++) {
             bool fresh;
             ph_edge_slot *s = ph__edge_map_use(&edges, in->corner_vertex[b + i],
                                                in->corner_vertex[b + (i + 1) % n], &fresh);
-            if (fresh)
-                s->value = (uint32_t)nv++; /* past the limit the result is refused below */
+            if (fresh) /* past the index limit the result is refused below */
+                s->value = (uint32_t)(in->vertex_count + edges.count - 1);
         }
         if (n == 3) {
             nf += 4;
             nc += 12;
         } else if (n >= 4) {
-            nv++;
+            centres++;
             nf += n;
             nc += 4ull * n;
         }
     }
+    const uint64_t nv = (uint64_t)in->vertex_count + edges.count + centres;
     if (nv > PH_INDEX_LIMIT || nf > PH_INDEX_LIMIT || nc > PH_INDEX_LIMIT) {
         ph__edge_map_free(&edges);
         return ph__error_set(err, PH_ERROR_LIMIT,
