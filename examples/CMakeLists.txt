@@ -8,7 +8,7 @@ project(polyhit_examples LANGUAGES C)
 
 find_package(polyhit CONFIG REQUIRED)
 
-foreach(name lecture_steps readme_example)
+foreach(name lecture_steps readme_example trace_mesh)
   add_executable(${name} ${name}.c)
   target_link_libraries(${name} PRIVATE polyhit::polyhit)
 endforeach()

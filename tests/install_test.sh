@@ -59,6 +59,10 @@ step "run readme_example"
 out=$("$tmp/examples/readme_example") || die "readme_example failed"
 printf '%s\n' "$out"
 case "$out" in "hit 1 at t = 1, weights "*) ;; *) die "readme_example: unexpected output" ;; esac
+step "run trace_mesh on tests/data/cube.obj"
+out=$("$tmp/examples/trace_mesh" "$src/tests/data/cube.obj" 1000) || die "trace_mesh failed"
+printf '%s\n' "$out"
+case "$out" in *" of 1000 rays hit, "*"ray "*": face "*) ;; *) die "trace_mesh: unexpected output" ;; esac
 
 step "cc lecture_steps.c \$(pkg-config --cflags --libs polyhit)"
 export PKG_CONFIG_PATH="$libdir/pkgconfig"
