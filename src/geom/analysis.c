@@ -37,17 +37,6 @@ static void sub_d(ph_vec3 a, ph_vec3 b, double out[3])
     out[2] = (double)a.z - b.z;
 }
 
-static double dot_d(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-static void cross_d(const double a[3], const double b[3], double out[3])
-{
-    out[0] = a[1] * b[2] - a[2] * b[1];
-    out[1] = a[2] * b[0] - a[0] * b[2];
-    out[2] = a[0] * b[1] - a[1] * b[0];
-}
 
 /* Index of the next vertex after i (cyclically) whose position differs from
  * v[i]. The caller guarantees that one exists. */
@@ -80,7 +69,7 @@ static double bbox_diagonal_d(const ph_vec3 *v, size_t n)
         }
     }
     const double d[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
-    return sqrt(dot_d(d, d));
+    return sqrt(ph__dot_d(d, d));
 }
 
 /* The plane of ph_plane_from_polygon, from an already computed Newell normal:
@@ -90,7 +79,7 @@ static double bbox_diagonal_d(const ph_vec3 *v, size_t n)
 static ph_plane plane_from_newell(const ph_vec3 *v, size_t n, const double normal[3],
                                   double unit[3], double *dist)
 {
-    const double len = sqrt(dot_d(normal, normal));
+    const double len = sqrt(ph__dot_d(normal, normal));
     unit[0] = normal[0] / len;
     unit[1] = normal[1] / len;
     unit[2] = normal[2] / len;
@@ -103,7 +92,7 @@ static ph_plane plane_from_newell(const ph_vec3 *v, size_t n, const double norma
     c[0] /= (double)n;
     c[1] /= (double)n;
     c[2] /= (double)n;
-    *dist = dot_d(unit, c);
+    *dist = ph__dot_d(unit, c);
     ph_plane plane;
     plane.n = ph_vec3_make((float)unit[0], (float)unit[1], (float)unit[2]);
     plane.dist = (float)*dist;
@@ -222,7 +211,7 @@ uint32_t ph_polygon_analyze(const ph_vec3 *v, size_t n, float planarity_toleranc
     double normal[3];
     ph__newell_normal_d(v, n, normal);
     info->diagonal = (float)diagonal;
-    info->area = (float)(0.5 * sqrt(dot_d(normal, normal)));
+    info->area = (float)(0.5 * sqrt(ph__dot_d(normal, normal)));
     if (ph__area_is_negligible(normal, diagonal))
         flag(info, PH_DEFECT_ZERO_AREA, 0);
 
@@ -253,13 +242,13 @@ uint32_t ph_polygon_analyze(const ph_vec3 *v, size_t n, float planarity_toleranc
             double e1[3], e2[3], x[3];
             sub_d(v[b], v[a], e1);
             sub_d(v[c], v[b], e2);
-            cross_d(e1, e2, x);
-            const double along = dot_d(e1, e2);
-            const bool collinear = dot_d(x, x) <= tol2 * dot_d(e1, e1) * dot_d(e2, e2);
+            ph__cross_d(e1, e2, x);
+            const double along = ph__dot_d(e1, e2);
+            const bool collinear = ph__dot_d(x, x) <= tol2 * ph__dot_d(e1, e1) * ph__dot_d(e2, e2);
             if (collinear && b < collinear_at)
                 collinear_at = b;
             if (!rejected) {
-                const double up = dot_d(x, unit);
+                const double up = ph__dot_d(x, unit);
                 if (collinear ? !(along > 0.0) : !(up > 0.0))
                     all_left = false; /* a reversal, or a turn against the normal */
                 if (!collinear)
@@ -281,7 +270,7 @@ uint32_t ph_polygon_analyze(const ph_vec3 *v, size_t n, float planarity_toleranc
     size_t worst_at = n;
     for (size_t i = 0; i < n; i++) {
         const double p[3] = { v[i].x, v[i].y, v[i].z };
-        const double dev = fabs(dot_d(unit, p) - dist);
+        const double dev = fabs(ph__dot_d(unit, p) - dist);
         if (dev > worst)
             worst = dev;
         if (dev > tol * diagonal && worst_at == n)
@@ -315,7 +304,7 @@ ph_orientation ph_polygon_orientation(const ph_vec3 *v, size_t n, ph_vec3 view_d
     if (ph__area_is_negligible(normal, bbox_diagonal_d(v, n)))
         return PH_ORIENTATION_DEGENERATE;
     const double d[3] = { view_dir.x, view_dir.y, view_dir.z };
-    const double s = dot_d(normal, d);
+    const double s = ph__dot_d(normal, d);
     if (s < 0.0)
         return PH_ORIENTATION_CCW;
     if (s > 0.0)
@@ -332,7 +321,7 @@ float ph_polygon_area(const ph_vec3 *v, size_t n)
             return NAN;
     double normal[3];
     ph__newell_normal_d(v, n, normal);
-    return (float)(0.5 * sqrt(dot_d(normal, normal)));
+    return (float)(0.5 * sqrt(ph__dot_d(normal, normal)));
 }
 
 const char *ph_defect_name(uint32_t defect)

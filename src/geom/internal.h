@@ -29,4 +29,17 @@ bool ph__polygon_has_zero_area(const ph_vec3 *v, size_t n);
 bool ph__polygon_has_zero_area_indexed(const float *pos, const uint32_t *idx, size_t n,
                                        double normal[3]);
 
+/* Small double-precision vector helpers of the lecture layer. */
+static inline double ph__dot_d(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static inline void ph__cross_d(const double a[3], const double b[3], double out[3])
+{
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
 #endif /* PH_GEOM_INTERNAL_H */

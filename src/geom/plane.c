@@ -17,7 +17,7 @@
 #include <string.h>
 
 /* <n, x> in double; the three products are exact. */
-static double ph__dot_d(ph_vec3 n, ph_vec3 x)
+static double dot3_d(ph_vec3 n, ph_vec3 x)
 {
     return (double)n.x * x.x + (double)n.y * x.y + (double)n.z * x.z;
 }
@@ -58,20 +58,20 @@ float ph_plane_signed_distance(const ph_plane *plane, ph_vec3 x)
 {
     if (!plane)
         return NAN;
-    return (float)(ph__dot_d(plane->n, x) - (double)plane->dist);
+    return (float)(dot3_d(plane->n, x) - (double)plane->dist);
 }
 
 /* Step 1's <n, d> in double. NaN for NULL arguments. */
-static double ph__plane_ray_dot_d(const ph_plane *plane, const ph_ray *ray)
+static double plane_ray_dot_d(const ph_plane *plane, const ph_ray *ray)
 {
     if (!plane || !ray)
         return NAN;
-    return ph__dot_d(plane->n, ray->dir);
+    return dot3_d(plane->n, ray->dir);
 }
 
 float ph_plane_ray_dot(const ph_plane *plane, const ph_ray *ray)
 {
-    return (float)ph__plane_ray_dot_d(plane, ray);
+    return (float)plane_ray_dot_d(plane, ray);
 }
 
 /* Step 1, "Does the ray intersect the plane?": <n, d> != 0, i.e. the ray is
@@ -79,7 +79,7 @@ float ph_plane_ray_dot(const ph_plane *plane, const ph_ray *ray)
  * dot product too small for a float still counts as meeting the plane. */
 bool ph_ray_meets_plane(const ph_plane *plane, const ph_ray *ray)
 {
-    const double nd = ph__plane_ray_dot_d(plane, ray);
+    const double nd = plane_ray_dot_d(plane, ray);
     return nd != 0.0 && isfinite(nd);
 }
 
@@ -89,10 +89,10 @@ float ph_ray_plane_t(const ph_plane *plane, const ph_ray *ray)
 {
     if (!ph_ray_meets_plane(plane, ray))
         return NAN;
-    const double num = (double)plane->dist - ph__dot_d(plane->n, ray->org);
+    const double num = (double)plane->dist - dot3_d(plane->n, ray->org);
     if (!isfinite(num))
         return NAN;
-    return (float)(num / ph__plane_ray_dot_d(plane, ray));
+    return (float)(num / plane_ray_dot_d(plane, ray));
 }
 
 /* Step 2's interval test: only hits with tmin <= t <= tmax count (with

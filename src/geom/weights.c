@@ -36,17 +36,6 @@
 
 /* ------------------------------------------------------------ small helpers */
 
-static double dot_d(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-static void cross_d(const double a[3], const double b[3], double out[3])
-{
-    out[0] = a[1] * b[2] - a[2] * b[1];
-    out[1] = a[2] * b[0] - a[0] * b[2];
-    out[2] = a[0] * b[1] - a[1] * b[0];
-}
 
 static void sub_d(ph_vec3 a, ph_vec3 b, double out[3])
 {
@@ -77,19 +66,19 @@ static bool barycentric_d(ph_vec3 a, ph_vec3 b, ph_vec3 c, ph_vec3 p, double w[3
     double ab[3], ac[3], sa[3], sb[3], sc[3], nrm[3], x[3];
     sub_d(b, a, ab);
     sub_d(c, a, ac);
-    cross_d(ab, ac, nrm);
-    const double nn = dot_d(nrm, nrm);
+    ph__cross_d(ab, ac, nrm);
+    const double nn = ph__dot_d(nrm, nrm);
     if (!(nn > 0.0) || !isfinite(nn))
         return false;
     sub_d(a, p, sa);
     sub_d(b, p, sb);
     sub_d(c, p, sc);
-    cross_d(sb, sc, x);
-    w[0] = dot_d(x, nrm) / nn;
-    cross_d(sc, sa, x);
-    w[1] = dot_d(x, nrm) / nn;
-    cross_d(sa, sb, x);
-    w[2] = dot_d(x, nrm) / nn;
+    ph__cross_d(sb, sc, x);
+    w[0] = ph__dot_d(x, nrm) / nn;
+    ph__cross_d(sc, sa, x);
+    w[1] = ph__dot_d(x, nrm) / nn;
+    ph__cross_d(sa, sb, x);
+    w[2] = ph__dot_d(x, nrm) / nn;
     return isfinite(w[0]) && isfinite(w[1]) && isfinite(w[2]);
 }
 
@@ -119,7 +108,7 @@ static ph_status flat_setup(const ph_vec3 *v, size_t n, ph_vec3 p, float *w, fla
     }
     double nrm[3];
     ph__newell_normal_d(v, n, nrm);
-    const double len = sqrt(dot_d(nrm, nrm));
+    const double len = sqrt(ph__dot_d(nrm, nrm));
     if (!(len > 0.0) || !isfinite(len)) {
         fill_nan(w, n);
         return PH_ERROR_DEGENERATE;
@@ -137,7 +126,7 @@ static ph_status flat_setup(const ph_vec3 *v, size_t n, ph_vec3 p, float *w, fla
 static void flat_vertex(const flat_polygon *fp, size_t i, double s[3])
 {
     sub_d(fp->v[i % fp->n], fp->p, s);
-    const double h = dot_d(s, fp->unit);
+    const double h = ph__dot_d(s, fp->unit);
     s[0] -= h * fp->unit[0];
     s[1] -= h * fp->unit[1];
     s[2] -= h * fp->unit[2];
@@ -147,8 +136,8 @@ static void flat_vertex(const flat_polygon *fp, size_t i, double s[3])
 static double flat_area(const flat_polygon *fp, const double a[3], const double b[3])
 {
     double x[3];
-    cross_d(a, b, x);
-    return 0.5 * dot_d(x, fp->unit);
+    ph__cross_d(a, b, x);
+    return 0.5 * ph__dot_d(x, fp->unit);
 }
 
 /* The exact boundary answers: p at vertex i, or on edge (i, i+1) with
@@ -181,8 +170,8 @@ static bool weights_pass(const flat_polygon *fp, raw_weight_fn raw, double scale
     double sp[3], s[3], sn[3];
     flat_vertex(fp, n - 1, sp);
     flat_vertex(fp, 0, s);
-    double rp = sqrt(dot_d(sp, sp)), r = sqrt(dot_d(s, s));
-    double ap = flat_area(fp, sp, s), dp = dot_d(sp, s);
+    double rp = sqrt(ph__dot_d(sp, sp)), r = sqrt(ph__dot_d(s, s));
+    double ap = flat_area(fp, sp, s), dp = ph__dot_d(sp, s);
     if (scale == 0.0) {
         if (rp == 0.0) { write_vertex(w, n, n - 1); return true; }
         if (r == 0.0) { write_vertex(w, n, 0); return true; }
@@ -191,8 +180,8 @@ static bool weights_pass(const flat_polygon *fp, raw_weight_fn raw, double scale
     double total = 0.0;
     for (size_t i = 0; i < n; i++) {
         flat_vertex(fp, i + 1, sn);
-        const double rn = sqrt(dot_d(sn, sn));
-        const double a = flat_area(fp, s, sn), d = dot_d(s, sn);
+        const double rn = sqrt(ph__dot_d(sn, sn));
+        const double a = flat_area(fp, s, sn), d = ph__dot_d(s, sn);
         if (scale == 0.0) {
             if (rn == 0.0) { write_vertex(w, n, (i + 1) % n); return true; }
             if (a == 0.0 && d < 0.0) { write_edge(w, n, i, r, rn); return true; }
@@ -244,9 +233,9 @@ static double raw_mean_value(const flat_polygon *fp, size_t i, const double sp[3
     (void)i;
     double wi = 0.0;
     if (ap != 0.0)
-        wi += (rp - dot_d(sp, s) / r) / ap;
+        wi += (rp - ph__dot_d(sp, s) / r) / ap;
     if (a != 0.0)
-        wi += (rn - dot_d(s, sn) / r) / a;
+        wi += (rn - ph__dot_d(s, sn) / r) / a;
     return wi;
 }
 
@@ -266,8 +255,8 @@ static double raw_wachspress(const flat_polygon *fp, size_t i, const double sp[3
     double e1[3], e2[3], x[3];
     sub_d(fp->v[i], fp->v[(i + n - 1) % n], e1);
     sub_d(fp->v[(i + 1) % n], fp->v[i], e2);
-    cross_d(e1, e2, x);
-    const double c = 0.5 * dot_d(x, fp->unit);
+    ph__cross_d(e1, e2, x);
+    const double c = 0.5 * ph__dot_d(x, fp->unit);
     return c / (ap * a);
 }
 
@@ -404,7 +393,7 @@ ph_vec3 ph_interpolate_normal(const float *w, size_t n, const ph_vec3 *normals)
         acc[1] += (double)w[i] * normals[i].y;
         acc[2] += (double)w[i] * normals[i].z;
     }
-    const double len = sqrt(dot_d(acc, acc));
+    const double len = sqrt(ph__dot_d(acc, acc));
     if (!(len > 0.0) || !isfinite(len))
         return zero;
     return ph_vec3_make((float)(acc[0] / len), (float)(acc[1] / len), (float)(acc[2] / len));

@@ -288,30 +288,6 @@ static bool write_le_words(FILE *f, const void *recs, size_t count, size_t words
 #endif
 }
 
-ph_status ph_rays_write_file(const char *path, const ph_ray *rays, size_t count, ph_error *err)
-{
-    if (!rays && count)
-        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "ph_rays_write_file: NULL rays");
-    ph_atomic_file af;
-    ph_status st = ph__atomic_open(&af, path, err);
-    if (st != PH_OK)
-        return st;
-    if (ph_file_form_for_name(path) == PH_FORM_TEXT) {
-        fprintf(af.f, "# polyhit rays: ox oy oz tmin dx dy dz tmax\n");
-        for (size_t i = 0; i < count; i++) {
-            const ph_ray *r = &rays[i];
-            fprintf(af.f, "%.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", (double)r->org.x,
-                    (double)r->org.y, (double)r->org.z, (double)r->tmin, (double)r->dir.x,
-                    (double)r->dir.y, (double)r->dir.z, (double)r->tmax);
-        }
-    } else if (!write_le_words(af.f, rays, count, 8)) {
-        ph__atomic_abort(&af);
-        ph__error_where(err, path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_IO, "write failed");
-    }
-    return ph__atomic_commit(&af, err);
-}
-
 /* ------------------------------------------------------------------ hits */
 
 ph_status ph_hits_parse(const void *data, size_t size, ph_file_form form, const char *name,
@@ -403,69 +379,92 @@ ph_status ph_hits_read_file(const char *path, const ph_allocator *alloc, ph_hit_
     return st;
 }
 
-ph_status ph_hits_write_file(const char *path, const ph_hit_record *hits, size_t count,
-                             ph_error *err)
+/* ------------------------------------------------------------- writers */
+
+/* Prints record i of an array in the text form. */
+typedef void (*text_record_fn)(FILE *f, const void *records, size_t i);
+
+/* The one writer behind every record file: a temporary file renamed into
+ * place; text (one record a line after `header`, may be NULL) when the name
+ * ends in .txt, else `words` little-endian 4-byte words a record (0: one byte
+ * a record). */
+static ph_status write_records(const char *path, const void *recs, size_t count, size_t words,
+                               const char *header, text_record_fn text, const char *fn,
+                               ph_error *err)
 {
-    if (!hits && count)
-        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "ph_hits_write_file: NULL hits");
+    if (!recs && count)
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "%s: NULL records", fn);
     ph_atomic_file af;
     ph_status st = ph__atomic_open(&af, path, err);
     if (st != PH_OK)
         return st;
+    bool ok = true;
     if (ph_file_form_for_name(path) == PH_FORM_TEXT) {
-        fprintf(af.f, "# polyhit hits: t face u v, or miss\n");
-        for (size_t i = 0; i < count; i++) {
-            const ph_hit_record *h = &hits[i];
-            if (h->face == PH_FACE_NONE)
-                fputs("miss\n", af.f);
-            else
-                fprintf(af.f, "%.9g %u %.9g %.9g\n", (double)h->t, (unsigned)h->face, (double)h->u,
-                        (double)h->v);
-        }
-    } else if (!write_le_words(af.f, hits, count, 4)) {
+        if (header)
+            fputs(header, af.f);
+        for (size_t i = 0; i < count; i++)
+            text(af.f, recs, i);
+    } else if (words == 0) {
+        ok = count == 0 || fwrite(recs, 1, count, af.f) == count;
+    } else {
+        ok = write_le_words(af.f, recs, count, words);
+    }
+    if (!ok) {
         ph__atomic_abort(&af);
         ph__error_where(err, path, 0, 0, 0);
         return ph__error_set(err, PH_ERROR_IO, "write failed");
     }
     return ph__atomic_commit(&af, err);
+}
+
+static void text_ray(FILE *f, const void *recs, size_t i)
+{
+    const ph_ray *r = (const ph_ray *)recs + i;
+    fprintf(f, "%.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", (double)r->org.x, (double)r->org.y,
+            (double)r->org.z, (double)r->tmin, (double)r->dir.x, (double)r->dir.y, (double)r->dir.z,
+            (double)r->tmax);
+}
+
+static void text_hit(FILE *f, const void *recs, size_t i)
+{
+    const ph_hit_record *h = (const ph_hit_record *)recs + i;
+    if (h->face == PH_FACE_NONE)
+        fputs("miss\n", f);
+    else
+        fprintf(f, "%.9g %u %.9g %.9g\n", (double)h->t, (unsigned)h->face, (double)h->u, (double)h->v);
+}
+
+static void text_byte(FILE *f, const void *recs, size_t i)
+{
+    fprintf(f, "%u\n", (unsigned)((const uint8_t *)recs)[i]);
+}
+
+static void text_count(FILE *f, const void *recs, size_t i)
+{
+    fprintf(f, "%u\n", (unsigned)((const uint32_t *)recs)[i]);
+}
+
+ph_status ph_rays_write_file(const char *path, const ph_ray *rays, size_t count, ph_error *err)
+{
+    return write_records(path, rays, count, 8, "# polyhit rays: ox oy oz tmin dx dy dz tmax\n", text_ray,
+                         "ph_rays_write_file", err);
+}
+
+ph_status ph_hits_write_file(const char *path, const ph_hit_record *hits, size_t count,
+                             ph_error *err)
+{
+    return write_records(path, hits, count, 4, "# polyhit hits: t face u v, or miss\n", text_hit,
+                         "ph_hits_write_file", err);
 }
 
 ph_status ph_bytes_write_file(const char *path, const uint8_t *values, size_t count, ph_error *err)
 {
-    if (!values && count)
-        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "ph_bytes_write_file: NULL values");
-    ph_atomic_file af;
-    ph_status st = ph__atomic_open(&af, path, err);
-    if (st != PH_OK)
-        return st;
-    if (ph_file_form_for_name(path) == PH_FORM_TEXT) {
-        for (size_t i = 0; i < count; i++)
-            fprintf(af.f, "%u\n", (unsigned)values[i]);
-    } else if (count && fwrite(values, 1, count, af.f) != count) {
-        ph__atomic_abort(&af);
-        ph__error_where(err, path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_IO, "write failed");
-    }
-    return ph__atomic_commit(&af, err);
+    return write_records(path, values, count, 0, NULL, text_byte, "ph_bytes_write_file", err);
 }
 
 ph_status ph_counts_write_file(const char *path, const uint32_t *values, size_t count, ph_error *err)
 {
-    if (!values && count)
-        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "ph_counts_write_file: NULL values");
-    ph_atomic_file af;
-    ph_status st = ph__atomic_open(&af, path, err);
-    if (st != PH_OK)
-        return st;
-    if (ph_file_form_for_name(path) == PH_FORM_TEXT) {
-        for (size_t i = 0; i < count; i++)
-            fprintf(af.f, "%u\n", (unsigned)values[i]);
-    } else if (!write_le_words(af.f, values, count, 1)) {
-        ph__atomic_abort(&af);
-        ph__error_where(err, path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_IO, "write failed");
-    }
-    return ph__atomic_commit(&af, err);
+    return write_records(path, values, count, 1, NULL, text_count, "ph_counts_write_file", err);
 }
 
 void ph_array_free(const ph_allocator *alloc, void *ptr, size_t bytes)
