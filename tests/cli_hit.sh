@@ -244,11 +244,11 @@ run_bad attr-count 2 "2 tuples for 4 vertices" --ray "0 0 1 0 0 -1" --polygon "$
 run_bad attr-dim 2 "tuple 1 has 1 value(s) but tuple 0 has 2" --ray "0 0 1 0 0 -1" --polygon "$square" --attr "1 2, 3, 4 5, 6 7"
 run_bad normals-count 2 "3 normals for 4 vertices" --ray "0 0 1 0 0 -1" --polygon "$square" --normals "0 0 1, 0 0 1, 0 0 1"
 run_bad method 2 "unknown --method 'fastest'" --ray "0 0 1 0 0 -1" --polygon "$square" --method fastest
-run_bad rule 2 "unknown --rule" --ray "0 0 1 0 0 -1" --polygon "$square" --rule odd
+run_bad rule 2 "--rule: 'odd' is not evenodd or nonzero" --ray "0 0 1 0 0 -1" --polygon "$square" --rule odd
 run_bad weights 2 "unknown --weights" --ray "0 0 1 0 0 -1" --polygon "$square" --weights cubic
 run_bad bary-weights 2 "needs a triangle" --ray "0 0 1 0 0 -1" --polygon "$square" --weights barycentric
 run_bad option 2 "unknown option '--rays'" --rays "0 0 1 0 0 -1" --polygon "$square"
-run_bad value 2 "--polygon needs a value" --ray "0 0 1 0 0 -1" --polygon
+run_bad value 2 "option --polygon needs a value" --ray "0 0 1 0 0 -1" --polygon
 
 echo "cli_hit: $checks checks, $failures failures"
 [ $failures -eq 0 ]

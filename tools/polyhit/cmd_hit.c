@@ -8,6 +8,7 @@
  * values it computes itself (the per-edge half-space values, the 2D signed
  * areas) use the same public helpers, in the same float arithmetic.
  */
+#include "cli.h"
 #include "commands.h"
 
 #include <polyhit/polyhit.h>
@@ -915,27 +916,6 @@ static const struct {
     { "fan",         PH_WEIGHTS_FAN },
 };
 
-/* Matches "--name VALUE" and "--name=VALUE"; advances *i past the value. */
-static int take_value(int argc, char **argv, int *i, const char *name, const char **value)
-{
-    const char *arg = argv[*i];
-    const size_t len = strlen(name);
-    if (strncmp(arg, name, len) != 0)
-        return 0;
-    if (arg[len] == '=') {
-        *value = arg + len + 1;
-        return 1;
-    }
-    if (arg[len] != '\0')
-        return 0;
-    if (*i + 1 >= argc) {
-        *value = NULL;
-        return -1;
-    }
-    *value = argv[++*i];
-    return 1;
-}
-
 int ph_cmd_hit(int argc, char **argv)
 {
     const char *ray_s = NULL, *poly_s = NULL, *attr_s = NULL, *normals_s = NULL;
@@ -954,16 +934,11 @@ int ph_cmd_hit(int argc, char **argv)
         static const char *const names[] = { "--ray", "--polygon", "--attr", "--normals",
                                              "--method", "--rule", "--weights" };
         const char **slots[] = { &ray_s, &poly_s, &attr_s, &normals_s, &method_s, &rule_s, &weights_s };
-        int matched = 0;
-        for (size_t k = 0; k < sizeof names / sizeof names[0]; k++) {
-            const int m = take_value(argc, argv, &i, names[k], slots[k]);
-            if (m < 0)
-                return hit_usage_error("%s needs a value", names[k]);
-            if (m > 0) {
-                matched = 1;
-                break;
-            }
-        }
+        bool matched = false, bad = false;
+        for (size_t k = 0; k < sizeof names / sizeof names[0] && !matched; k++)
+            matched = cli_opt(argc, argv, &i, names[k], slots[k], &bad, "hit");
+        if (bad)
+            return 2;
         if (!matched)
             return hit_usage_error("unknown option '%s'", arg);
     }
@@ -983,12 +958,8 @@ int ph_cmd_hit(int argc, char **argv)
         return hit_usage_error("unknown --method '%s' (all, half-space, crossing, winding, "
                                "barycentric, moller-trumbore, watertight)", method_s);
     ph_fill_rule rule;
-    if (!strcmp(rule_s, "evenodd") || !strcmp(rule_s, "even-odd"))
-        rule = PH_RULE_EVEN_ODD;
-    else if (!strcmp(rule_s, "nonzero"))
-        rule = PH_RULE_NONZERO;
-    else
-        return hit_usage_error("unknown --rule '%s' (evenodd or nonzero)", rule_s);
+    if (!cli_parse_rule("hit", rule_s, &rule))
+        return 2;
     int kind = -2;
     for (size_t k = 0; k < sizeof hit_weights / sizeof hit_weights[0]; k++)
         if (!strcmp(weights_s, hit_weights[k].name))
