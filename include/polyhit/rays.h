@@ -7,11 +7,14 @@
  *                   (0xFFFFFFFF on a miss), float u, v                 (== ph_hit_record)
  *   occlusion file  1 byte a ray: 1 occluded, 0 free
  *   count file      4 bytes a ray: uint32 number of surface crossings
+ *   points file     12 bytes a point: float x, y, z                    (== ph_vec3)
+ *   inside file     1 byte a point: 1 inside, 0 outside
  * Text forms, chosen when the file name ends in ".txt" (case-insensitive):
  *   rays    one ray a line, "ox oy oz dx dy dz" (tmin 0, tmax inf) or
  *           "ox oy oz tmin dx dy dz tmax" (the binary order); '#' starts a comment
  *   hits    one ray a line, "t face u v", or "miss"
- *   occlusion / counts  one integer a line
+ *   points  one point a line, "x y z"
+ *   occlusion / counts / inside  one integer a line
  * Numbers are written with 9 significant digits, so text round-trips exactly.
  *
  * Writers create the file under a temporary name in the same directory and
@@ -76,7 +79,27 @@ PH_API ph_status ph_hits_read_file(const char *path, const ph_allocator *alloc,
 PH_API ph_status ph_hits_write_file(const char *path, const ph_hit_record *hits, size_t count,
                                     ph_error *err);
 
-/* Writes one byte a ray (occlusion, 0 or 1) or one uint32 a ray (counts). */
+/* Parses points from memory, as ph_rays_parse: a binary buffer whose size is
+ * not a multiple of 12 is a PH_ERROR_PARSE naming the byte offset of the
+ * incomplete point; a text line that is not 3 numbers is a PH_ERROR_PARSE
+ * naming the line. On success *points (allocated with `alloc`, NULL for
+ * malloc; free with ph_array_free, count * 12 bytes) holds *count points; no
+ * points is NULL and 0. Non-finite coordinates are data (containment answers
+ * 0 for them). */
+PH_API ph_status ph_points_parse(const void *data, size_t size, ph_file_form form,
+                                 const char *name, const ph_allocator *alloc, ph_vec3 **points,
+                                 size_t *count, ph_error *err);
+
+/* Reads a points file (form from the name, PH_FORM_AUTO). Errors name the path. */
+PH_API ph_status ph_points_read_file(const char *path, const ph_allocator *alloc,
+                                     ph_vec3 **points, size_t *count, ph_error *err);
+
+/* Writes points; the form follows the name. */
+PH_API ph_status ph_points_write_file(const char *path, const ph_vec3 *points, size_t count,
+                                      ph_error *err);
+
+/* Writes one byte a record (occlusion or inside, 0 or 1) or one uint32 a ray
+ * (counts). */
 PH_API ph_status ph_bytes_write_file(const char *path, const uint8_t *values, size_t count,
                                      ph_error *err);
 PH_API ph_status ph_counts_write_file(const char *path, const uint32_t *values, size_t count,

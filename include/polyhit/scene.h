@@ -180,6 +180,99 @@ PH_API void ph_scene_intersect_batch(const ph_scene *scene, const ph_ray *rays, 
 PH_API void ph_scene_occluded_batch(const ph_scene *scene, const ph_ray *rays, size_t count,
                                     uint8_t *occluded, int thread_count);
 
+/* ------------------------------------------- crossings and point containment
+ *
+ * Because every surface crossing of a ray is reported exactly once (also
+ * through shared edges and vertices), counting hits is a reliable way to count
+ * crossings, and crossing parity or the signed sum of windings along a ray is a
+ * reliable point-in-solid test. docs/inside.md explains the rules below.
+ *
+ * Winding sign: a hit's winding (ph_hit.winding) is > 0 when the ray meets the
+ * face's front side (dot(dir, normal) < 0: the ray enters a consistently
+ * outward-oriented closed mesh there) and < 0 at a back face (it leaves). A
+ * face that is a simple polygon (every face of a real mesh) winds exactly +1
+ * or -1 around a ray through it; a self-overlapping polygon may wind +-2 or
+ * more, and then counts as that many sheets of surface in the winding sums
+ * below. */
+
+/* The fixed direction of the containment rays: (1, sqrt 2, sqrt 3) / sqrt 6,
+ * rounded to float. No small-integer plane is parallel to it (1, sqrt 2 and
+ * sqrt 3 are independent over the rationals), so axis-aligned and other
+ * "designed" faces are never seen edge-on; answers are reproducible because
+ * the direction never changes. */
+#define PH_INSIDE_DIR_X 0.408248290f
+#define PH_INSIDE_DIR_Y 0.577350269f
+#define PH_INSIDE_DIR_Z 0.707106781f
+
+/* How ph_scene_contains decides inside from the crossings of the ray from the
+ * point in the fixed direction. */
+typedef enum ph_inside_rule {
+    PH_INSIDE_PARITY = 0, /* inside iff the winding sum is odd (odd number of crossings
+                             for simple faces): right for one closed mesh of either
+                             orientation; nested or overlapping meshes cancel */
+    PH_INSIDE_WINDING     /* inside iff the winding number is non-zero: right for
+                             nested and overlapping closed meshes, consistently oriented */
+} ph_inside_rule;
+
+/* Counts the surface crossings of the ray within the closed interval
+ * [tmin, tmax]: the number of faces it hits under the scene's fill rule, each
+ * at most once, which is the total ph_scene_intersect_all returns. When
+ * winding_sum is not NULL it gets the sum of the hits' winding numbers (not
+ * their signs): +1 for each front face entered, -1 for each back face, and
+ * +-k for a face whose polygon winds k times around the ray (possible only
+ * for self-overlapping faces, and only under PH_RULE_NONZERO: under even-odd
+ * a face of even winding is not hit and adds nothing). Rays that can hit
+ * nothing (see ph_scene_intersect) give 0 and a sum of 0. Never allocates;
+ * thread-safe on a committed scene. */
+PH_API size_t ph_scene_count_crossings(const ph_scene *scene, const ph_ray *ray,
+                                       int64_t *winding_sum);
+
+/* Crossing counts of count rays: counts[i] (the caller's array) gets ray i's
+ * count, and winding_sums[i] its winding sum when winding_sums is not NULL.
+ * Threads as for ph_scene_intersect_batch; the results do not depend on the
+ * number of threads. A NULL rays array gives zeros. */
+PH_API void ph_scene_count_crossings_batch(const ph_scene *scene, const ph_ray *rays, size_t count,
+                                           uint32_t *counts, int64_t *winding_sums,
+                                           int thread_count);
+
+/* The winding number of the scene's surfaces around a point: minus the winding
+ * sum of the ray from the point in the fixed direction (PH_INSIDE_DIR_*), over
+ * [0, +inf), with every face of non-zero winding counted whatever the scene's
+ * fill rule. The sign is chosen so that a closed mesh whose faces are
+ * counter-clockwise seen from outside (normals outward) gives +1 inside and 0
+ * outside; an inward-oriented one gives -1 inside; nested or overlapping
+ * closed meshes add up (2 inside both of two outward spheres).
+ *
+ * A point exactly on the surface: the ray starts at t = 0, which is in the
+ * closed interval, so a face through the point counts, exactly once like any
+ * crossing. The point therefore gets the answer of the points p - e*dir just
+ * behind it on the ray's line, for every small enough e > 0 (in exact
+ * arithmetic they see the very same crossings: the ray-space projection does
+ * not depend on where on the line the origin is). For an outward mesh this
+ * means: on the surface where dir leaves the solid (dot(dir, normal) > 0),
+ * inside; where dir enters it (dot(dir, normal) < 0), outside. On a face that
+ * dir grazes, on an edge or at a vertex, the same rule applied to the line.
+ * Float rounding of the ray-space projection can change the answer only for
+ * points within a few ulps of the surface.
+ *
+ * A point with a NaN or infinite coordinate, or a scene that is not
+ * committed (or NULL), gives 0. Never allocates; thread-safe. */
+PH_API int64_t ph_scene_winding_number(const ph_scene *scene, ph_vec3 point);
+
+/* True iff the point is inside under `rule`: PH_INSIDE_PARITY, an odd
+ * ph_scene_winding_number (for simple faces: an odd number of crossings);
+ * PH_INSIDE_WINDING, a non-zero one. The answer is meaningful for closed
+ * meshes (ph_mesh_report.closed); for other meshes it is still the parity or
+ * winding along the fixed ray, which is not a property of the point. Points on
+ * the surface as ph_scene_winding_number. An unknown rule gives false. */
+PH_API bool ph_scene_contains(const ph_scene *scene, ph_vec3 point, ph_inside_rule rule);
+
+/* Containment of count points: inside[i] (the caller's array) = 1 when point
+ * i is inside under rule, else 0. Threads as for ph_scene_intersect_batch;
+ * the results do not depend on the number of threads. */
+PH_API void ph_scene_contains_batch(const ph_scene *scene, const ph_vec3 *points, size_t count,
+                                    ph_inside_rule rule, uint8_t *inside, int thread_count);
+
 #ifdef __cplusplus
 }
 #endif

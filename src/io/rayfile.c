@@ -1,5 +1,5 @@
 /*
- * rayfile.c - polyhit's ray, hit, occlusion and count files in their binary
+ * rayfile.c - polyhit's ray, hit, points, occlusion, inside and count files in their binary
  * (fixed-size little-endian records) and text (one record a line) forms; the
  * formats are specified in include/polyhit/rays.h and docs/formats.md.
  */
@@ -14,6 +14,7 @@
 #include <string.h>
 
 _Static_assert(sizeof(ph_hit_record) == 16, "ph_hit_record matches one hit-file record");
+_Static_assert(sizeof(ph_vec3) == 12, "ph_vec3 matches one points-file record");
 
 #define PH_RAY_FILE_LIMIT ((size_t)1 << 40) /* 1 TiB: larger inputs are a limit error */
 #define PH_TEXT_TOKEN_MAX 64                /* longest number accepted in a text file */
@@ -423,6 +424,106 @@ ph_status ph_hits_write_file(const char *path, const ph_hit_record *hits, size_t
                         (double)h->v);
         }
     } else if (!write_le_words(af.f, hits, count, 4)) {
+        ph__atomic_abort(&af);
+        ph__error_where(err, path, 0, 0, 0);
+        return ph__error_set(err, PH_ERROR_IO, "write failed");
+    }
+    return ph__atomic_commit(&af, err);
+}
+
+/* ---------------------------------------------------------------- points */
+
+ph_status ph_points_parse(const void *data, size_t size, ph_file_form form, const char *name,
+                          const ph_allocator *alloc, ph_vec3 **points, size_t *count,
+                          ph_error *err)
+{
+    if (!points || !count || (!data && size))
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "ph_points_parse: NULL argument");
+    *points = NULL;
+    *count = 0;
+    if (form == PH_FORM_AUTO)
+        form = ph_file_form_for_name(name);
+    if (form == PH_FORM_BINARY) {
+        if (size % sizeof(ph_vec3) != 0) {
+            ph__error_where(err, name ? name : "", 0, 0,
+                            (uint64_t)(size - size % sizeof(ph_vec3)));
+            return ph__error_set(err, PH_ERROR_PARSE,
+                                 "points file size %zu is not a multiple of 12 bytes (incomplete last point)",
+                                 size);
+        }
+        size_t n = size / sizeof(ph_vec3);
+        if (n == 0)
+            return PH_OK;
+        ph_vec3 *p = ph__alloc_array(alloc, n, sizeof *p);
+        if (!p)
+            return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory for %zu points", n);
+        memcpy(p, data, n * sizeof *p);
+        le32_words(p, n * 3);
+        *points = p;
+        *count = n;
+        return PH_OK;
+    }
+    grow g = { alloc, NULL, 0, 0, sizeof(ph_vec3) };
+    text_cursor c = { data, (const char *)data + size, 1 };
+    while (c.p < c.end) {
+        float f[3];
+        bool miss;
+        char bad[PH_TEXT_TOKEN_MAX];
+        size_t line = c.line;
+        int n = text_line_floats(&c, f, NULL, 3, &miss, bad);
+        if (n == 0 && !miss)
+            continue;
+        if (n < 0 || miss) {
+            grow_free(&g);
+            return parse_error_line(err, name, line, "'%s' is not a number", miss ? "miss" : bad);
+        }
+        if (n != 3) {
+            grow_free(&g);
+            ph__error_where(err, name ? name : "", line, 0, 0);
+            return ph__error_set(err, PH_ERROR_PARSE, "a point needs 3 numbers (x y z), found %s%d",
+                                 n > 3 ? "more than " : "", n > 3 ? 3 : n);
+        }
+        const ph_vec3 p = { f[0], f[1], f[2] };
+        if (!grow_push(&g, &p)) {
+            grow_free(&g);
+            return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory reading points");
+        }
+    }
+    void *out;
+    if (!grow_take(&g, &out, count))
+        return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory reading points");
+    *points = out;
+    return PH_OK;
+}
+
+ph_status ph_points_read_file(const char *path, const ph_allocator *alloc, ph_vec3 **points,
+                              size_t *count, ph_error *err)
+{
+    char *data;
+    size_t size;
+    ph_status st = read_whole(path, alloc, &data, &size, err);
+    if (st != PH_OK)
+        return st;
+    st = ph_points_parse(data, size, PH_FORM_AUTO, path, alloc, points, count, err);
+    ph__free(alloc, data, size + 1);
+    return st;
+}
+
+ph_status ph_points_write_file(const char *path, const ph_vec3 *points, size_t count,
+                               ph_error *err)
+{
+    if (!points && count)
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "ph_points_write_file: NULL points");
+    ph_atomic_file af;
+    ph_status st = ph__atomic_open(&af, path, err);
+    if (st != PH_OK)
+        return st;
+    if (ph_file_form_for_name(path) == PH_FORM_TEXT) {
+        fprintf(af.f, "# polyhit points: x y z\n");
+        for (size_t i = 0; i < count; i++)
+            fprintf(af.f, "%.9g %.9g %.9g\n", (double)points[i].x, (double)points[i].y,
+                    (double)points[i].z);
+    } else if (!write_le_words(af.f, points, count, 3)) {
         ph__atomic_abort(&af);
         ph__error_where(err, path, 0, 0, 0);
         return ph__error_set(err, PH_ERROR_IO, "write failed");

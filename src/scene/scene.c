@@ -11,6 +11,7 @@
 #include "core/internal.h"
 #include "geom/internal.h"
 #include "geom/ray_space.h"
+#include "scene/scene_internal.h"
 
 #include <math.h>
 #include <string.h>
@@ -21,30 +22,6 @@
 
 #define PH_BATCH_CHUNK 64           /* rays per static-schedule chunk of a batch */
 #define PH_BATCH_MIN_PARALLEL 256   /* smaller batches run on the calling thread */
-
-typedef struct scene_mesh {
-    size_t    vertex_count;
-    size_t    face_count;
-    size_t    corner_count;
-    float    *positions;     /* 3 * vertex_count */
-    uint32_t *face_offsets;  /* face_count + 1 */
-    uint32_t *corner_vertex; /* corner_count */
-} scene_mesh;
-
-struct ph_scene {
-    ph_allocator     alloc;
-    ph_fill_rule     rule;
-    ph_build_quality quality;
-    int              thread_count;
-    scene_mesh      *meshes;
-    size_t           mesh_count;
-    size_t           mesh_capacity;
-    size_t           total_faces;
-    size_t           total_corners;
-    bool             committed;
-    ph_bvh           bvh;
-    ph_scene_stats   stats;
-};
 
 /* ------------------------------------------------------------- life cycle */
 
@@ -314,7 +291,7 @@ static void hit_clear(ph_hit *hit)
 
 /* Rays that can hit nothing are refused before any traversal: a NaN origin
  * would otherwise pass every slab test and visit the whole tree. */
-static bool ray_prepare(const ph_scene *scene, const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br)
+bool ph__scene_ray_prepare(const ph_scene *scene, const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br)
 {
     if (!scene || !ray || !scene->committed || scene->bvh.node_count == 0)
         return false;
@@ -334,7 +311,7 @@ bool ph_scene_intersect_ex(const ph_scene *scene, const ph_ray *ray, unsigned fl
     ph_bvh_ray br;
     ph_bvh_hit bh;
     bool found = false;
-    if (ray_prepare(scene, ray, &rs, &br)) {
+    if (ph__scene_ray_prepare(scene, ray, &rs, &br)) {
         if (flags & PH_TRACE_ANY)
             found = ph__bvh_any(&scene->bvh, &rs, &br, scene->rule, &bh, stats);
         else
@@ -360,7 +337,7 @@ bool ph_scene_occluded(const ph_scene *scene, const ph_ray *ray)
 {
     ph_rs_ray rs;
     ph_bvh_ray br;
-    if (!ray_prepare(scene, ray, &rs, &br))
+    if (!ph__scene_ray_prepare(scene, ray, &rs, &br))
         return false;
     return ph__bvh_any(&scene->bvh, &rs, &br, scene->rule, NULL, NULL);
 }
@@ -373,7 +350,7 @@ size_t ph_scene_intersect_all(const ph_scene *scene, const ph_ray *ray, ph_hit *
     size_t total = 0;
     if (!hits)
         capacity = 0;
-    if (ray_prepare(scene, ray, &rs, &br)) {
+    if (ph__scene_ray_prepare(scene, ray, &rs, &br)) {
         total = ph__bvh_all(&scene->bvh, &rs, &br, scene->rule, hits, capacity);
     }
     if (count)
@@ -381,7 +358,7 @@ size_t ph_scene_intersect_all(const ph_scene *scene, const ph_ray *ray, ph_hit *
     return total;
 }
 
-static int batch_threads(const ph_scene *scene, int thread_count)
+int ph__scene_batch_threads(const ph_scene *scene, int thread_count)
 {
     if (thread_count > 0)
         return thread_count;
@@ -404,7 +381,7 @@ void ph_scene_intersect_batch(const ph_scene *scene, const ph_ray *rays, size_t 
             hit_clear(&hits[i]);
         return;
     }
-    const int threads = batch_threads(scene, thread_count);
+    const int threads = ph__scene_batch_threads(scene, thread_count);
     const ptrdiff_t n = (ptrdiff_t)count;
     (void)threads;
 #if defined(PH_HAVE_OPENMP)
@@ -424,7 +401,7 @@ void ph_scene_occluded_batch(const ph_scene *scene, const ph_ray *rays, size_t c
         memset(occluded, 0, count);
         return;
     }
-    const int threads = batch_threads(scene, thread_count);
+    const int threads = ph__scene_batch_threads(scene, thread_count);
     const ptrdiff_t n = (ptrdiff_t)count;
     (void)threads;
 #if defined(PH_HAVE_OPENMP)

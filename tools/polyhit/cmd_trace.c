@@ -1,6 +1,6 @@
 /*
- * cmd_trace.c - `polyhit trace MESH RAYS -o HITS`: batch closest-hit or
- * occlusion queries on ray files (docs/formats.md).
+ * cmd_trace.c - `polyhit trace MESH RAYS -o HITS`: batch closest-hit,
+ * occlusion or crossing-count queries on ray files (docs/formats.md).
  */
 #include "cli.h"
 #include "commands.h"
@@ -11,7 +11,7 @@
 #include <string.h>
 
 static const char *const trace_help =
-    "usage: polyhit trace MESH RAYS -o OUT [--occluded] [--rule evenodd|nonzero]\n"
+    "usage: polyhit trace MESH RAYS -o OUT [--occluded | --count] [--rule evenodd|nonzero]\n"
     "                     [--threads N] [--stats]\n"
     "\n"
     "Casts every ray of RAYS against MESH and writes one record a ray to OUT, in the\n"
@@ -19,12 +19,15 @@ static const char *const trace_help =
     "  default      closest hit: float t (+inf on a miss), uint32 face (the 0-based\n"
     "               face index in MESH's own order; 0xFFFFFFFF on a miss), float u, v\n"
     "  --occluded   one byte a ray: 1 if anything is hit in [tmin, tmax], else 0\n"
+    "  --count      uint32 a ray: the number of surface crossings in [tmin, tmax],\n"
+    "               each crossing counted once (also through edges and vertices)\n"
     "\n"
     "  --rule R     fill rule for faces that wind more than once: evenodd (default)\n"
     "               or nonzero\n"
     "  --threads N  worker threads (default: all cores); the output does not depend on N\n"
     "  --stats      print one line: faces= rays= build_ms= trace_ms= mrays= hits=\n"
-    "               (trace_ms and mrays cover tracing only)\n"
+    "               (trace_ms and mrays cover tracing only; with --count, hits= is\n"
+    "               the sum of the counts)\n"
     "\n"
     "u, v: for a triangle, the barycentric weights of its vertices 1 and 2; for a face\n"
     "of n > 3 vertices, the coordinates of the hit in the frame of v0, v1 - v0 and\n"
@@ -66,7 +69,7 @@ static void ngon_uv(const ph_mesh *m, const ph_hit *h, float *u, float *v)
 int ph_cmd_trace(int argc, char **argv)
 {
     const char *mesh_path = NULL, *rays_path = NULL, *out_path = NULL, *val;
-    bool occluded = false, stats = false, bad = false;
+    bool occluded = false, count = false, stats = false, bad = false;
     ph_fill_rule rule = PH_RULE_EVEN_ODD;
     int threads = 0;
     for (int i = 1; i < argc && !bad; i++) {
@@ -75,6 +78,8 @@ int ph_cmd_trace(int argc, char **argv)
             return 0;
         } else if (!strcmp(argv[i], "--occluded")) {
             occluded = true;
+        } else if (!strcmp(argv[i], "--count")) {
+            count = true;
         } else if (!strcmp(argv[i], "--stats")) {
             stats = true;
         } else if (cli_opt(argc, argv, &i, "-o", &val, &bad, "trace") ||
@@ -98,6 +103,10 @@ int ph_cmd_trace(int argc, char **argv)
     }
     if (bad)
         return 2;
+    if (occluded && count) {
+        cli_error("trace", "--occluded and --count are exclusive");
+        return 2;
+    }
     if (!mesh_path || !rays_path || !out_path) {
         cli_error("trace", "needs MESH, RAYS and -o OUT (see polyhit trace --help)");
         return 2;
@@ -124,7 +133,24 @@ int ph_cmd_trace(int argc, char **argv)
     int rc = 0;
     size_t hits = 0;
     double trace_ms = 0;
-    if (occluded) {
+    if (count) {
+        uint32_t *cnt = n ? malloc(n * sizeof *cnt) : NULL;
+        if (n && !cnt) {
+            cli_error("trace", "out of memory for %zu results", n);
+            rc = 1;
+        } else {
+            const double t0 = cli_now_ms();
+            ph_scene_count_crossings_batch(scene, rays, n, cnt, NULL, threads);
+            trace_ms = cli_now_ms() - t0;
+            for (size_t i = 0; i < n; i++)
+                hits += cnt[i];
+            if (ph_counts_write_file(out_path, cnt, n, &err) != PH_OK) {
+                cli_error_record("trace", &err);
+                rc = 1;
+            }
+        }
+        free(cnt);
+    } else if (occluded) {
         uint8_t *occ = n ? malloc(n) : NULL;
         if (n && !occ) {
             cli_error("trace", "out of memory for %zu results", n);
