@@ -25,5 +25,6 @@
 #include "mesh_ops.h"
 #include "camera.h"
 #include "image.h"
+#include "render.h"
 
 #endif /* POLYHIT_POLYHIT_H */

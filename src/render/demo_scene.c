@@ -3,7 +3,7 @@
  * counter-clockwise seen from the side it shows (the room's walls face
  * inwards), so front/back shading and the winding view are meaningful.
  */
-#include "render/demo_scene.h"
+#include "polyhit/render.h"
 
 #include "polyhit/geom.h"
 
@@ -195,21 +195,24 @@ static bool build_torus(ph_mesh *m, const ph_allocator *a)
     return true;
 }
 
-void ph__demo_scene_release(ph_demo_scene *scene)
+void ph_demo_scene_release(ph_demo_scene *scene)
 {
     if (!scene)
         return;
     for (int i = 0; i < PH_DEMO_MESH_COUNT; i++)
         ph_mesh_destroy(&scene->meshes[i]);
+    memset(scene, 0, sizeof *scene);
 }
 
-ph_status ph__demo_scene_build(ph_demo_scene *out, const ph_allocator *alloc, ph_error *err)
+ph_status ph_demo_scene_build(ph_demo_scene *out, const ph_allocator *alloc, ph_error *err)
 {
+    if (!out)
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "ph_demo_scene_build: NULL output");
     memset(out, 0, sizeof *out);
     bool ok = build_room(&out->meshes[0], alloc) && build_rgb_triangle(&out->meshes[1], alloc) &&
               build_polygons(&out->meshes[2], alloc) && build_torus(&out->meshes[3], alloc);
     if (!ok) {
-        ph__demo_scene_release(out);
+        ph_demo_scene_release(out);
         return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory building the demo scene");
     }
     out->names[0] = "room";
@@ -221,5 +224,7 @@ ph_status ph__demo_scene_build(ph_demo_scene *out, const ph_allocator *alloc, ph
     out->camera.up = ph_vec3_make(0.0f, 1.0f, 0.0f);
     out->camera.fov_deg = 52.0f;
     out->light = ph_vec3_make(2.5f, 6.2f, 4.0f);
+    out->rgb_triangle_centroid = ph_vec3_make(-3.3f, (2.3f + 2.3f + 4.1f) / 3.0f, -2.8f);
+    out->pentagram_centre = ph_vec3_make(3.6f, 3.2f, -2.8f);
     return PH_OK;
 }

@@ -10,6 +10,7 @@ const ph_tool_command ph_tool_commands[] = {
     { "info", ph_cmd_info, "counts, face degrees, defects, open edges and closedness of a mesh" },
     { "rays", ph_cmd_rays, "reproducible ray sets for a mesh: primary, random, diffuse" },
     { "trace", ph_cmd_trace, "closest-hit or occlusion queries for a ray file" },
+    { "render", ph_cmd_render, "pictures of a mesh or the built-in scene: shading, weights, winding, BVH cost" },
     { "subdivide", ph_cmd_subdivide, "midpoint subdivision of a mesh, written as OFF" },
     { NULL, NULL, NULL }
 };

@@ -22,6 +22,7 @@ int ph_cmd_hit(int argc, char **argv);       /* polyhit hit: the lecture's steps
 int ph_cmd_info(int argc, char **argv);      /* polyhit info: what a mesh holds and what is wrong with it */
 int ph_cmd_rays(int argc, char **argv);      /* polyhit rays: reproducible ray sets */
 int ph_cmd_trace(int argc, char **argv);     /* polyhit trace: batch queries on ray files */
+int ph_cmd_render(int argc, char **argv);    /* polyhit render: pictures of what the intersections compute */
 int ph_cmd_subdivide(int argc, char **argv); /* polyhit subdivide: midpoint subdivision */
 
 #endif /* PH_TOOL_COMMANDS_H */
