@@ -18,6 +18,7 @@ typedef struct ph__render_ctx {
     ph_camera_frame  frame;
     ph_vec3          light;
     float            ambient;
+    float            world_check; /* PH_SHADE_UV: side of the world-space checks (faces without uvs) */
 } ph__render_ctx;
 
 /* One sample's shading before its shadow ray is answered: the pixel gets

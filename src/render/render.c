@@ -26,6 +26,9 @@
 #define DEPTH_FAR_GREY 0.06f      /* linear grey of the farthest hit in PH_SHADE_DEPTH */
 #define LIGHT_RIGHT 0.6f          /* default light: right of the camera, in view distances */
 #define LIGHT_UP 0.9f             /* default light: above the camera, in view distances */
+#define WORLD_CHECKS 16.0f        /* PH_SHADE_UV without uvs: checks along the meshes' box diagonal */
+#define COST_QUANTILE 0.995       /* automatic cost scale: this fraction of pixels is below it */
+#define COST_BINS 4096            /* histogram bins for that quantile */
 
 /* ------------------------------------------------------------------ names */
 
@@ -320,10 +323,30 @@ static float post_cost(float *rgb, uint32_t w, uint32_t h, float scale)
 {
     const size_t pixels = (size_t)w * h;
     if (!(scale > 0.0f)) {
+        /* A high quantile rather than the maximum: a few pixels grazing many
+         * boxes would otherwise leave the rest of the picture dark. */
         float mx = 0.0f;
         for (size_t i = 0; i < pixels; i++)
             mx = fmaxf(mx, rgb[3 * i]);
-        scale = round_scale(mx);
+        float q = mx;
+        if (mx > 0.0f) {
+            size_t hist[COST_BINS];
+            memset(hist, 0, sizeof hist);
+            for (size_t i = 0; i < pixels; i++) {
+                size_t bin = (size_t)(rgb[3 * i] / mx * (float)COST_BINS);
+                hist[bin < COST_BINS ? bin : COST_BINS - 1]++;
+            }
+            const size_t limit = (size_t)ceil((double)pixels * COST_QUANTILE);
+            size_t below = 0;
+            for (size_t bin = 0; bin < COST_BINS; bin++) {
+                below += hist[bin];
+                if (below >= limit) {
+                    q = mx * (float)(bin + 1) / (float)COST_BINS;
+                    break;
+                }
+            }
+        }
+        scale = round_scale(q);
     }
     for (size_t i = 0; i < pixels; i++) {
         const ph_vec3 c = ph__render_heat(rgb[3 * i] / scale);
@@ -401,6 +424,21 @@ ph_status ph_render(const ph_scene *scene, const ph_mesh *meshes, size_t mesh_co
             }
             return st;
         }
+    }
+    ctx.world_check = 1.0f;
+    {
+        ph_vec3 lo = { INFINITY, INFINITY, INFINITY }, hi = { -INFINITY, -INFINITY, -INFINITY };
+        for (size_t m = 0; m < mesh_count; m++)
+            for (size_t v = 0; v < meshes[m].vertex_count; v++) {
+                const float *p = meshes[m].positions + 3 * v;
+                if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2]))
+                    continue;
+                lo = ph_vec3_make(fminf(lo.x, p[0]), fminf(lo.y, p[1]), fminf(lo.z, p[2]));
+                hi = ph_vec3_make(fmaxf(hi.x, p[0]), fmaxf(hi.y, p[1]), fmaxf(hi.z, p[2]));
+            }
+        const float diag = ph_vec3_length(ph_vec3_sub(hi, lo));
+        if (diag > 0.0f && isfinite(diag))
+            ctx.world_check = round_scale(diag / WORLD_CHECKS);
     }
     if (options->has_light) {
         ctx.light = options->light;

@@ -17,7 +17,6 @@
 
 #define SHADOW_OFFSET_REL 2e-4f   /* shadow ray origin offset, relative to 1 + max |coordinate| */
 #define UV_CHECKS 8.0f            /* checks along u and v in PH_SHADE_UV */
-#define WORLD_CHECK 1.0f          /* side of the world-space checks for faces without uvs */
 #define DEFAULT_ALBEDO 0.8f       /* faces without any colour */
 #define VERTEXCOLOR_NONE 0.5f     /* PH_SHADE_VERTEXCOLOR on meshes without vertex colours */
 #define SHAPE_SHADING 0.35f       /* how much |cos| darkens flat-colour modes, so shapes read */
@@ -200,7 +199,7 @@ static void shade_lit(const ph__render_ctx *ctx, const surface *s,
     out->needs_shadow = true;
 }
 
-static ph_vec3 shade_uv(const surface *s, const ph_ray *ray)
+static ph_vec3 shade_uv(const ph__render_ctx *ctx, const surface *s, const ph_ray *ray)
 {
     float uv[2];
     const float k = shape_factor(s, ray);
@@ -213,14 +212,19 @@ static ph_vec3 shade_uv(const surface *s, const ph_ray *ray)
     const int axis = ph_dominant_axis(s->ng);
     const float x = axis == 0 ? s->p.y : s->p.x;
     const float y = axis == 2 ? s->p.y : s->p.z;
-    const long a = (long)floorf(x / WORLD_CHECK), b = (long)floorf(y / WORLD_CHECK);
+    const long a = (long)floorf(x / ctx->world_check), b = (long)floorf(y / ctx->world_check);
     const float g = ((a + b) & 1) ? 0.25f : 0.6f;
     return ph_vec3_scale(ph_vec3_make(g, g, g), k);
 }
 
+static uint32_t face_hash(const ph_hit *hit)
+{
+    return hash32(hash32(hit->mesh_id * 0x9e3779b9u + 0x7f4a7c15u) ^ hit->face_id);
+}
+
 static ph_vec3 shade_face(const ph_hit *hit, const surface *s, const ph_ray *ray)
 {
-    const uint32_t h = hash32(hash32(hit->mesh_id * 0x9e3779b9u + 0x7f4a7c15u) ^ hit->face_id);
+    const uint32_t h = face_hash(hit);
     /* Keep every channel away from black so neighbouring ids stay distinguishable. */
     const float r = 0.15f + 0.8f * (float)(h & 0xffu) / 255.0f;
     const float g = 0.15f + 0.8f * (float)((h >> 8) & 0xffu) / 255.0f;
@@ -228,7 +232,7 @@ static ph_vec3 shade_face(const ph_hit *hit, const surface *s, const ph_ray *ray
     return ph_vec3_scale(ph_vec3_make(r * r, g * g, b * b), shape_factor(s, ray));
 }
 
-static ph_vec3 shade_winding(const ph_hit *hit, const surface *s, const ph_ray *ray)
+static ph_vec3 shade_winding(const ph__render_ctx *ctx, const ph_hit *hit, const surface *s)
 {
     const int w = hit->winding;
     const int aw = w < 0 ? -w : w;
@@ -236,7 +240,13 @@ static ph_vec3 shade_winding(const ph_hit *hit, const surface *s, const ph_ray *
     const ph_vec3 back = ph_vec3_make(0.90f, 0.30f, 0.03f);
     /* |w| = 1 at about half brightness, 2 and more at full, so "inside twice" shows. */
     const float level = aw >= 2 ? 1.0f : 0.4f;
-    ph_vec3 c = ph_vec3_scale(w >= 0 ? front : back, level * shape_factor(s, ray));
+    /* A little brightness from the face id, so that neighbouring faces of the
+     * same winding (a polygon in front of a wall) stay apart. */
+    const float vary = 0.7f + 0.3f * (float)(face_hash(hit) & 0xffu) / 255.0f;
+    /* Unshadowed two-sided Lambert from the light, so shapes and outlines read. */
+    const ph_vec3 l = ph_vec3_normalize(ph_vec3_sub(ctx->light, s->p));
+    const float lit = 0.45f + 0.55f * fabsf(ph_vec3_dot(s->n, l));
+    ph_vec3 c = ph_vec3_scale(w >= 0 ? front : back, level * vary * lit);
     if (aw >= 3) /* three or more windings: whiten a little more per winding */
         c = ph_vec3_add(ph_vec3_scale(c, 0.7f), ph_vec3_make(0.3f, 0.3f, 0.3f));
     return c;
@@ -263,13 +273,13 @@ void ph__render_shade(const ph__render_ctx *ctx, const ph_ray *ray, const ph_hit
         out->base = data_colour(0.5f * (s.n.x + 1.0f), 0.5f * (s.n.y + 1.0f), 0.5f * (s.n.z + 1.0f));
         return;
     case PH_SHADE_UV:
-        out->base = shade_uv(&s, ray);
+        out->base = shade_uv(ctx, &s, ray);
         return;
     case PH_SHADE_FACE:
         out->base = shade_face(hit, &s, ray);
         return;
     case PH_SHADE_WINDING:
-        out->base = shade_winding(hit, &s, ray);
+        out->base = shade_winding(ctx, hit, &s);
         return;
     case PH_SHADE_VERTEXCOLOR: {
         ph_vec3 c;
