@@ -106,6 +106,10 @@ if(PH_BUILD_TOOLS)
   target_compile_options(polyhit_cli PRIVATE -Wall -Wextra -Wshadow -Wvla ${PH_FP_FLAGS})
   target_link_libraries(polyhit_cli PRIVATE polyhit_static)
   install(TARGETS polyhit_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  # A figure of docs/gallery.md that is not a shading mode (examples/ builds it too).
+  add_executable(halfspace_figure examples/halfspace_figure.c)
+  target_compile_options(halfspace_figure PRIVATE -Wall -Wextra ${PH_FP_FLAGS})
+  target_link_libraries(halfspace_figure PRIVATE polyhit_static m)
 endif()
 
 # Benchmarks are programs, never tests: they print timings and assert nothing.

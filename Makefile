@@ -13,9 +13,9 @@ $(BUILD)/build.ninja:
 build: $(BUILD)/build.ninja
 	cmake --build $(BUILD) -j $(JOBS)
 
-# The main job: until the renderer exists, the lecture's steps for one ray and one polygon.
+# The main job: a picture of the built-in scene (docs/gallery.md shows the other modes).
 demo: build
-	./$(BUILD)/polyhit hit --ray "0.2 0.3 1  0 0 -1" --polygon "0 0 0, 1 0 0, 1 1 0, 0 1 0"
+	./$(BUILD)/polyhit render -o polyhit-demo.png
 
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)

@@ -8,10 +8,12 @@ project(polyhit_examples LANGUAGES C)
 
 find_package(polyhit CONFIG REQUIRED)
 
-foreach(name lecture_steps readme_example)
+foreach(name lecture_steps readme_example halfspace_figure)
   add_executable(${name} ${name}.c)
   target_link_libraries(${name} PRIVATE polyhit::polyhit)
 endforeach()
+
+target_link_libraries(halfspace_figure PRIVATE m)
 
 add_executable(lecture_steps_static lecture_steps.c)
 target_link_libraries(lecture_steps_static PRIVATE polyhit::polyhit_static)

@@ -140,7 +140,7 @@ PH_API size_t ph_render_buffer_count(uint32_t width, uint32_t height);
 /* The built-in scene of `polyhit render` with no mesh: a room of quads (floor
  * and three walls, checkered face colours, faces towards the inside), the
  * lecture's triangle with red, green and blue vertices, a convex pentagon, a
- * non-convex arrow and a self-intersecting pentagram side by side on a stand
+ * non-convex arrow and a self-intersecting pentagram side by side
  * in front of the back wall, and a smooth torus of quads with per-vertex
  * normals and texture coordinates. All faces are counter-clockwise seen from
  * the side they show. */

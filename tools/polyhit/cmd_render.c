@@ -17,6 +17,7 @@
 
 #define RENDER_MAX_SIDE 16384u /* largest width or height the CLI accepts */
 #define PROGRESS_WIDTH 40      /* characters of the progress bar */
+#define DEFAULT_SPP 4          /* samples a pixel unless --spp says otherwise */
 
 static const char *const render_help =
     "usage: polyhit render [MESH] [-o OUT] [--size WxH] [--shade MODE]\n"
@@ -36,8 +37,8 @@ static const char *const render_help =
     "  --camera C    eye point, look-at point, up direction and vertical field of view\n"
     "                in degrees: 10 numbers. Default: the demo scene's own camera, or\n"
     "                a three-quarter view that frames MESH\n"
-    "  --spp N       samples a pixel (default 1: the pixel centre; more are jittered,\n"
-    "                the same for every run and thread count)\n"
+    "  --spp N       samples a pixel (default 4, jittered over the pixel, the same for\n"
+    "                every run and thread count; 1 is the pixel centre)\n"
     "  --threads N   worker threads (default: all cores); the image does not depend on N\n"
     "  --rule R      fill rule for faces that wind around a point more than once:\n"
     "                evenodd (default, what the crossing test gives) or nonzero\n"
@@ -149,6 +150,7 @@ int ph_cmd_render(int argc, char **argv)
     memset(&opt, 0, sizeof opt);
     opt.width = PH_RENDER_DEFAULT_WIDTH;
     opt.height = PH_RENDER_DEFAULT_HEIGHT;
+    opt.spp = DEFAULT_SPP;
     ph_fill_rule rule = PH_RULE_EVEN_ODD;
     int bits = 8;
     for (int i = 1; i < argc && !bad; i++) {
