@@ -45,15 +45,18 @@ typedef enum ph_shade_mode {
     PH_SHADE_NORMAL,     /* the interpolated unit normal n (geometric where the mesh has none),
                             as (n + 1) / 2 */
     PH_SHADE_UV,         /* an 8 x 8 checkerboard of texture coordinates in orange and white,
-                            lightly shaded; faces without uvs get a grey checkerboard of
-                            1-unit squares in world space, projected along the dominant
-                            axis of the face normal */
+                            lightly shaded; faces without uvs get a grey checkerboard in
+                            world space, projected along the dominant axis of the face
+                            normal, with squares of 1/16 of the meshes' box diagonal
+                            (rounded to 1, 2 or 5 times a power of ten) */
     PH_SHADE_DEPTH,      /* distance t along the (unit) primary ray, white at the nearest hit of
-                            the image, black at the farthest; misses are black */
+                            the image, dark grey at the farthest; misses are black */
     PH_SHADE_FACE,       /* a colour from a hash of (mesh id, face id), lightly shaded */
     PH_SHADE_WINDING,    /* the winding number the hit reports: front faces (winding > 0) blue,
-                            back faces orange, brighter for |winding| 2 and more; which points
-                            count as inside is the scene's fill rule */
+                            back faces orange, dim for |winding| 1 and bright for 2 and more,
+                            lit (unshadowed) by the light and varied a little by face id so
+                            neighbouring faces part; which points count as inside is the
+                            scene's fill rule */
     PH_SHADE_COST,       /* BVH nodes visited plus primitives tested by the primary ray, as a
                             heat map from black (0) through red and orange to white (the scale's
                             maximum), with a legend bar and numbers drawn into the image */
@@ -91,8 +94,9 @@ typedef struct ph_render_options {
                                    above and to the right of the camera */
     ph_vec3       light;        /* position of the point light when has_light is set */
     float         ambient;      /* PH_SHADE_SHADED: ambient fraction in [0, 1); 0: 0.12 */
-    float         cost_scale;   /* PH_SHADE_COST: the work that maps to white; 0: the largest
-                                   per-pixel cost of the image, rounded up to a round number */
+    float         cost_scale;   /* PH_SHADE_COST: the work that maps to white; 0: the 99.5th
+                                   percentile of the image's per-pixel costs, rounded up to 1, 2
+                                   or 5 times a power of ten (costs above it are white) */
     ph_render_progress_fn progress; /* may be NULL */
     void         *progress_user;    /* passed back to progress */
 } ph_render_options;
