@@ -11,6 +11,7 @@ const ph_tool_command ph_tool_commands[] = {
     { "rays", ph_cmd_rays, "reproducible ray sets for a mesh: primary, random, diffuse" },
     { "trace", ph_cmd_trace, "closest-hit, occlusion or crossing-count queries for a ray file" },
     { "inside", ph_cmd_inside, "point-in-solid tests for a points file: parity or winding number" },
+    { "render", ph_cmd_render, "pictures of a mesh or the built-in scene: shading, weights, winding, BVH cost" },
     { "subdivide", ph_cmd_subdivide, "midpoint subdivision of a mesh, written as OFF" },
     { NULL, NULL, NULL }
 };
