@@ -14,7 +14,9 @@ extern "C" {
 #endif
 
 typedef enum ph_ray_kind {
-    PH_RAYS_PRIMARY = 0, /* a pinhole camera framing the box, one ray a pixel of a square image
+    PH_RAYS_PRIMARY = 0, /* a pinhole camera with a close view of the box (a three-quarter view,
+                            fitted to the box's projected corners so that they overfill the
+                            image threefold: most rays hit), one ray a pixel of a square image
                             (row by row), jittered inside the pixel */
     PH_RAYS_RANDOM,      /* from uniform points on the box's bounding sphere (radius 1.5x) towards
                             uniform points in the box */

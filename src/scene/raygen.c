@@ -20,6 +20,8 @@
 #define PH_DIFFUSE_TRIES 64        /* rounds of primary rays before giving up on a missing scene */
 #define PH_DIFFUSE_EPSILON 1e-5f   /* tmin of a bounce, relative to the box diagonal */
 #define PH_RANDOM_SPHERE_SCALE 1.5f /* radius of the origin sphere / bounding-sphere radius */
+#define PH_PRIMARY_FOV_DEG 40.0f   /* vertical field of view of the primary-ray camera */
+#define PH_PRIMARY_OVERFILL 3.0f   /* the box's projected half-extent / the image's: a close view */
 
 typedef struct rng {
     uint64_t state;
@@ -71,12 +73,42 @@ static bool box_ok(ph_aabb b)
            b.lo.y <= b.hi.y && b.lo.z <= b.hi.z;
 }
 
+/* A close view of the box: the three-quarter view direction of
+ * ph_camera_frame_box, but the distance fitted to the box's corners as the
+ * camera sees them (not to its bounding sphere, which leaves most of the image
+ * empty), so that the box's projection overfills the image by
+ * PH_PRIMARY_OVERFILL and most rays meet the mesh, as a renderer's close-up
+ * does. The eye stays in front of every corner. */
+static ph_camera close_camera(ph_aabb bounds)
+{
+    ph_camera cam = ph_camera_frame_box(bounds, ph_vec3_make(0, 0, 0), PH_PRIMARY_FOV_DEG, 1.0f);
+    const ph_vec3 c = cam.look;
+    const ph_vec3 f = ph_vec3_normalize(ph_vec3_sub(cam.look, cam.eye));
+    const ph_vec3 r = ph_vec3_normalize(ph_vec3_cross(f, cam.up));
+    const ph_vec3 u = ph_vec3_cross(r, f);
+    const double tan_half = tan(PH_PRIMARY_FOV_DEG * 3.14159265358979323846 / 360.0) * PH_PRIMARY_OVERFILL;
+    double dist = 0.0, front = 0.0;
+    for (int k = 0; k < 8; k++) {
+        const ph_vec3 p = ph_vec3_make(k & 1 ? bounds.hi.x : bounds.lo.x, k & 2 ? bounds.hi.y : bounds.lo.y,
+                                       k & 4 ? bounds.hi.z : bounds.lo.z);
+        const ph_vec3 q = ph_vec3_sub(p, c);
+        const double x = fabs((double)ph_vec3_dot(q, r)), y = fabs((double)ph_vec3_dot(q, u));
+        const double z = ph_vec3_dot(q, f);
+        dist = fmax(dist, fmax(x, y) / tan_half - z);
+        front = fmax(front, -z);
+    }
+    dist = fmax(dist, 1.01 * front);
+    if (dist > 0.0 && isfinite(dist))
+        cam.eye = ph_vec3_sub(c, ph_vec3_scale(f, (float)dist));
+    return cam;
+}
+
 /* Primary rays number `first` .. `first + count` of an endless sequence of
  * square images (side x side pixels), each image jittered afresh. */
 static ph_status primary_rays(ph_aabb bounds, size_t first, size_t count, size_t side, uint64_t seed,
                               ph_ray *rays, ph_error *err)
 {
-    const ph_camera cam = ph_camera_frame_box(bounds, ph_vec3_make(0, 0, 0), 40.0f, 1.0f);
+    const ph_camera cam = close_camera(bounds);
     ph_camera_frame frame;
     const uint32_t s = (uint32_t)side;
     ph_status st = ph_camera_prepare(&cam, s, s, &frame, err);

@@ -1,0 +1,508 @@
+/*
+ * embree_compare.c - polyhit against Intel Embree 3 on identical rays.
+ *
+ * Loads one mesh with polyhit's loader, builds a polyhit scene and an Embree
+ * scene of the same faces (n-gons fan-triangulated for Embree, which has no
+ * general polygons), generates the three ray kinds of ph_rays_generate
+ * (primary: a close camera view; random; diffuse bounces), and times closest
+ * hit (ph_scene_intersect / rtcIntersect1) and any hit (ph_scene_occluded /
+ * rtcOccluded1) at each thread count, interleaving the two libraries within
+ * every repeat, with the same OpenMP static schedule over the rays. Coherent
+ * camera rays are also traced in packets of 8 with rtcIntersect8. Prints
+ * medians as markdown rows and as `csv,` lines that bench/run.sh collects.
+ *
+ * Watertightness: from a point inside a closed mesh (found by crossing parity
+ * along several rays), one ray aimed exactly at every vertex and every edge
+ * midpoint, direction = target - origin in float; a ray that reports no hit
+ * escaped. Counted for polyhit, Embree's default mode and RTC_SCENE_FLAG_ROBUST.
+ *
+ * Memory: polyhit's ph_scene_stats.memory_bytes (its own copy of the mesh
+ * included); Embree's through rtcSetDeviceMemoryMonitorFunction, the peak
+ * bytes that the build holds (Embree shares the caller's vertex buffer, which
+ * is not counted).
+ *
+ *   embree_compare MESH [--rays N] [--repeats R] [--threads 1,2] [--name NAME]
+ */
+#include <polyhit/polyhit.h>
+
+#include <embree3/rtcore.h>
+
+#include <math.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#ifdef _OPENMP
+#  include <omp.h>
+#endif
+
+#define CHUNK 64          /* rays per static-schedule chunk, both libraries */
+#define MAX_THREADS 8     /* thread counts on the command line */
+#define MAX_REPEATS 31
+#define PARITY_RAYS 7     /* rays that must agree that a point is inside */
+
+static double now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double median(const double *v, int n)
+{
+    double tmp[MAX_REPEATS];
+    memcpy(tmp, v, (size_t)n * sizeof *v);
+    qsort(tmp, (size_t)n, sizeof *tmp, cmp_double);
+    return n % 2 ? tmp[n / 2] : 0.5 * (tmp[n / 2 - 1] + tmp[n / 2]);
+}
+
+/* ------------------------------------------------------------ Embree side */
+
+static _Atomic long long emb_bytes, emb_peak;
+
+static bool memory_monitor(void *user, ssize_t bytes, bool post)
+{
+    (void)user;
+    (void)post;
+    const long long now = atomic_fetch_add(&emb_bytes, (long long)bytes) + (long long)bytes;
+    long long peak = atomic_load(&emb_peak);
+    while (now > peak && !atomic_compare_exchange_weak(&emb_peak, &peak, now))
+        ;
+    return true;
+}
+
+typedef struct tri_soup {
+    float    *pos;    /* the mesh's positions, padded by one float for Embree's SIMD loads */
+    uint32_t *tri;    /* 3 per triangle */
+    uint32_t *face;   /* face of each triangle */
+    size_t    vertex_count, tri_count;
+} tri_soup;
+
+static void soup_make(const ph_mesh *m, tri_soup *s)
+{
+    s->vertex_count = m->vertex_count;
+    s->pos = malloc((3 * m->vertex_count + 1) * sizeof(float));
+    memcpy(s->pos, m->positions, 3 * m->vertex_count * sizeof(float));
+    s->pos[3 * m->vertex_count] = 0.0f;
+    size_t n = 0;
+    for (size_t f = 0; f < m->face_count; f++) {
+        const uint32_t d = m->face_offsets[f + 1] - m->face_offsets[f];
+        n += d >= 3 ? d - 2 : 0;
+    }
+    s->tri = malloc(3 * n * sizeof(uint32_t) + 1);
+    s->face = malloc(n * sizeof(uint32_t) + 1);
+    s->tri_count = n;
+    n = 0;
+    for (size_t f = 0; f < m->face_count; f++) {
+        const uint32_t b = m->face_offsets[f], d = m->face_offsets[f + 1] - b;
+        for (uint32_t k = 0; d >= 3 && k + 2 < d; k++) {
+            s->tri[3 * n] = m->corner_vertex[b];
+            s->tri[3 * n + 1] = m->corner_vertex[b + k + 1];
+            s->tri[3 * n + 2] = m->corner_vertex[b + k + 2];
+            s->face[n++] = (uint32_t)f;
+        }
+    }
+}
+
+static RTCScene emb_build(RTCDevice dev, const tri_soup *s, bool robust)
+{
+    RTCScene sc = rtcNewScene(dev);
+    if (robust)
+        rtcSetSceneFlags(sc, RTC_SCENE_FLAG_ROBUST);
+    RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, s->pos, 0,
+                               3 * sizeof(float), s->vertex_count);
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, s->tri, 0,
+                               3 * sizeof(uint32_t), s->tri_count);
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(sc, g);
+    rtcReleaseGeometry(g);
+    rtcCommitScene(sc);
+    return sc;
+}
+
+static void emb_ray(const ph_ray *r, struct RTCRay *e)
+{
+    e->org_x = r->org.x; e->org_y = r->org.y; e->org_z = r->org.z;
+    e->dir_x = r->dir.x; e->dir_y = r->dir.y; e->dir_z = r->dir.z;
+    e->tnear = r->tmin;
+    e->tfar = r->tmax;
+    e->time = 0.0f;
+    e->mask = 0xFFFFFFFFu;
+    e->id = 0;
+    e->flags = 0;
+}
+
+/* Face hit by Embree (PH_INDEX_NONE for a miss). */
+static uint32_t emb_closest(RTCScene sc, const tri_soup *s, const ph_ray *r, float *t)
+{
+    struct RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    struct RTCRayHit rh;
+    emb_ray(r, &rh.ray);
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(sc, &ctx, &rh);
+    *t = rh.ray.tfar;
+    return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? PH_INDEX_NONE : s->face[rh.hit.primID];
+}
+
+static bool emb_occluded(RTCScene sc, const ph_ray *r)
+{
+    struct RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    struct RTCRay ray;
+    emb_ray(r, &ray);
+    rtcOccluded1(sc, &ctx, &ray);
+    return ray.tfar == -INFINITY;
+}
+
+/* Rays i .. i+7 (fewer at the end) as one packet. */
+static void emb_packet8(RTCScene sc, const ph_ray *r, size_t n, uint32_t *prim)
+{
+    struct RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    struct RTCRayHit8 p;
+    int valid[8];
+    for (size_t k = 0; k < 8; k++) {
+        const ph_ray *q = &r[k < n ? k : 0];
+        valid[k] = k < n ? -1 : 0;
+        p.ray.org_x[k] = q->org.x; p.ray.org_y[k] = q->org.y; p.ray.org_z[k] = q->org.z;
+        p.ray.dir_x[k] = q->dir.x; p.ray.dir_y[k] = q->dir.y; p.ray.dir_z[k] = q->dir.z;
+        p.ray.tnear[k] = q->tmin;
+        p.ray.tfar[k] = q->tmax;
+        p.ray.time[k] = 0.0f;
+        p.ray.mask[k] = 0xFFFFFFFFu;
+        p.ray.id[k] = (unsigned)k;
+        p.ray.flags[k] = 0;
+        p.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        p.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect8(valid, sc, &ctx, &p);
+    for (size_t k = 0; k < n; k++)
+        prim[k] = p.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID ? PH_INDEX_NONE : p.hit.primID[k];
+}
+
+/* ------------------------------------------------------------ timing */
+
+enum { ENGINE_POLYHIT, ENGINE_EMBREE };
+enum { QUERY_CLOSEST, QUERY_ANY, QUERY_PACKET8 };
+
+typedef struct run_ctx {
+    const ph_scene *ph;
+    RTCScene        emb;
+    const tri_soup *soup;
+    const ph_ray   *rays;
+    size_t          n;
+    uint32_t       *face;  /* per ray: the face hit (closest) */
+    uint8_t        *occ;   /* per ray: occluded (any) */
+} run_ctx;
+
+static double run(const run_ctx *c, int engine, int query, int threads)
+{
+    const ptrdiff_t n = (ptrdiff_t)c->n;
+    const double t0 = now_ms();
+    if (query == QUERY_PACKET8) {
+        const ptrdiff_t packets = (n + 7) / 8;
+#pragma omp parallel for schedule(static, CHUNK / 8) num_threads(threads)
+        for (ptrdiff_t p = 0; p < packets; p++) {
+            const size_t i = (size_t)p * 8, m = c->n - i < 8 ? c->n - i : 8;
+            emb_packet8(c->emb, c->rays + i, m, c->face + i);
+        }
+    } else if (engine == ENGINE_POLYHIT && query == QUERY_CLOSEST) {
+#pragma omp parallel for schedule(static, CHUNK) num_threads(threads)
+        for (ptrdiff_t i = 0; i < n; i++) {
+            ph_hit h;
+            ph_scene_intersect(c->ph, &c->rays[i], &h);
+            c->face[i] = h.face_id;
+        }
+    } else if (engine == ENGINE_POLYHIT) {
+#pragma omp parallel for schedule(static, CHUNK) num_threads(threads)
+        for (ptrdiff_t i = 0; i < n; i++)
+            c->occ[i] = ph_scene_occluded(c->ph, &c->rays[i]);
+    } else if (query == QUERY_CLOSEST) {
+#pragma omp parallel for schedule(static, CHUNK) num_threads(threads)
+        for (ptrdiff_t i = 0; i < n; i++) {
+            float t;
+            c->face[i] = emb_closest(c->emb, c->soup, &c->rays[i], &t);
+        }
+    } else {
+#pragma omp parallel for schedule(static, CHUNK) num_threads(threads)
+        for (ptrdiff_t i = 0; i < n; i++)
+            c->occ[i] = emb_occluded(c->emb, &c->rays[i]);
+    }
+    return now_ms() - t0;
+}
+
+/* ------------------------------------------------------------ watertightness */
+
+static bool parity_inside(const ph_scene *sc, ph_vec3 p, uint64_t salt)
+{
+    ph_ray dirs[PARITY_RAYS];
+    const ph_aabb unit = { { -1, -1, -1 }, { 1, 1, 1 } };
+    if (ph_rays_generate(PH_RAYS_RANDOM, NULL, unit, PARITY_RAYS, salt, dirs, 1, NULL) != PH_OK)
+        return false;
+    for (int k = 0; k < PARITY_RAYS; k++) {
+        ph_ray r = { p, 0.0f, dirs[k].dir, INFINITY };
+        if (ph_scene_intersect_all(sc, &r, NULL, 0, NULL) % 2 == 0)
+            return false;
+    }
+    return true;
+}
+
+/* An interior point: the box centre if it is inside, else points along the
+ * box's diagonals and then pseudo-random points, the first that every parity
+ * ray puts inside. */
+static bool find_interior(const ph_scene *sc, ph_aabb b, ph_vec3 *out)
+{
+    uint64_t s = 77;
+    for (int i = 0; i < 4000; i++) {
+        float f[3];
+        for (int k = 0; k < 3; k++) {
+            s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+            f[k] = i == 0 ? 0.5f : (float)((s >> 40) * (1.0 / 16777216.0));
+        }
+        const ph_vec3 p = ph_vec3_make(b.lo.x + (b.hi.x - b.lo.x) * f[0], b.lo.y + (b.hi.y - b.lo.y) * f[1],
+                                       b.lo.z + (b.hi.z - b.lo.z) * f[2]);
+        if (parity_inside(sc, p, (uint64_t)i + 1)) {
+            *out = p;
+            return true;
+        }
+    }
+    return false;
+}
+
+static void watertight(const ph_mesh *m, const ph_scene *sc, RTCScene emb, RTCScene emb_robust,
+                       const tri_soup *soup, ph_aabb b, const char *name)
+{
+    ph_mesh_report rep;
+    if (ph_mesh_analyze(m, 0.0f, &rep, NULL) != PH_OK || !rep.closed) {
+        printf("watertight %s: not a closed mesh, skipped\n", name);
+        return;
+    }
+    ph_vec3 o;
+    if (!find_interior(sc, b, &o)) {
+        printf("watertight %s: no interior point found\n", name);
+        return;
+    }
+    /* Targets: every vertex, then the midpoint of every directed edge. */
+    const size_t nt = m->vertex_count + m->corner_count;
+    ph_ray *rays = malloc(nt * sizeof *rays);
+    size_t n = 0;
+    for (size_t v = 0; v < m->vertex_count; v++) {
+        const float *p = m->positions + 3 * v;
+        rays[n++] = (ph_ray){ o, 0.0f, ph_vec3_make(p[0] - o.x, p[1] - o.y, p[2] - o.z), INFINITY };
+    }
+    for (size_t f = 0; f < m->face_count; f++) {
+        const uint32_t bgn = m->face_offsets[f], d = m->face_offsets[f + 1] - bgn;
+        for (uint32_t k = 0; k < d; k++) {
+            const float *p = m->positions + 3 * (size_t)m->corner_vertex[bgn + k];
+            const float *q = m->positions + 3 * (size_t)m->corner_vertex[bgn + (k + 1) % d];
+            const ph_vec3 mid = ph_vec3_make(0.5f * (p[0] + q[0]), 0.5f * (p[1] + q[1]), 0.5f * (p[2] + q[2]));
+            rays[n++] = (ph_ray){ o, 0.0f, ph_vec3_sub(mid, o), INFINITY };
+        }
+    }
+    long long esc[3] = { 0, 0, 0 };
+    const ptrdiff_t count = (ptrdiff_t)n;
+#pragma omp parallel for schedule(static, CHUNK) reduction(+ : esc[:3])
+    for (ptrdiff_t i = 0; i < count; i++) {
+        float t;
+        esc[0] += !ph_scene_intersect(sc, &rays[i], NULL);
+        esc[1] += emb_closest(emb, soup, &rays[i], &t) == PH_INDEX_NONE;
+        esc[2] += emb_closest(emb_robust, soup, &rays[i], &t) == PH_INDEX_NONE;
+    }
+    printf("| %s | %zu | %lld (%.3f%%) | %lld (%.3f%%) | %lld (%.3f%%) |\n", name, n, esc[0],
+           100.0 * (double)esc[0] / (double)n, esc[1], 100.0 * (double)esc[1] / (double)n, esc[2],
+           100.0 * (double)esc[2] / (double)n);
+    printf("csv,watertight,%s,%zu,%lld,%lld,%lld\n", name, n, esc[0], esc[1], esc[2]);
+    free(rays);
+}
+
+/* ------------------------------------------------------------ main */
+
+int main(int argc, char **argv)
+{
+    const char *path = NULL, *name = NULL;
+    size_t nrays = 1000000;
+    int repeats = 5, threads[MAX_THREADS] = { 1, 2 }, nthreads = 2;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--rays") && i + 1 < argc) {
+            nrays = (size_t)strtoull(argv[++i], NULL, 10);
+        } else if (!strcmp(argv[i], "--repeats") && i + 1 < argc) {
+            repeats = atoi(argv[++i]);
+        } else if (!strcmp(argv[i], "--name") && i + 1 < argc) {
+            name = argv[++i];
+        } else if (!strcmp(argv[i], "--threads") && i + 1 < argc) {
+            nthreads = 0;
+            for (char *s = argv[++i]; *s && nthreads < MAX_THREADS;) {
+                threads[nthreads++] = (int)strtol(s, &s, 10);
+                if (*s == ',')
+                    s++;
+            }
+        } else if (argv[i][0] != '-' && !path) {
+            path = argv[i];
+        } else {
+            fprintf(stderr, "usage: embree_compare MESH [--rays N] [--repeats R] [--threads 1,2] [--name NAME]\n");
+            return 2;
+        }
+    }
+    if (!path || repeats < 1 || repeats > MAX_REPEATS || nrays == 0) {
+        fprintf(stderr, "usage: embree_compare MESH [--rays N] [--repeats R<=31] [--threads 1,2] [--name NAME]\n");
+        return 2;
+    }
+    if (!name) {
+        const char *slash = strrchr(path, '/');
+        name = slash ? slash + 1 : path;
+    }
+    ph_mesh mesh;
+    ph_error err;
+    if (ph_mesh_load_file(path, NULL, &mesh, &err) != PH_OK) {
+        fprintf(stderr, "embree_compare: %s\n", err.message);
+        return 1;
+    }
+    tri_soup soup;
+    soup_make(&mesh, &soup);
+    ph_aabb box = { { INFINITY, INFINITY, INFINITY }, { -INFINITY, -INFINITY, -INFINITY } };
+    for (size_t v = 0; v < mesh.vertex_count; v++) {
+        const float *p = mesh.positions + 3 * v;
+        box.lo = ph_vec3_make(fminf(box.lo.x, p[0]), fminf(box.lo.y, p[1]), fminf(box.lo.z, p[2]));
+        box.hi = ph_vec3_make(fmaxf(box.hi.x, p[0]), fmaxf(box.hi.y, p[1]), fmaxf(box.hi.z, p[2]));
+    }
+    printf("mesh %s: %zu faces, %zu triangles for Embree, %zu rays per kind, %d repeats (medians)\n",
+           name, mesh.face_count, soup.tri_count, nrays, repeats);
+
+    ph_ray *rays[3];
+    uint32_t *face_ph = malloc(nrays * sizeof(uint32_t)), *face_emb = malloc(nrays * sizeof(uint32_t));
+    uint8_t *occ_ph = malloc(nrays), *occ_emb = malloc(nrays);
+    ph_scene *ref = NULL;
+    ph_scene_options ref_opt;
+    memset(&ref_opt, 0, sizeof ref_opt);
+    if (ph_scene_create(&ref_opt, &ref, &err) != PH_OK || ph_scene_add_mesh(ref, &mesh, NULL, &err) != PH_OK ||
+        ph_scene_commit(ref, &err) != PH_OK) {
+        fprintf(stderr, "embree_compare: %s\n", err.message);
+        return 1;
+    }
+    for (int k = 0; k < 3; k++) {
+        rays[k] = malloc(nrays * sizeof(ph_ray));
+        if (ph_rays_generate((ph_ray_kind)k, ref, box, nrays, 1, rays[k], 0, &err) != PH_OK) {
+            fprintf(stderr, "embree_compare: %s\n", err.message);
+            return 1;
+        }
+    }
+
+    for (int ti = 0; ti < nthreads; ti++) {
+        const int th = threads[ti];
+        char cfg[32];
+        snprintf(cfg, sizeof cfg, "threads=%d", th);
+        RTCDevice dev = rtcNewDevice(cfg);
+        rtcSetDeviceMemoryMonitorFunction(dev, memory_monitor, NULL);
+        double b_ph[MAX_REPEATS], b_emb[MAX_REPEATS];
+        ph_scene *sc = NULL;
+        RTCScene emb = NULL;
+        long long emb_mem = 0;
+        size_t ph_mem = 0;
+        for (int r = 0; r < repeats; r++) {
+            ph_scene_options opt;
+            memset(&opt, 0, sizeof opt);
+            opt.thread_count = th;
+            ph_scene_destroy(sc);
+            sc = NULL;
+            double t0 = now_ms();
+            ph_scene_create(&opt, &sc, NULL);
+            ph_scene_add_mesh(sc, &mesh, NULL, NULL);
+            ph_scene_commit(sc, NULL);
+            b_ph[r] = now_ms() - t0;
+            if (emb)
+                rtcReleaseScene(emb);
+            atomic_store(&emb_bytes, 0);
+            atomic_store(&emb_peak, 0);
+            t0 = now_ms();
+            emb = emb_build(dev, &soup, false);
+            b_emb[r] = now_ms() - t0;
+            emb_mem = atomic_load(&emb_bytes);
+        }
+        ph_scene_stats st;
+        ph_scene_get_stats(sc, &st, NULL);
+        ph_mem = st.memory_bytes;
+        const double bp = median(b_ph, repeats), be = median(b_emb, repeats);
+        printf("\n%d thread%s: build polyhit %.1f ms, Embree %.1f ms (polyhit/Embree time %.2f); memory polyhit %.1f MB "
+               "(%.0f B/face), Embree %.1f MB (%.0f B/triangle)\n",
+               th, th > 1 ? "s" : "", bp, be, bp / be, (double)ph_mem / 1e6, (double)ph_mem / (double)mesh.face_count,
+               (double)emb_mem / 1e6, (double)emb_mem / (double)soup.tri_count);
+        printf("csv,build,%s,%d,%.3f,%.3f,%zu,%lld\n", name, th, bp, be, ph_mem, emb_mem);
+        printf("| ray kind | polyhit closest | Embree closest | ratio | polyhit any | Embree any | ratio | hit rate | "
+               "disagree closest / any |\n|---|---|---|---|---|---|---|---|---|\n");
+        for (int k = 0; k < 3; k++) {
+            run_ctx c = { sc, emb, &soup, rays[k], nrays, face_ph, occ_ph };
+            run_ctx e = c;
+            e.face = face_emb;
+            e.occ = occ_emb;
+            double tc[2][MAX_REPEATS], ta[2][MAX_REPEATS], tp[MAX_REPEATS];
+            for (int r = 0; r < repeats; r++) {
+                /* Alternate which library goes first, so drift favours neither. */
+                const int first = r & 1;
+                for (int o = 0; o < 2; o++) {
+                    const int eng = o ^ first;
+                    tc[eng][r] = run(eng ? &e : &c, eng, QUERY_CLOSEST, th);
+                }
+                for (int o = 0; o < 2; o++) {
+                    const int eng = o ^ first;
+                    ta[eng][r] = run(eng ? &e : &c, eng, QUERY_ANY, th);
+                }
+            }
+            size_t dis_c = 0, dis_a = 0, hits = 0;
+            for (size_t i = 0; i < nrays; i++) {
+                dis_c += face_ph[i] != face_emb[i];
+                dis_a += occ_ph[i] != occ_emb[i];
+                hits += face_ph[i] != PH_INDEX_NONE;
+            }
+            const double mc[2] = { median(tc[0], repeats), median(tc[1], repeats) };
+            const double ma[2] = { median(ta[0], repeats), median(ta[1], repeats) };
+            const double rc[2] = { nrays / mc[0] / 1e3, nrays / mc[1] / 1e3 };
+            const double ra[2] = { nrays / ma[0] / 1e3, nrays / ma[1] / 1e3 };
+            printf("| %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.0f%% | %zu / %zu |\n",
+                   ph_ray_kind_name((ph_ray_kind)k), rc[0], rc[1], rc[0] / rc[1], ra[0], ra[1], ra[0] / ra[1],
+                   100.0 * (double)hits / (double)nrays, dis_c, dis_a);
+            printf("csv,trace,%s,%d,%s,%.4f,%.4f,%.4f,%.4f,%zu,%zu\n", name, th, ph_ray_kind_name((ph_ray_kind)k),
+                   rc[0], rc[1], ra[0], ra[1], dis_c, dis_a);
+            if (k == PH_RAYS_PRIMARY) {
+                for (int r = 0; r < repeats; r++)
+                    tp[r] = run(&e, ENGINE_EMBREE, QUERY_PACKET8, th);
+                const double rp = nrays / median(tp, repeats) / 1e3;
+                printf("| primary, Embree rtcIntersect8 | %.2f (polyhit single rays) | %.2f | %.2f | | | | | |\n",
+                       rc[0], rp, rc[0] / rp);
+                printf("csv,packet8,%s,%d,%.4f,%.4f\n", name, th, rc[0], rp);
+            }
+        }
+        if (ti + 1 == nthreads) {
+            RTCScene robust = emb_build(dev, &soup, true);
+            printf("\n| mesh | rays at vertices and edge midpoints | escaped polyhit | escaped Embree default | "
+                   "escaped Embree robust |\n|---|---|---|---|---|\n");
+            watertight(&mesh, sc, emb, robust, &soup, box, name);
+            rtcReleaseScene(robust);
+        }
+        rtcReleaseScene(emb);
+        ph_scene_destroy(sc);
+        rtcReleaseDevice(dev);
+    }
+    for (int k = 0; k < 3; k++)
+        free(rays[k]);
+    free(face_ph);
+    free(face_emb);
+    free(occ_ph);
+    free(occ_emb);
+    free(soup.pos);
+    free(soup.tri);
+    free(soup.face);
+    ph_scene_destroy(ref);
+    ph_mesh_destroy(&mesh);
+    return 0;
+}
