@@ -50,6 +50,17 @@ file(GLOB PH_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.c
   ${CMAKE_CURRENT_SOURCE_DIR}/src/render/*.c)
 
+# SIMD kernels: each ISA file is compiled for its own target and chosen at run
+# time. Never -mfma: edge functions and projections must round as the scalar
+# kernel does (DESIGN.md, "The robust path").
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64" AND CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+  set(PH_HAVE_X86_KERNELS ON)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/accel/bvh_wide_avx2.c
+    PROPERTIES COMPILE_OPTIONS "-mavx2;-mno-fma")
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/accel/bvh_wide_avx512.c
+    PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512vl;-mavx512dq;-mavx2;-mno-fma")
+endif()
+
 # One object library, compiled once, packaged as static and shared.
 add_library(polyhit_obj OBJECT ${PH_SOURCES})
 target_include_directories(polyhit_obj
@@ -60,6 +71,9 @@ target_compile_options(polyhit_obj PRIVATE ${PH_SRC_WARNINGS} ${PH_FP_FLAGS})
 set_target_properties(polyhit_obj PROPERTIES C_VISIBILITY_PRESET hidden)
 if(PH_FORCE_SCALAR)
   target_compile_definitions(polyhit_obj PRIVATE PH_FORCE_SCALAR=1)
+endif()
+if(PH_HAVE_X86_KERNELS)
+  target_compile_definitions(polyhit_obj PRIVATE PH_HAVE_X86_KERNELS=1)
 endif()
 if(PNG_FOUND)
   target_compile_definitions(polyhit_obj PRIVATE PH_HAVE_PNG=1)

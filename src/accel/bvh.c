@@ -51,9 +51,6 @@
 #  define PH_OMP(x)
 #endif
 
-/* 1 + 2 gamma(3) with gamma(n) = n u / (1 - n u), u = 2^-24, rounded up to the
- * next float (1 + 4 ulp): Ize 2013, section 3. */
-#define PH_SLAB_FAR_SCALE (1.0f + 4.0f * 0x1p-23f)
 
 /* ---------------------------------------------------------------- build */
 
@@ -94,6 +91,14 @@ static double box_half_area(const float lo[3], const float hi[3])
     if (!(dx >= 0.0 && dy >= 0.0 && dz >= 0.0))
         return 0.0;
     return dx * dy + dy * dz + dz * dx;
+}
+
+/* The SAH's intersection cost of n primitives: leaves are tested a block of
+ * PH_WIDE_LANES primitives at a time, so 1..4 primitives cost one test (the
+ * cost model of triangle blocks, as in Embree's BVH builders). */
+static inline double leaf_blocks(uint32_t n)
+{
+    return (double)((n + PH_WIDE_LANES - 1) / PH_WIDE_LANES);
 }
 
 /* The bin of a centroid coordinate. Binning and partitioning both call this,
@@ -156,7 +161,7 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const fl
         for (int b = k - 1; b > 0; b--) {
             box_grow(lo, hi, bins[a][b].lo, bins[a][b].hi);
             n += bins[a][b].count;
-            right_cost[b] = n ? box_half_area(lo, hi) * n : 0.0;
+            right_cost[b] = n ? box_half_area(lo, hi) * leaf_blocks(n) : 0.0;
             right_count[b] = n;
         }
         box_empty(lo, hi);
@@ -166,7 +171,7 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const fl
             n += bins[a][b].count;
             if (n == 0 || right_count[b + 1] == 0)
                 continue;
-            const double cost = box_half_area(lo, hi) * n + right_cost[b + 1];
+            const double cost = box_half_area(lo, hi) * leaf_blocks(n) + right_cost[b + 1];
             if (cost < best) {
                 best = cost;
                 *axis_out = a;
@@ -214,7 +219,7 @@ static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32
         const double split_cost = area > 0.0
             ? PH_BVH_TRAVERSAL_COST + PH_BVH_INTERSECT_COST * cost / area
             : INFINITY;
-        if (n <= PH_BVH_MAX_LEAF_SIZE && !(split_cost < PH_BVH_INTERSECT_COST * n)) {
+        if (n <= PH_BVH_MAX_LEAF_SIZE && !(split_cost < PH_BVH_INTERSECT_COST * leaf_blocks(n))) {
             make_leaf(nd, begin, end);
             return;
         }
@@ -280,7 +285,7 @@ static size_t compact(const ph_bvh_node *tmp, ph_bvh_node *out, size_t *leaves, 
             out[it.dst] = *s;
         if (s->count) {
             leaf_count++;
-            cost += PH_BVH_INTERSECT_COST * s->count * area;
+            cost += PH_BVH_INTERSECT_COST * leaf_blocks(s->count) * area;
             continue;
         }
         cost += PH_BVH_TRAVERSAL_COST * area;
@@ -306,6 +311,7 @@ void ph__bvh_free(ph_bvh *bvh, const ph_allocator *a)
     ph__free(a, bvh->prims, bvh->prim_count * sizeof *bvh->prims);
     ph__free(a, bvh->verts, bvh->vert_count * 3 * sizeof(float));
     ph__free(a, bvh->normals, bvh->prim_count * 3 * sizeof(float));
+    ph__bvh_free_wide(bvh, a);
     memset(bvh, 0, sizeof *bvh);
 }
 
@@ -417,7 +423,12 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
     ph__free(a, cent, n * 3 * sizeof(float));
     ph__free(a, idx, n * sizeof(uint32_t));
     ph__free(a, tmp, tmp_nodes * sizeof(ph_bvh_node));
-    return PH_OK;
+    {
+        const ph_status st = ph__bvh_build_wide(out, a, err);
+        if (st != PH_OK)
+            ph__bvh_free(out, a);
+        return st;
+    }
 
 oom:
     ph__free(a, box, n * 6 * sizeof(float));
@@ -468,39 +479,8 @@ static inline bool slab(const ph_bvh_ray *br, const ph_bvh_node *nd, float tmin,
     return tn <= tf;
 }
 
-static inline bool prim_before(const ph_bvh_prim *a, const ph_bvh_prim *b)
-{
-    return a->mesh_id != b->mesh_id ? a->mesh_id < b->mesh_id : a->face_id < b->face_id;
-}
-
-/* (t, mesh, face) order of two candidate hits. */
-static inline bool hit_before(const ph_bvh *bvh, const ph_bvh_hit *a, const ph_bvh_hit *b)
-{
-    if (a->t != b->t)
-        return a->t < b->t;
-    return prim_before(&bvh->prims[a->prim], &bvh->prims[b->prim]);
-}
-
-static inline bool leaf_test(const ph_bvh *bvh, const ph_rs_ray *rs, uint32_t k,
-                             ph_fill_rule rule, ph_bvh_hit *out)
-{
-    const ph_bvh_prim *p = &bvh->prims[k];
-    const float *v = bvh->verts + 3 * (size_t)p->vstart;
-    ph_ray_space_hit h;
-    bool hit;
-    if (p->degree == 3)
-        hit = ph__rs_triangle(rs, v, v + 3, v + 6, rule, &h);
-    else
-        hit = ph__rs_polygon(rs, v, NULL, p->degree, rule, &h);
-    if (!hit)
-        return false;
-    out->t = h.t;
-    out->winding = h.winding;
-    out->u = h.u;
-    out->v = h.v;
-    out->prim = k;
-    return true;
-}
+#define hit_before ph__bvh_hit_before
+#define leaf_test ph__bvh_leaf_test
 
 static inline bool public_hit_before(const ph_hit *a, const ph_hit *b)
 {
@@ -655,12 +635,16 @@ done:
 PH_FLATTEN bool ph__bvh_closest(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
                      ph_fill_rule rule, ph_bvh_hit *hit, ph_trace_stats *stats)
 {
+    if (bvh->wide_trace)
+        return bvh->wide_trace(bvh, rs, br, rule, 0, hit, stats);
     return traverse(bvh, rs, br, rule, MODE_CLOSEST, hit, NULL, 0, stats, NULL, NULL) != 0;
 }
 
 PH_FLATTEN bool ph__bvh_any(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
                  ph_fill_rule rule, ph_bvh_hit *hit, ph_trace_stats *stats)
 {
+    if (bvh->wide_trace)
+        return bvh->wide_trace(bvh, rs, br, rule, 1, hit, stats);
     return traverse(bvh, rs, br, rule, MODE_ANY, hit, NULL, 0, stats, NULL, NULL) != 0;
 }
 

@@ -66,6 +66,42 @@ typedef struct ph_bvh_source {
     float           ng[3];   /* unit normal */
 } ph_bvh_source;
 
+/* The wide BVH (accel/bvh_wide.c): the binary tree collapsed into nodes of up
+ * to PH_WIDE children, each node holding its children's boxes as one SIMD
+ * register per bound and axis, so that one ray meets all of them in a few
+ * instructions. */
+#define PH_WIDE 8                   /* children of a wide node: one AVX register of boxes */
+#define PH_WIDE_LANES 4             /* triangles in one leaf block */
+#define PH_WIDE_STACK_SIZE 1024     /* > (PH_WIDE - 1) * the deepest binary leaf + 1 */
+#define PH_WIDE_NO_BLOCK 0xFFFFFFFFu /* aux of a leaf tested one primitive at a time */
+
+typedef struct ph_wide_node {
+    float    lo[3][PH_WIDE];   /* children's box minima, per axis */
+    float    hi[3][PH_WIDE];   /* children's box maxima, per axis */
+    uint32_t child[PH_WIDE];   /* inner child: its wide node; leaf: its first primitive */
+    uint32_t aux[PH_WIDE];     /* leaf: its first triangle block, or PH_WIDE_NO_BLOCK */
+    uint8_t  count[PH_WIDE];   /* 0: inner child; n > 0: a leaf of n primitives */
+    uint32_t n;                /* children in use, packed at the front */
+    uint32_t pad;
+} ph_wide_node;
+
+/* Up to PH_WIDE_LANES triangles of one leaf, transposed: v[corner][axis][lane].
+ * Coordinates are bit-identical copies of the mesh's, so projecting a lane
+ * gives exactly the floats ph__rs_project gives. Lanes past the leaf's
+ * triangles repeat its last one. */
+typedef struct ph_tri_block {
+    float    v[3][3][PH_WIDE_LANES];
+    uint32_t prim[PH_WIDE_LANES];  /* leaf-order primitive of each lane */
+} ph_tri_block;
+
+struct ph_bvh;
+struct ph_bvh_ray;
+struct ph_bvh_hit;
+/* A closest-hit (any == 0) or any-hit (any == 1) traversal of the wide tree. */
+typedef bool (*ph_wide_trace_fn)(const struct ph_bvh *bvh, const ph_rs_ray *rs,
+                                 const struct ph_bvh_ray *br, ph_fill_rule rule, int any,
+                                 struct ph_bvh_hit *hit, ph_trace_stats *stats);
+
 typedef struct ph_bvh {
     ph_bvh_node *nodes;      /* node_count nodes; nodes[0] is the root */
     size_t       node_count;
@@ -77,6 +113,13 @@ typedef struct ph_bvh {
     size_t       leaf_count;
     size_t       max_depth;
     double       sah_cost;
+    ph_wide_node *wide;      /* wide_count wide nodes; wide[0] is the root */
+    size_t       wide_count;
+    size_t       wide_capacity;
+    ph_tri_block *blocks;    /* block_count triangle blocks */
+    size_t       block_count;
+    ph_wide_trace_fn wide_trace; /* the kernel chosen at build for this CPU */
+    const char  *kernel_name;
 } ph_bvh;
 
 /* Build parameters. */
@@ -102,6 +145,24 @@ typedef struct ph_bvh_ray {
 
 void ph__bvh_ray_setup(const ph_ray *ray, ph_bvh_ray *br);
 
+/* Collapses the binary tree of *bvh into its wide tree and triangle blocks and
+ * picks the traversal kernel (PH_FORCE_SCALAR in the environment or at build
+ * time forces the scalar one). Called by ph__bvh_build. */
+ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_allocator *a, ph_error *err);
+void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a);
+
+/* The kernels: the scalar reference and the SIMD ones (NULL when not built). */
+bool ph__wide_trace_scalar(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
+                           ph_fill_rule rule, int any, struct ph_bvh_hit *hit, ph_trace_stats *stats);
+bool ph__wide_trace_avx2(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
+                         ph_fill_rule rule, int any, struct ph_bvh_hit *hit, ph_trace_stats *stats);
+bool ph__wide_trace_avx512(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
+                           ph_fill_rule rule, int any, struct ph_bvh_hit *hit, ph_trace_stats *stats);
+
+/* Selects a kernel by name for tests ("scalar", "avx2", "avx512"); returns
+ * false, leaving the choice as it was, when that kernel cannot run here. */
+bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name);
+
 /* A candidate hit inside the traversal. */
 typedef struct ph_bvh_hit {
     float    t;
@@ -109,6 +170,62 @@ typedef struct ph_bvh_hit {
     float    u, v;
     uint32_t prim;   /* index into prims (leaf order) */
 } ph_bvh_hit;
+
+/* (t, mesh, face) order of two candidate hits. */
+static inline bool ph__bvh_hit_before(const ph_bvh *bvh, const ph_bvh_hit *a, const ph_bvh_hit *b)
+{
+    if (a->t != b->t)
+        return a->t < b->t;
+    const ph_bvh_prim *pa = &bvh->prims[a->prim], *pb = &bvh->prims[b->prim];
+    return pa->mesh_id != pb->mesh_id ? pa->mesh_id < pb->mesh_id : pa->face_id < pb->face_id;
+}
+
+/* The shared watertight kernel on primitive k (leaf order). */
+static inline bool ph__bvh_leaf_test(const ph_bvh *bvh, const ph_rs_ray *rs, uint32_t k,
+                                     ph_fill_rule rule, ph_bvh_hit *out)
+{
+    const ph_bvh_prim *p = &bvh->prims[k];
+    const float *v = bvh->verts + 3 * (size_t)p->vstart;
+    ph_ray_space_hit h;
+    bool hit;
+    if (p->degree == 3)
+        hit = ph__rs_triangle(rs, v, v + 3, v + 6, rule, &h);
+    else
+        hit = ph__rs_polygon(rs, v, NULL, p->degree, rule, &h);
+    if (!hit)
+        return false;
+    out->t = h.t;
+    out->winding = h.winding;
+    out->u = h.u;
+    out->v = h.v;
+    out->prim = k;
+    return true;
+}
+
+/* 1 + 2 gamma(3) with gamma(n) = n u / (1 - n u), u = 2^-24, rounded up to the
+ * next float (1 + 4 ulp): Ize 2013, section 3. */
+#define PH_SLAB_FAR_SCALE (1.0f + 4.0f * 0x1p-23f)
+
+/* The conservative slab test of bvh.c on the root's box. */
+static inline bool ph__bvh_slab_root(const ph_bvh *bvh, const ph_bvh_ray *br, float tmin, float tmax,
+                                     float *tnear)
+{
+    const ph_bvh_node *nd = &bvh->nodes[0];
+    float tn = tmin, tf = INFINITY;
+    for (int a = 0; a < 3; a++) {
+        const bool neg = signbit(br->inv[a]);
+        float t0 = ((neg ? nd->hi[a] : nd->lo[a]) - br->org[a]) * br->inv[a];
+        float t1 = ((neg ? nd->lo[a] : nd->hi[a]) - br->org[a]) * br->inv[a];
+        t0 -= fabsf(t0) * br->slack[a];
+        t1 += fabsf(t1) * br->slack[a];
+        tn = t0 > tn ? t0 : tn;
+        tf = t1 < tf ? t1 : tf;
+    }
+    tf *= PH_SLAB_FAR_SCALE;
+    tf = tmax < tf ? tmax : tf;
+    *tnear = tn;
+    return tn <= tf;
+}
 
 /* Closest hit within [rs->tmin, rs->tmax]; ties go to the smallest (mesh, face).
  * stats may be NULL. */
