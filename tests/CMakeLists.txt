@@ -33,3 +33,10 @@ add_test(NAME install_test
           ${CMAKE_C_COMPILER} "${PH_INSTALL_TEST_FLAGS}")
 # It installs the whole build: run it after everything else is built and alone.
 set_tests_properties(install_test PROPERTIES RUN_SERIAL TRUE)
+
+# The scene tests again on the scalar reference kernels (PH_FORCE_SCALAR=1), so
+# that every traversal path passes the same suite.
+foreach(name test_scene_api test_scene_bvh test_scene_watertight test_accel_simd)
+  add_test(NAME ${name}_scalar COMMAND ${name})
+  set_tests_properties(${name}_scalar PROPERTIES ENVIRONMENT "PH_FORCE_SCALAR=1")
+endforeach()

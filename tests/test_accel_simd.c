@@ -1,0 +1,224 @@
+/*
+ * test_accel_simd.c - the SIMD traversals of the wide BVH against the scalar
+ * references. For random rays and for rays from inside closed meshes aimed
+ * exactly at every vertex and edge midpoint, on triangle, quad, concave-quad,
+ * hexagon and random-soup meshes and under both fill rules, every kernel that
+ * this CPU can run (scalar wide, AVX2, AVX-512) gives bit-identical closest
+ * hits (t, primitive, u, v, winding) to the scalar wide kernel and to the
+ * binary-tree traversal, the same any-hit answers, and no escapes.
+ */
+#include "scene_meshes.h"
+
+#include "accel/bvh.h"
+
+#include <math.h>
+
+static const char *const kernels[] = { "scalar", "avx2", "avx512" };
+#define KERNELS 3
+
+static void bvh_of(const tm_mesh *m, ph_bvh *bvh)
+{
+    ph_bvh_source *src = calloc(m->nf ? m->nf : 1, sizeof *src);
+    size_t n = 0;
+    for (size_t f = 0; f < m->nf; f++) {
+        ph_bvh_source *s = &src[n++];
+        s->pos = m->pos;
+        s->idx = m->idx + m->off[f];
+        s->degree = m->off[f + 1] - m->off[f];
+        s->mesh_id = 0;
+        s->face_id = (uint32_t)f;
+        s->ng[0] = s->ng[1] = 0.0f;
+        s->ng[2] = 1.0f;
+    }
+    ph_bvh_params params = { PH_BUILD_QUALITY_DEFAULT, 1 };
+    ph_error err = { 0 };
+    CHECK_EQ_INT(ph__bvh_build(bvh, src, n, &params, NULL, &err), PH_OK);
+    free(src);
+}
+
+static uint32_t bits(float f)
+{
+    uint32_t u;
+    memcpy(&u, &f, sizeof u);
+    return u;
+}
+
+typedef struct answer {
+    bool        hit, any;
+    ph_bvh_hit  h;
+} answer;
+
+static answer trace(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule)
+{
+    answer a;
+    memset(&a, 0, sizeof a);
+    ph_rs_ray rs;
+    ph_bvh_ray br;
+    if (!ph__rs_setup(ray, &rs))
+        return a;
+    ph__bvh_ray_setup(ray, &br);
+    a.hit = ph__bvh_closest(bvh, &rs, &br, rule, &a.h, NULL);
+    a.any = ph__bvh_any(bvh, &rs, &br, rule, NULL, NULL);
+    return a;
+}
+
+static bool same(const answer *x, const answer *y)
+{
+    if (x->hit != y->hit || x->any != y->any)
+        return false;
+    if (!x->hit)
+        return true;
+    return bits(x->h.t) == bits(y->h.t) && x->h.prim == y->h.prim && bits(x->h.u) == bits(y->h.u) &&
+           bits(x->h.v) == bits(y->h.v) && x->h.winding == y->h.winding;
+}
+
+typedef struct tally {
+    long rays, mismatches, escapes, any_mismatch;
+} tally;
+
+/* One ray on every kernel: all must agree with the binary reference. */
+static void check_ray(ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule, bool must_hit, tally *t)
+{
+    ph_wide_trace_fn saved = bvh->wide_trace;
+    bvh->wide_trace = NULL; /* the binary tree's traversal */
+    const answer ref = trace(bvh, ray, rule);
+    bvh->wide_trace = saved;
+    t->rays++;
+    for (int k = 0; k < KERNELS; k++) {
+        if (!ph__bvh_select_kernel(bvh, kernels[k]))
+            continue;
+        const answer a = trace(bvh, ray, rule);
+        if (!same(&a, &ref))
+            t->mismatches++;
+        if (a.any != a.hit)
+            t->any_mismatch++;
+        if (must_hit && !a.hit)
+            t->escapes++;
+    }
+    bvh->wide_trace = saved;
+}
+
+static void check_mesh(const char *name, const tm_mesh *m, const ph_vec3 *inside, int ninside,
+                       unsigned long long seed)
+{
+    ph_bvh bvh;
+    bvh_of(m, &bvh);
+    int runnable = 0;
+    for (int k = 0; k < KERNELS; k++)
+        runnable += ph__bvh_select_kernel(&bvh, kernels[k]);
+    CHECK(runnable >= 1);
+    float lo[3] = { INFINITY, INFINITY, INFINITY }, hi[3] = { -INFINITY, -INFINITY, -INFINITY };
+    for (size_t v = 0; v < m->nv; v++)
+        for (int a = 0; a < 3; a++) {
+            lo[a] = fminf(lo[a], m->pos[3 * v + a]);
+            hi[a] = fmaxf(hi[a], m->pos[3 * v + a]);
+        }
+    for (int r = 0; r < 2; r++) {
+        const ph_fill_rule rule = r ? PH_RULE_NONZERO : PH_RULE_EVEN_ODD;
+        tally t = { 0, 0, 0, 0 };
+        /* Random rays from outside towards points in the box, some with
+         * finite intervals. */
+        for (int i = 0; i < 4000; i++) {
+            float o[3], p[3];
+            for (int a = 0; a < 3; a++) {
+                const float c = 0.5f * (lo[a] + hi[a]), e = hi[a] - lo[a];
+                o[a] = c + (float)test_rng_uniform(&seed, -1.5, 1.5) * e;
+                p[a] = lo[a] + (float)test_rng_uniform(&seed, 0.0, 1.0) * e;
+            }
+            ph_ray ray = { { o[0], o[1], o[2] }, 0.0f, { p[0] - o[0], p[1] - o[1], p[2] - o[2] },
+                           i % 4 == 3 ? 1.0f : INFINITY };
+            check_ray(&bvh, &ray, rule, false, &t);
+        }
+        /* From inside, exactly through every vertex and edge midpoint. */
+        for (int q = 0; q < ninside; q++) {
+            const ph_vec3 o = inside[q];
+            for (size_t v = 0; v < m->nv; v++) {
+                const float *p = m->pos + 3 * v;
+                ph_ray ray = { o, 0.0f, { p[0] - o.x, p[1] - o.y, p[2] - o.z }, INFINITY };
+                check_ray(&bvh, &ray, rule, true, &t);
+            }
+            for (size_t f = 0; f < m->nf; f++) {
+                const uint32_t b = m->off[f], d = m->off[f + 1] - b;
+                for (uint32_t c = 0; c < d; c++) {
+                    const float *p = m->pos + 3 * (size_t)m->idx[b + c];
+                    const float *s = m->pos + 3 * (size_t)m->idx[b + (c + 1) % d];
+                    ph_ray ray = { o, 0.0f,
+                                   { 0.5f * (p[0] + s[0]) - o.x, 0.5f * (p[1] + s[1]) - o.y,
+                                     0.5f * (p[2] + s[2]) - o.z }, INFINITY };
+                    check_ray(&bvh, &ray, rule, true, &t);
+                }
+            }
+        }
+        if (t.mismatches || t.escapes || t.any_mismatch)
+            fprintf(stderr, "%s (%s): %ld rays, %ld mismatches, %ld escapes, %ld any/closest disagreements\n",
+                    name, r ? "nonzero" : "even-odd", t.rays, t.mismatches, t.escapes, t.any_mismatch);
+        CHECK(t.rays > 0);
+        CHECK_EQ_INT(t.mismatches, 0);
+        CHECK_EQ_INT(t.escapes, 0);
+        CHECK_EQ_INT(t.any_mismatch, 0);
+    }
+    ph__bvh_free(&bvh, NULL);
+}
+
+static const ph_vec3 centre[2] = { { 0.0f, 0.0f, 0.0f }, { 0.1f, -0.05f, 0.07f } };
+
+/* Triangles on floats (uv sphere) and on an integer lattice (octahedral
+ * sphere, where many edge functions are exactly zero and the SIMD lanes hand
+ * over to the scalar kernel's double path). */
+static void test_triangles(void)
+{
+    tm_mesh m;
+    tm_uv_sphere(&m, 20, 32, 1.0f);
+    check_mesh("uv sphere", &m, centre, 2, 1);
+    tm_free(&m);
+    tm_octa_sphere(&m, 10);
+    check_mesh("octahedral sphere", &m, centre, 2, 2);
+    tm_free(&m);
+}
+
+/* Quads, concave quads and hexagons: the scalar leaf path inside the SIMD
+ * traversal. */
+static void test_polygons(void)
+{
+    tm_mesh m, tri;
+    tm_cube(&m, 7, 0);
+    check_mesh("quad cube", &m, centre, 2, 3);
+    tm_free(&m);
+    tm_cube(&m, 5, 1);
+    check_mesh("concave-quad cube", &m, centre, 2, 4);
+    tm_free(&m);
+    tm_octa_sphere(&tri, 6);
+    tm_dual(&tri, &m);
+    check_mesh("hexagon sphere", &m, centre, 2, 5);
+    tm_free(&m);
+    tm_free(&tri);
+    const ph_vec3 torus_in[1] = { { 0.8f, 0.0f, 0.0f } };
+    tm_torus(&m, 32, 16, 0.8f, 0.3f, 0);
+    check_mesh("quad torus", &m, torus_in, 1, 6);
+    tm_free(&m);
+}
+
+/* Overlapping random triangles: many hits per ray and close ties in t. */
+static void test_soup(void)
+{
+    tm_mesh m;
+    tm_init(&m);
+    unsigned long long s = 99;
+    for (int i = 0; i < 3000; i++) {
+        uint32_t v[3];
+        for (int c = 0; c < 3; c++)
+            v[c] = tm_vertex(&m, (float)test_rng_uniform(&s, -1, 1), (float)test_rng_uniform(&s, -1, 1),
+                             (float)test_rng_uniform(&s, -1, 1));
+        tm_tri(&m, v[0], v[1], v[2]);
+    }
+    check_mesh("triangle soup", &m, NULL, 0, 7);
+    tm_free(&m);
+}
+
+int main(void)
+{
+    RUN(test_triangles);
+    RUN(test_polygons);
+    RUN(test_soup);
+    return test_report();
+}
