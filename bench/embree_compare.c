@@ -22,6 +22,7 @@
  * is not counted).
  *
  *   embree_compare MESH [--rays N] [--repeats R] [--threads 1,2] [--name NAME]
+ *                  [--watertight-max-faces N]   (default 1000000)
  */
 #include <polyhit/polyhit.h>
 
@@ -333,11 +334,14 @@ int main(int argc, char **argv)
     const char *path = NULL, *name = NULL;
     size_t nrays = 1000000;
     int repeats = 5, threads[MAX_THREADS] = { 1, 2 }, nthreads = 2;
+    size_t tight_max = 1000000; /* faces above which the watertightness pass is skipped */
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--rays") && i + 1 < argc) {
             nrays = (size_t)strtoull(argv[++i], NULL, 10);
         } else if (!strcmp(argv[i], "--repeats") && i + 1 < argc) {
             repeats = atoi(argv[++i]);
+        } else if (!strcmp(argv[i], "--watertight-max-faces") && i + 1 < argc) {
+            tight_max = (size_t)strtoull(argv[++i], NULL, 10);
         } else if (!strcmp(argv[i], "--name") && i + 1 < argc) {
             name = argv[++i];
         } else if (!strcmp(argv[i], "--threads") && i + 1 < argc) {
@@ -482,7 +486,7 @@ int main(int argc, char **argv)
                 printf("csv,packet8,%s,%d,%.4f,%.4f\n", name, th, rc[0], rp);
             }
         }
-        if (ti + 1 == nthreads) {
+        if (ti + 1 == nthreads && mesh.face_count <= tight_max) {
             RTCScene robust = emb_build(dev, &soup, true);
             printf("\n| mesh | rays at vertices and edge midpoints | escaped polyhit | escaped Embree default | "
                    "escaped Embree robust |\n|---|---|---|---|---|\n");

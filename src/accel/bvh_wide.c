@@ -218,6 +218,14 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_allocator *a, ph_error *err)
         ph__free(a, work, cap * sizeof *work);
     }
     bvh->wide_count = next_wide;
+    if (next_wide < cap) {
+        /* The bound above is loose (a wide node takes up to 7 binary ones). */
+        ph_wide_node *shrunk = ph__realloc_array(a, bvh->wide, cap, next_wide, sizeof *bvh->wide);
+        if (shrunk) {
+            bvh->wide = shrunk;
+            bvh->wide_capacity = next_wide;
+        }
+    }
     bvh->blocks = ph__alloc_array(a, next_block ? next_block : 1, sizeof *bvh->blocks);
     if (!bvh->blocks)
         goto oom;
