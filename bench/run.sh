@@ -57,7 +57,7 @@ set style histogram clustered gap 1
 set style fill solid 0.8 border -1
 set boxwidth 0.9
 set xtics rotate by -30
-set yrange [0:*]
+set yrange [0:1.4]
 set grid ytics
 set key top left
 set arrow from graph 0, first 1.2 to graph 1, first 1.2 nohead dt 2 lc rgb "red"
