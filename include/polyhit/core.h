@@ -102,6 +102,7 @@ typedef struct ph_error {
     size_t    line;                       /* 1-based line in a text file; 0 if none */
     size_t    column;                     /* 1-based column; 0 if unknown */
     uint64_t  offset;                     /* byte offset in the input (binary formats) */
+    bool      has_offset;                 /* offset is meaningful (byte 0 included) */
     char      message[PH_ERROR_MESSAGE_SIZE]; /* one line, no trailing newline */
 } ph_error;
 
@@ -109,8 +110,9 @@ typedef struct ph_error {
 PH_API const char *ph_status_string(ph_status status);
 
 /* Formats an error record as one line, e.g. "bunny.obj:812: face index 57 out of
- * range (40 vertices)", into buf (always NUL-terminated when size > 0). Returns
- * buf. err may be NULL ("no error"). */
+ * range (40 vertices)", or "mesh.stl: byte 84: ..." for binary input (has_offset),
+ * into buf (always NUL-terminated when size > 0). Returns buf. err may be NULL
+ * ("no error"). */
 PH_API char *ph_error_format(const ph_error *err, char *buf, size_t size);
 
 /* -------------------------------------------------------------- allocation */

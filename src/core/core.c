@@ -49,26 +49,50 @@ char *ph_error_format(const ph_error *err, char *buf, size_t size)
     const char *msg = err->message[0] ? err->message : ph_status_string(err->status);
     if (err->file[0] && err->line)
         snprintf(buf, size, "%s:%zu: %s", err->file, err->line, msg);
-    else if (err->file[0] && err->offset)
+    else if (err->file[0] && err->has_offset)
         snprintf(buf, size, "%s: byte %llu: %s", err->file, (unsigned long long)err->offset, msg);
     else if (err->file[0])
         snprintf(buf, size, "%s: %s", err->file, msg);
     else if (err->line)
         snprintf(buf, size, "line %zu: %s", err->line, msg);
+    else if (err->has_offset)
+        snprintf(buf, size, "byte %llu: %s", (unsigned long long)err->offset, msg);
     else
         snprintf(buf, size, "%s", msg);
     return buf;
+}
+
+static void error_message(ph_error *err, ph_status status, const char *fmt, va_list ap)
+    PH_PRINTF(3, 0);
+
+static void error_message(ph_error *err, ph_status status, const char *fmt, va_list ap)
+{
+    err->status = status;
+    vsnprintf(err->message, sizeof err->message, fmt, ap);
 }
 
 ph_status ph__error_set(ph_error *err, ph_status status, const char *fmt, ...)
 {
     if (!err)
         return status;
-    err->status = status;
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(err->message, sizeof err->message, fmt, ap);
+    error_message(err, status, fmt, ap);
     va_end(ap);
+    ph__error_where(err, "", 0, 0, PH__NO_OFFSET);
+    return status;
+}
+
+ph_status ph__error_at(ph_error *err, ph_status status, const char *file, size_t line,
+                       size_t column, uint64_t offset, const char *fmt, ...)
+{
+    if (!err)
+        return status;
+    va_list ap;
+    va_start(ap, fmt);
+    error_message(err, status, fmt, ap);
+    va_end(ap);
+    ph__error_where(err, file ? file : "", line, column, offset);
     return status;
 }
 
@@ -80,11 +104,12 @@ void ph__error_where(ph_error *err, const char *file, size_t line, size_t column
         size_t len = strlen(file);
         if (len >= sizeof err->file) /* keep the tail: the file name matters most */
             file += len - (sizeof err->file - 1);
-        memcpy(err->file, file, strlen(file) + 1);
+        memmove(err->file, file, strlen(file) + 1);
     }
     err->line = line;
     err->column = column;
-    err->offset = offset;
+    err->has_offset = offset != PH__NO_OFFSET;
+    err->offset = err->has_offset ? offset : 0;
 }
 
 /* ------------------------------------------------------------ allocation */

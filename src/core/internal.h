@@ -22,12 +22,23 @@
 #  define PH_UNLIKELY(x) (x)
 #endif
 
-/* Sets err->status and err->message (printf-style) when err is not NULL, and
- * returns status so that `return ph__error_set(err, ...)` reads naturally. */
+/* "No byte offset" for ph__error_at and ph__error_where. */
+#define PH__NO_OFFSET UINT64_MAX
+
+/* Sets err->status and err->message (printf-style) when err is not NULL and
+ * clears the location (file, line, column, offset), so that a reused record
+ * never shows a stale place. Returns status, so that `return ph__error_set(err,
+ * ...)` reads naturally. */
 ph_status ph__error_set(ph_error *err, ph_status status, const char *fmt, ...) PH_PRINTF(3, 4);
 
-/* Sets where an error happened: file (may be NULL to keep it), 1-based line and
- * column (0 if none), byte offset. No-op when err is NULL. */
+/* ph__error_set with a location: file (NULL or "" for none), 1-based line and
+ * column (0 if none), byte offset (PH__NO_OFFSET if none; 0 is a real offset). */
+ph_status ph__error_at(ph_error *err, ph_status status, const char *file, size_t line,
+                       size_t column, uint64_t offset, const char *fmt, ...) PH_PRINTF(7, 8);
+
+/* Adds a location to an error already set (call it after ph__error_set, which
+ * clears the location): arguments as ph__error_at; file NULL keeps the file.
+ * No-op when err is NULL. */
 void ph__error_where(ph_error *err, const char *file, size_t line, size_t column, uint64_t offset);
 
 /* Overflow-checked size arithmetic: false (and *out untouched) on overflow. */

@@ -10,6 +10,7 @@
 #include "core/internal.h"
 
 #include <errno.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -26,31 +27,37 @@ ph_status ph__file_read_all(const char *path, const ph_allocator *alloc, size_t 
         return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "no file name given");
     FILE *f = fopen(path, "rb");
     if (!f) {
-        ph__error_where(err, path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_IO, "cannot open: %s", strerror(errno));
+        return ph__error_at(err, PH_ERROR_IO, path, 0, 0, PH__NO_OFFSET,
+                           "cannot open: %s", strerror(errno));
     }
     struct stat st;
     if (fstat(fileno(f), &st) == 0 && S_ISDIR(st.st_mode)) {
         fclose(f);
-        ph__error_where(err, path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_IO, "is a directory, not a file");
+        return ph__error_at(err, PH_ERROR_IO, path, 0, 0, PH__NO_OFFSET,
+                           "is a directory, not a file");
     }
     size_t cap = 0, len = 0;
-    if (fstat(fileno(f), &st) == 0 && S_ISREG(st.st_mode) && st.st_size >= 0)
+    if (fstat(fileno(f), &st) == 0 && S_ISREG(st.st_mode) && st.st_size >= 0) {
+        if ((uintmax_t)st.st_size >= (uintmax_t)SIZE_MAX) {
+            fclose(f);
+            return ph__error_at(err, PH_ERROR_LIMIT, path, 0, 0, PH__NO_OFFSET,
+                                "file is too large for the address space");
+        }
         cap = (size_t)st.st_size + 1;
+    }
     if (cap == 0)
         cap = PH_READ_CHUNK;
     if (limit && cap > limit + 1) {
         fclose(f);
-        ph__error_where(err, path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_LIMIT, "file is larger than the limit of %zu bytes",
+        return ph__error_at(err, PH_ERROR_LIMIT, path, 0, 0, PH__NO_OFFSET,
+                           "file is larger than the limit of %zu bytes",
                              limit);
     }
     char *buf = ph__alloc(alloc, cap);
     if (!buf) {
         fclose(f);
-        ph__error_where(err, path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory reading %zu bytes", cap);
+        return ph__error_at(err, PH_ERROR_OUT_OF_MEMORY, path, 0, 0, PH__NO_OFFSET,
+                           "out of memory reading %zu bytes", cap);
     }
     for (;;) {
         if (len + 1 >= cap) {
@@ -59,16 +66,16 @@ ph_status ph__file_read_all(const char *path, const ph_allocator *alloc, size_t 
                 (limit && ncap > limit + 1 + PH_READ_CHUNK)) {
                 ph__free(alloc, buf, cap);
                 fclose(f);
-                ph__error_where(err, path, 0, 0, 0);
-                return ph__error_set(err, PH_ERROR_LIMIT, "file is larger than the limit of %zu bytes",
+                return ph__error_at(err, PH_ERROR_LIMIT, path, 0, 0, PH__NO_OFFSET,
+                                   "file is larger than the limit of %zu bytes",
                                      limit);
             }
             char *nb = ph__realloc(alloc, buf, cap, ncap);
             if (!nb) {
                 ph__free(alloc, buf, cap);
                 fclose(f);
-                ph__error_where(err, path, 0, 0, 0);
-                return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory reading the file");
+                return ph__error_at(err, PH_ERROR_OUT_OF_MEMORY, path, 0, 0, PH__NO_OFFSET,
+                                   "out of memory reading the file");
             }
             buf = nb;
             cap = ncap;
@@ -80,20 +87,30 @@ ph_status ph__file_read_all(const char *path, const ph_allocator *alloc, size_t 
                 int e = errno;
                 ph__free(alloc, buf, cap);
                 fclose(f);
-                ph__error_where(err, path, 0, 0, 0);
-                return ph__error_set(err, PH_ERROR_IO, "read error: %s", strerror(e));
+                return ph__error_at(err, PH_ERROR_IO, path, 0, 0, PH__NO_OFFSET,
+                                   "read error: %s", strerror(e));
             }
             break;
         }
         if (limit && len > limit) {
             ph__free(alloc, buf, cap);
             fclose(f);
-            ph__error_where(err, path, 0, 0, 0);
-            return ph__error_set(err, PH_ERROR_LIMIT, "file is larger than the limit of %zu bytes",
+            return ph__error_at(err, PH_ERROR_LIMIT, path, 0, 0, PH__NO_OFFSET,
+                               "file is larger than the limit of %zu bytes",
                                  limit);
         }
     }
     fclose(f);
+    if (cap != len + 1) {
+        /* The caller frees size + 1 bytes: the block must be exactly that large. */
+        char *nb = ph__realloc(alloc, buf, cap, len + 1);
+        if (!nb) {
+            ph__free(alloc, buf, cap);
+            return ph__error_at(err, PH_ERROR_OUT_OF_MEMORY, path, 0, 0, PH__NO_OFFSET,
+                                "out of memory reading the file");
+        }
+        buf = nb;
+    }
     buf[len] = '\0';
     *data = buf;
     *size = len;
@@ -107,29 +124,29 @@ ph_status ph__atomic_open(ph_atomic_file *af, const char *path, ph_error *err)
         return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "no output file name given");
     size_t len = strlen(path);
     if (len + 16 > sizeof af->tmp_path) {
-        ph__error_where(err, path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "output path is too long");
+        return ph__error_at(err, PH_ERROR_INVALID_ARGUMENT, path, 0, 0, PH__NO_OFFSET,
+                           "output path is too long");
     }
     struct stat st;
     if (stat(path, &st) == 0 && S_ISDIR(st.st_mode)) {
-        ph__error_where(err, path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_IO, "is a directory, not a file");
+        return ph__error_at(err, PH_ERROR_IO, path, 0, 0, PH__NO_OFFSET,
+                           "is a directory, not a file");
     }
     memcpy(af->path, path, len + 1);
     memcpy(af->tmp_path, path, len);
     memcpy(af->tmp_path + len, ".tmpXXXXXX", 11);
     int fd = mkstemp(af->tmp_path);
     if (fd < 0) {
-        ph__error_where(err, path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_IO, "cannot create: %s", strerror(errno));
+        return ph__error_at(err, PH_ERROR_IO, path, 0, 0, PH__NO_OFFSET,
+                           "cannot create: %s", strerror(errno));
     }
     af->f = fdopen(fd, "wb");
     if (!af->f) {
         int e = errno;
         close(fd);
         unlink(af->tmp_path);
-        ph__error_where(err, path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_IO, "cannot create: %s", strerror(e));
+        return ph__error_at(err, PH_ERROR_IO, path, 0, 0, PH__NO_OFFSET,
+                           "cannot create: %s", strerror(e));
     }
     return PH_OK;
 }
@@ -156,8 +173,8 @@ ph_status ph__atomic_commit(ph_atomic_file *af, ph_error *err)
     }
     if (bad) {
         unlink(af->tmp_path);
-        ph__error_where(err, af->path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_IO, "write failed: %s", strerror(e));
+        return ph__error_at(err, PH_ERROR_IO, af->path, 0, 0, PH__NO_OFFSET,
+                           "write failed: %s", strerror(e));
     }
     return PH_OK;
 }

@@ -11,8 +11,10 @@
 
 /* Reads the whole file into memory allocated with `alloc` (NULL: malloc); the
  * buffer has one extra NUL byte after *size bytes so text parsers may stop on
- * it. A missing file, a directory, a read error or a file larger than `limit`
- * bytes (0: no limit) is an error that names the path. */
+ * it; the block is exactly *size + 1 bytes, so free it with
+ * ph__free(alloc, *data, *size + 1). A missing file, a directory, a read error
+ * or a file larger than `limit` bytes (0: no limit but the address space) is an
+ * error that names the path. */
 ph_status ph__file_read_all(const char *path, const ph_allocator *alloc, size_t limit,
                             char **data, size_t *size, ph_error *err);
 

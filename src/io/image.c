@@ -147,9 +147,8 @@ ph_status ph_image_write(const char *path, ph_image_format format, const float *
     if (format == PH_IMAGE_AUTO)
         format = ph_image_format_for_name(path);
     if (format == PH_IMAGE_AUTO) {
-        ph__error_where(err, path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT,
-                             "unknown image type: the name must end in .png, .ppm or .pfm");
+        return ph__error_at(err, PH_ERROR_INVALID_ARGUMENT, path, 0, 0, PH__NO_OFFSET,
+                           "unknown image type: the name must end in .png, .ppm or .pfm");
     }
     if (width == 0 || height == 0 || width > PH_IMAGE_MAX_SIDE || height > PH_IMAGE_MAX_SIDE)
         return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "image size %ux%u is not in 1..%u",
@@ -178,9 +177,9 @@ ph_status ph_image_write(const char *path, ph_image_format format, const float *
     }
     if (st != PH_OK) {
         ph__atomic_abort(&af);
-        ph__error_where(err, path, 0, 0, 0);
         if (st == PH_ERROR_IO && format != PH_IMAGE_PNG) /* the PNG writer names its error */
             ph__error_set(err, st, "write failed");
+        ph__error_where(err, path, 0, 0, PH__NO_OFFSET);
         return st;
     }
     return ph__atomic_commit(&af, err);
@@ -200,16 +199,16 @@ ph_status ph_image_read_png(const char *path, const ph_allocator *alloc, float *
     png_image img;
     memset(&img, 0, sizeof img);
     img.version = PNG_IMAGE_VERSION;
-    ph__error_where(err, path, 0, 0, 0);
     if (!png_image_begin_read_from_file(&img, path))
-        return ph__error_set(err, PH_ERROR_IO, "cannot read PNG: %s", img.message);
+        return ph__error_at(err, PH_ERROR_IO, path, 0, 0, PH__NO_OFFSET, "cannot read PNG: %s",
+                            img.message);
     const bool wide = (img.format & PNG_FORMAT_FLAG_LINEAR) != 0;
     img.format = wide ? PNG_FORMAT_LINEAR_RGB : PNG_FORMAT_RGB;
     size_t n, bytes;
     if (!ph__mul_size((size_t)img.width * img.height, 3, &n) ||
         !ph__mul_size(n, wide ? 2 : 1, &bytes)) {
         png_image_free(&img);
-        return ph__error_set(err, PH_ERROR_LIMIT, "PNG too large");
+        return ph__error_at(err, PH_ERROR_LIMIT, path, 0, 0, PH__NO_OFFSET, "PNG too large");
     }
     void *buf = ph__alloc(alloc, bytes);
     float *out = ph__alloc_array(alloc, n, sizeof(float));
@@ -217,12 +216,14 @@ ph_status ph_image_read_png(const char *path, const ph_allocator *alloc, float *
         ph__free(alloc, buf, bytes);
         ph__free(alloc, out, n * sizeof(float));
         png_image_free(&img);
-        return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory reading PNG");
+        return ph__error_at(err, PH_ERROR_OUT_OF_MEMORY, path, 0, 0, PH__NO_OFFSET,
+                            "out of memory reading PNG");
     }
     if (!png_image_finish_read(&img, NULL, buf, 0, NULL)) {
         ph__free(alloc, buf, bytes);
         ph__free(alloc, out, n * sizeof(float));
-        return ph__error_set(err, PH_ERROR_PARSE, "bad PNG: %s", img.message);
+        return ph__error_at(err, PH_ERROR_PARSE, path, 0, 0, PH__NO_OFFSET, "bad PNG: %s",
+                            img.message);
     }
     for (size_t i = 0; i < n; i++)
         out[i] = wide ? ((uint16_t *)buf)[i] / 65535.0f : srgb_to_linear(((uint8_t *)buf)[i] / 255.0f);
@@ -230,7 +231,6 @@ ph_status ph_image_read_png(const char *path, const ph_allocator *alloc, float *
     *rgb = out;
     *width = img.width;
     *height = img.height;
-    if (err) err->file[0] = '\0';
     return PH_OK;
 #endif
 }

@@ -200,9 +200,4 @@ static inline size_t ph__builder_face_count(const ph__mesh_builder *b)
     return b->face_offsets.count ? b->face_offsets.count - 1 : 0;
 }
 
-/* Reads a whole file through the allocator. *data is NULL for an empty file.
- * Errors are PH_ERROR_IO naming path. */
-ph_status ph__read_file(const ph_allocator *a, const char *path, void **data, size_t *size,
-                        ph_error *err);
-
 #endif /* PH_IO_INTERNAL_H */

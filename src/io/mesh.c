@@ -6,6 +6,7 @@
  * destruction, and the consistency check for meshes filled by hand.
  */
 #include "io/internal.h"
+#include "io/file.h"
 
 #include <string.h>
 
@@ -220,9 +221,8 @@ static ph_status load_as(ph_mesh_format f, const void *data, size_t size,
     }
     if (out)
         memset(out, 0, sizeof *out);
-    ph__error_where(err, opt && opt->file_name ? opt->file_name : "", 0, 0, 0);
-    return ph__error_set(err, PH_ERROR_UNSUPPORTED,
-                         "cannot tell the mesh format (expected OBJ, OFF, PLY or STL)");
+    return ph__error_at(err, PH_ERROR_UNSUPPORTED, opt && opt->file_name ? opt->file_name : "", 0, 0, PH__NO_OFFSET,
+                       "cannot tell the mesh format (expected OBJ, OFF, PLY or STL)");
 }
 
 ph_status ph_mesh_load_memory(const void *data, size_t size, const ph_mesh_load_options *opt,
@@ -259,26 +259,23 @@ static const void *resolve_file(void *user, const char *name, size_t *size)
     }
     memcpy(path, r->dir, prefix);
     memcpy(path + prefix, name, n + 1);
-    void *data = NULL;
+    char *data = NULL;
     *size = 0;
     /* A library that cannot be read is treated as missing: many OBJ files name
      * libraries that were never shipped with them. */
-    ph_status st = ph__read_file(&r->alloc, path, &data, size, NULL);
+    ph_status st = ph__file_read_all(path, &r->alloc, 0, &data, size, NULL);
     ph__free(&r->alloc, path, bytes);
     if (st == PH_ERROR_OUT_OF_MEMORY)
         r->out_of_memory = true;
     if (st != PH_OK)
         return NULL;
-    if (!data) /* an empty library: non-NULL so that it counts as found */
-        return "";
-    return data;
+    return data; /* never NULL on success: an empty library is a 1-byte block */
 }
 
 static void release_file(void *user, const void *data, size_t size)
 {
     file_resolver *r = user;
-    if (size)
-        ph__free(&r->alloc, (void *)(uintptr_t)data, size);
+    ph__free(&r->alloc, (void *)(uintptr_t)data, size + 1);
 }
 
 ph_status ph_mesh_load_file(const char *path, const ph_mesh_load_options *opt, ph_mesh *out,
@@ -297,9 +294,9 @@ ph_status ph_mesh_load_file(const char *path, const ph_mesh_load_options *opt, p
         (o.allocator.realloc_fn && !o.allocator.free_fn))
         return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT,
                              "allocator: alloc_fn and free_fn must be set together");
-    void *data;
+    char *data;
     size_t size;
-    ph_status st = ph__read_file(&o.allocator, path, &data, &size, err);
+    ph_status st = ph__file_read_all(path, &o.allocator, 0, &data, &size, err);
     if (st != PH_OK)
         return st;
     o.file_name = path;
@@ -324,14 +321,13 @@ ph_status ph_mesh_load_file(const char *path, const ph_mesh_load_options *opt, p
         o.mtl_user = &r;
     }
     st = load_as(f, data, size, &o, out, err);
-    ph__free(&o.allocator, data, size);
+    ph__free(&o.allocator, data, size + 1);
     if (st == PH_OK && o.mtl_resolve == resolve_file && r.out_of_memory) {
         /* A missing library is fine, one lost to memory is not: the colours
          * would silently differ. */
         ph_mesh_destroy(out);
-        ph__error_where(err, path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY,
-                             "out of memory reading a material library");
+        return ph__error_at(err, PH_ERROR_OUT_OF_MEMORY, path, 0, 0, PH__NO_OFFSET,
+                           "out of memory reading a material library");
     }
     return st;
 }

@@ -173,8 +173,8 @@ static bool grow_take(grow *g, void **out, size_t *count)
 static ph_status parse_error_line(ph_error *err, const char *name, size_t line, const char *fmt,
                                   const char *what)
 {
-    ph__error_where(err, name ? name : "", line, 0, 0);
-    return ph__error_set(err, PH_ERROR_PARSE, fmt, what);
+    return ph__error_at(err, PH_ERROR_PARSE, name ? name : "", line, 0, PH__NO_OFFSET,
+                       fmt, what);
 }
 
 /* ------------------------------------------------------------------ rays */
@@ -190,9 +190,8 @@ ph_status ph_rays_parse(const void *data, size_t size, ph_file_form form, const 
         form = ph_file_form_for_name(name);
     if (form == PH_FORM_BINARY) {
         if (size % sizeof(ph_ray) != 0) {
-            ph__error_where(err, name ? name : "", 0, 0, (uint64_t)(size - size % sizeof(ph_ray)));
-            return ph__error_set(err, PH_ERROR_PARSE,
-                                 "ray file size %zu is not a multiple of 32 bytes (incomplete last ray)",
+            return ph__error_at(err, PH_ERROR_PARSE, name ? name : "", 0, 0, (uint64_t)(size - size % sizeof(ph_ray)),
+                               "ray file size %zu is not a multiple of 32 bytes (incomplete last ray)",
                                  size);
         }
         size_t n = size / sizeof(ph_ray);
@@ -234,9 +233,8 @@ ph_status ph_rays_parse(const void *data, size_t size, ph_file_form form, const 
             r.tmax = f[7];
         } else {
             grow_free(&g);
-            ph__error_where(err, name ? name : "", line, 0, 0);
-            return ph__error_set(err, PH_ERROR_PARSE,
-                                 "a ray needs 6 numbers (ox oy oz dx dy dz) or 8 (ox oy oz tmin dx dy dz tmax), found %s%d",
+            return ph__error_at(err, PH_ERROR_PARSE, name ? name : "", line, 0, PH__NO_OFFSET,
+                               "a ray needs 6 numbers (ox oy oz dx dy dz) or 8 (ox oy oz tmin dx dy dz tmax), found %s%d",
                                  n > 8 ? "more than " : "", n > 8 ? 8 : n);
         }
         if (!grow_push(&g, &r)) {
@@ -306,8 +304,8 @@ ph_status ph_rays_write_file(const char *path, const ph_ray *rays, size_t count,
         }
     } else if (!write_le_words(af.f, rays, count, 8)) {
         ph__atomic_abort(&af);
-        ph__error_where(err, path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_IO, "write failed");
+        return ph__error_at(err, PH_ERROR_IO, path, 0, 0, PH__NO_OFFSET,
+                           "write failed");
     }
     return ph__atomic_commit(&af, err);
 }
@@ -326,9 +324,8 @@ ph_status ph_hits_parse(const void *data, size_t size, ph_file_form form, const 
         form = ph_file_form_for_name(name);
     if (form == PH_FORM_BINARY) {
         if (size % sizeof(ph_hit_record) != 0) {
-            ph__error_where(err, name ? name : "", 0, 0,
-                            (uint64_t)(size - size % sizeof(ph_hit_record)));
-            return ph__error_set(err, PH_ERROR_PARSE,
+            return ph__error_at(err, PH_ERROR_PARSE, name ? name : "", 0, 0,
+                                (uint64_t)(size - size % sizeof(ph_hit_record)),
                                  "hit file size %zu is not a multiple of 16 bytes (incomplete last hit)",
                                  size);
         }
@@ -363,15 +360,14 @@ ph_status ph_hits_parse(const void *data, size_t size, ph_file_form form, const 
         if (!miss) {
             if (n != 4) {
                 grow_free(&g);
-                ph__error_where(err, name ? name : "", line, 0, 0);
-                return ph__error_set(err, PH_ERROR_PARSE,
-                                     "a hit needs 4 numbers (t face u v) or the word miss, found %s%d",
+                return ph__error_at(err, PH_ERROR_PARSE, name ? name : "", line, 0, PH__NO_OFFSET,
+                                   "a hit needs 4 numbers (t face u v) or the word miss, found %s%d",
                                      n > 4 ? "more than " : "", n > 4 ? 4 : n);
             }
             if (!(d[1] >= 0.0 && d[1] < 4294967295.0 && d[1] == floor(d[1]))) {
                 grow_free(&g);
-                ph__error_where(err, name ? name : "", line, 0, 0);
-                return ph__error_set(err, PH_ERROR_PARSE, "face %.17g is not a face index", d[1]);
+                return ph__error_at(err, PH_ERROR_PARSE, name ? name : "", line, 0, PH__NO_OFFSET,
+                                   "face %.17g is not a face index", d[1]);
             }
             h.t = f[0];
             h.face = (uint32_t)d[1];
@@ -424,8 +420,8 @@ ph_status ph_hits_write_file(const char *path, const ph_hit_record *hits, size_t
         }
     } else if (!write_le_words(af.f, hits, count, 4)) {
         ph__atomic_abort(&af);
-        ph__error_where(err, path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_IO, "write failed");
+        return ph__error_at(err, PH_ERROR_IO, path, 0, 0, PH__NO_OFFSET,
+                           "write failed");
     }
     return ph__atomic_commit(&af, err);
 }
@@ -443,8 +439,8 @@ ph_status ph_bytes_write_file(const char *path, const uint8_t *values, size_t co
             fprintf(af.f, "%u\n", (unsigned)values[i]);
     } else if (count && fwrite(values, 1, count, af.f) != count) {
         ph__atomic_abort(&af);
-        ph__error_where(err, path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_IO, "write failed");
+        return ph__error_at(err, PH_ERROR_IO, path, 0, 0, PH__NO_OFFSET,
+                           "write failed");
     }
     return ph__atomic_commit(&af, err);
 }
@@ -462,8 +458,8 @@ ph_status ph_counts_write_file(const char *path, const uint32_t *values, size_t 
             fprintf(af.f, "%u\n", (unsigned)values[i]);
     } else if (!write_le_words(af.f, values, count, 1)) {
         ph__atomic_abort(&af);
-        ph__error_where(err, path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_IO, "write failed");
+        return ph__error_at(err, PH_ERROR_IO, path, 0, 0, PH__NO_OFFSET,
+                           "write failed");
     }
     return ph__atomic_commit(&af, err);
 }

@@ -9,8 +9,6 @@
  * built by binary powering in long double, which keeps the error far below
  * the float precision the meshes are stored in.
  */
-#define _POSIX_C_SOURCE 200809L /* stat() for the directory and size checks */
-
 #include "io/internal.h"
 
 #include <math.h>
@@ -28,13 +26,14 @@ ph_status ph__source_error(const ph__source *src, ph_status status, const char *
     ph_error *err = src->err;
     if (!err)
         return status;
-    err->status = status;
+    char msg[PH_ERROR_MESSAGE_SIZE];
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(err->message, sizeof err->message, fmt, ap);
+    vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    ph__error_where(err, src->file, src->line, 0, src->line ? 0 : src->offset);
-    return status;
+    /* Text parts have a line; binary parts (line 0) have a byte offset, 0 included. */
+    return ph__error_at(err, status, src->file, src->line, 0,
+                        src->line ? PH__NO_OFFSET : src->offset, "%s", msg);
 }
 
 ph__quoted ph__quote(const char *tok, size_t len)
@@ -302,105 +301,4 @@ bool ph__parse_number(const char *tok, size_t len, double *out, bool *is_integer
     *out = neg ? -v : v;
     *is_integer = integer;
     return true;
-}
-
-/* -------------------------------------------------------------------- files */
-
-#if defined(__unix__) || defined(__APPLE__)
-#  include <sys/stat.h>
-#  define PH__HAVE_STAT 1
-#endif
-#include <errno.h>
-
-#define PH__READ_CHUNK ((size_t)1 << 20) /* growth step when the size is not known in advance */
-
-ph_status ph__read_file(const ph_allocator *a, const char *path, void **data, size_t *size,
-                        ph_error *err)
-{
-    *data = NULL;
-    *size = 0;
-    size_t expect = 0;
-#ifdef PH__HAVE_STAT
-    struct stat st;
-    if (stat(path, &st) != 0) {
-        const int e = errno;
-        ph__error_where(err, path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_IO, "cannot open '%s': %s", path, strerror(e));
-    }
-    if (S_ISDIR(st.st_mode)) {
-        ph__error_where(err, path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_IO, "'%s' is a directory, not a mesh file", path);
-    }
-    if (S_ISREG(st.st_mode)) {
-        if (st.st_size < 0 || (uintmax_t)st.st_size >= (uintmax_t)SIZE_MAX) {
-            ph__error_where(err, path, 0, 0, 0);
-            return ph__error_set(err, PH_ERROR_LIMIT, "'%s' is too large to load", path);
-        }
-        expect = (size_t)st.st_size;
-    }
-#endif
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        const int e = errno;
-        ph__error_where(err, path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_IO, "cannot open '%s': %s", path, strerror(e));
-    }
-    /* Read one byte more than expected, so that a file that grew is noticed. */
-    size_t cap = 0, n = 0;
-    if (!ph__add_size(expect, 1, &cap))
-        cap = expect;
-    char *buf = ph__alloc(a, cap);
-    if (!buf) {
-        fclose(f);
-        ph__error_where(err, path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory reading '%s'", path);
-    }
-    for (;;) {
-        if (n == cap) {
-            size_t ncap;
-            char *nb = NULL;
-            if (ph__add_size(cap, PH__READ_CHUNK, &ncap))
-                nb = ph__realloc(a, buf, cap, ncap);
-            if (!nb) {
-                ph__free(a, buf, cap);
-                fclose(f);
-                ph__error_where(err, path, 0, 0, 0);
-                return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory reading '%s'",
-                                     path);
-            }
-            buf = nb;
-            cap = ncap;
-        }
-        const size_t got = fread(buf + n, 1, cap - n, f);
-        n += got;
-        if (got == 0 || n < cap) {
-            if (ferror(f)) {
-                const int e = errno;
-                ph__free(a, buf, cap);
-                fclose(f);
-                ph__error_where(err, path, 0, 0, 0);
-                return ph__error_set(err, PH_ERROR_IO, "cannot read '%s': %s", path,
-                                     e ? strerror(e) : "read error");
-            }
-            if (feof(f))
-                break;
-        }
-    }
-    fclose(f);
-    if (n == 0) {
-        ph__free(a, buf, cap);
-        return PH_OK;
-    }
-    if (n != cap) {
-        char *nb = ph__realloc(a, buf, cap, n);
-        if (!nb) {
-            ph__free(a, buf, cap);
-            ph__error_where(err, path, 0, 0, 0);
-            return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory reading '%s'", path);
-        }
-        buf = nb;
-    }
-    *data = buf;
-    *size = n;
-    return PH_OK;
 }
