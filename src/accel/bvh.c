@@ -101,8 +101,9 @@ static double box_half_area(const float lo[3], const float hi[3])
 static inline int bin_of(float c, float lo, float scale, int k)
 {
     const float f = (c - lo) * scale;
-    int b = f > 0.0f ? (int)f : 0;
-    return b < k ? b : k - 1;
+    /* Compare before converting: a denormal extent makes scale (and f) inf,
+     * and converting inf or NaN to int is undefined (a fuzzed STL did it). */
+    return f > 0.0f ? (f < (float)k ? (int)f : k - 1) : 0;
 }
 
 /* The cheapest binned SAH plane: axis and last bin of the left side. Returns

@@ -63,7 +63,8 @@ static ph_status subdivide_once(const ph_mesh *in, ph_mesh *out, ph_error *err)
         return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory subdividing to %zu faces",
                              (size_t)nf);
     }
-    memcpy(out->positions, in->positions, in->vertex_count * 3 * sizeof(float));
+    if (in->vertex_count) /* an empty mesh has NULL positions, which memcpy must not see */
+        memcpy(out->positions, in->positions, in->vertex_count * 3 * sizeof(float));
     float *pos = out->positions;
     /* Edge midpoints. */
     for (size_t s = 0; s <= edges.mask; s++) {

@@ -1,0 +1,12 @@
+/*
+ * fuzz_stl.c - libFuzzer target for ph_mesh_load_stl_memory: any input must load
+ * or fail cleanly; a loaded mesh goes through validation, analysis,
+ * subdivision and a scene (fuzz_common.h).
+ */
+#include "fuzz_common.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    fuzz_load(ph_mesh_load_stl_memory, data, size, "fuzz.stl");
+    return 0;
+}
