@@ -1,5 +1,6 @@
 # One executable per area (tests/test_<area>.c), each registered with CTest.
 # Tests link the static library so they can also check internal kernels.
+find_package(Threads REQUIRED) # test_scene_threads uses POSIX threads
 file(GLOB PH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
 foreach(src ${PH_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
@@ -8,7 +9,7 @@ foreach(src ${PH_TEST_SOURCES})
   target_compile_options(${name} PRIVATE -Wall -Wextra -ffp-contract=off)
   target_compile_definitions(${name} PRIVATE PH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                              PH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_link_libraries(${name} PRIVATE polyhit_static)
+  target_link_libraries(${name} PRIVATE polyhit_static Threads::Threads)
   add_test(NAME ${name} COMMAND ${name})
 endforeach()
 
