@@ -152,6 +152,13 @@ bool cli_load_mesh(const char *cmd, const char *path, ph_mesh *mesh)
         cli_error_record(cmd, &err);
         return false;
     }
+    /* A file without faces (an empty file is a valid empty OBJ) is almost
+     * always a mistake, and every command would only print or write nothing. */
+    if (mesh->face_count == 0) {
+        cli_error(cmd, "%s: the mesh has no faces", path);
+        ph_mesh_destroy(mesh);
+        return false;
+    }
     return true;
 }
 

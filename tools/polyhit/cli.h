@@ -36,7 +36,8 @@ bool cli_parse_floats(const char *cmd, const char *what, const char *s, float *o
 /* "evenodd" / "even-odd" / "nonzero". */
 bool cli_parse_rule(const char *cmd, const char *s, ph_fill_rule *rule);
 
-/* Loads a mesh file; on failure prints the loader's error and returns false. */
+/* Loads a mesh file; on failure (or for a mesh without faces) prints one error
+ * line and returns false. */
 bool cli_load_mesh(const char *cmd, const char *path, ph_mesh *mesh);
 
 /* Builds and commits a one-mesh scene; times the build in *build_ms (may be NULL). */
