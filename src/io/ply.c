@@ -326,9 +326,16 @@ static ph_status read_list_count(ply_reader *r, const ply_property *pr, const ch
     return PH_OK;
 }
 
+/* The element's properties; NULL when it has none (a header may declare no
+ * property at all, and then the array is NULL: no arithmetic on it). */
+static const ply_property *element_props(const ply_reader *r, const ply_element *el)
+{
+    return el->props ? (const ply_property *)r->props.data + el->first : NULL;
+}
+
 static ph_status read_vertices(ply_reader *r, const ply_element *el)
 {
-    const ply_property *props = (const ply_property *)r->props.data + el->first;
+    const ply_property *props = element_props(r, el);
     bool has[ROLE_COUNT_] = { false };
     ply_type types[ROLE_COUNT_] = { PLY_NONE };
     for (size_t i = 0; i < el->props; i++) {
@@ -392,7 +399,7 @@ static ph_status read_vertices(ply_reader *r, const ply_element *el)
 
 static ph_status read_faces(ply_reader *r, const ply_element *el)
 {
-    const ply_property *props = (const ply_property *)r->props.data + el->first;
+    const ply_property *props = element_props(r, el);
     bool has[ROLE_COUNT_] = { false };
     ply_type types[ROLE_COUNT_] = { PLY_NONE };
     for (size_t i = 0; i < el->props; i++) {
@@ -469,7 +476,7 @@ static ph_status read_faces(ply_reader *r, const ply_element *el)
 
 static ph_status skip_element(ply_reader *r, const ply_element *el)
 {
-    const ply_property *props = (const ply_property *)r->props.data + el->first;
+    const ply_property *props = element_props(r, el);
     size_t fixed = 0;
     bool lists = false;
     for (size_t i = 0; i < el->props; i++) {
@@ -499,8 +506,8 @@ static ph_status skip_element(ply_reader *r, const ply_element *el)
  * separator; each binary scalar its size, each list at least its count. */
 static uint64_t min_instance_bytes(const ply_reader *r, const ply_element *el)
 {
-    const ply_property *props = (const ply_property *)r->props.data + el->first;
     uint64_t n = 0;
+    const ply_property *props = element_props(r, el);
     for (size_t i = 0; i < el->props; i++) {
         if (r->format == PLY_ASCII)
             n += 2;
