@@ -9,6 +9,8 @@
  */
 #include "io/internal.h"
 
+#include <math.h>
+
 #include <string.h>
 
 #define PH__COLOR_INT_SCALE 255.0 /* integer colour components run 0..255 */
@@ -307,6 +309,8 @@ static ph_status skip_items(ply_reader *r, ply_type t, uint64_t count, const cha
     return PH_OK;
 }
 
+#define PH__PLY_MAX_LIST_COUNT 9007199254740992.0 /* 2^53 */
+
 static ph_status read_list_count(ply_reader *r, const ply_property *pr, const char *what,
                                  uint64_t *count)
 {
@@ -321,6 +325,16 @@ static ph_status read_list_count(ply_reader *r, const ply_property *pr, const ch
                    ? ph__source_error(&r->src, PH_ERROR_PARSE, "negative list length %.0f in %s",
                                       v, what)
                    : binary_error(r, "negative list length");
+    }
+    /* A float count type (or an ascii "1e80") can hold NaN or values no
+     * uint64 holds; converting those is undefined (found by fuzzing). Every
+     * real count is far below 2^53, where doubles are still exact integers. */
+    if (!(v <= PH__PLY_MAX_LIST_COUNT) || v != floor(v)) {
+        r->p = at;
+        return r->format == PLY_ASCII
+                   ? ph__source_error(&r->src, PH_ERROR_PARSE, "list length %g in %s is not a count",
+                                      v, what)
+                   : binary_error(r, "list length is not a count");
     }
     *count = (uint64_t)v;
     return PH_OK;
