@@ -9,6 +9,8 @@
  */
 #include "io/internal.h"
 
+#include <math.h>
+
 #include <string.h>
 
 #define PH__COLOR_INT_SCALE 255.0 /* integer colour components run 0..255 */
@@ -307,6 +309,8 @@ static ph_status skip_items(ply_reader *r, ply_type t, uint64_t count, const cha
     return PH_OK;
 }
 
+#define PH__PLY_MAX_LIST_COUNT 9007199254740992.0 /* 2^53 */
+
 static ph_status read_list_count(ply_reader *r, const ply_property *pr, const char *what,
                                  uint64_t *count)
 {
@@ -322,13 +326,30 @@ static ph_status read_list_count(ply_reader *r, const ply_property *pr, const ch
                                       v, what)
                    : binary_error(r, "negative list length");
     }
+    /* A float count type (or an ascii "1e80") can hold NaN or values no
+     * uint64 holds; converting those is undefined (found by fuzzing). Every
+     * real count is far below 2^53, where doubles are still exact integers. */
+    if (!(v <= PH__PLY_MAX_LIST_COUNT) || v != floor(v)) {
+        r->p = at;
+        return r->format == PLY_ASCII
+                   ? ph__source_error(&r->src, PH_ERROR_PARSE, "list length %g in %s is not a count",
+                                      v, what)
+                   : binary_error(r, "list length is not a count");
+    }
     *count = (uint64_t)v;
     return PH_OK;
 }
 
+/* The element's properties; NULL when it has none (a header may declare no
+ * property at all, and then the array is NULL: no arithmetic on it). */
+static const ply_property *element_props(const ply_reader *r, const ply_element *el)
+{
+    return el->props ? (const ply_property *)r->props.data + el->first : NULL;
+}
+
 static ph_status read_vertices(ply_reader *r, const ply_element *el)
 {
-    const ply_property *props = (const ply_property *)r->props.data + el->first;
+    const ply_property *props = element_props(r, el);
     bool has[ROLE_COUNT_] = { false };
     ply_type types[ROLE_COUNT_] = { PLY_NONE };
     for (size_t i = 0; i < el->props; i++) {
@@ -392,7 +413,7 @@ static ph_status read_vertices(ply_reader *r, const ply_element *el)
 
 static ph_status read_faces(ply_reader *r, const ply_element *el)
 {
-    const ply_property *props = (const ply_property *)r->props.data + el->first;
+    const ply_property *props = element_props(r, el);
     bool has[ROLE_COUNT_] = { false };
     ply_type types[ROLE_COUNT_] = { PLY_NONE };
     for (size_t i = 0; i < el->props; i++) {
@@ -469,7 +490,7 @@ static ph_status read_faces(ply_reader *r, const ply_element *el)
 
 static ph_status skip_element(ply_reader *r, const ply_element *el)
 {
-    const ply_property *props = (const ply_property *)r->props.data + el->first;
+    const ply_property *props = element_props(r, el);
     size_t fixed = 0;
     bool lists = false;
     for (size_t i = 0; i < el->props; i++) {
@@ -499,8 +520,8 @@ static ph_status skip_element(ply_reader *r, const ply_element *el)
  * separator; each binary scalar its size, each list at least its count. */
 static uint64_t min_instance_bytes(const ply_reader *r, const ply_element *el)
 {
-    const ply_property *props = (const ply_property *)r->props.data + el->first;
     uint64_t n = 0;
+    const ply_property *props = element_props(r, el);
     for (size_t i = 0; i < el->props; i++) {
         if (r->format == PLY_ASCII)
             n += 2;

@@ -174,8 +174,8 @@ static bool grow_take(grow *g, void **out, size_t *count)
 static ph_status parse_error_line(ph_error *err, const char *name, size_t line, const char *fmt,
                                   const char *what)
 {
-    ph__error_where(err, name ? name : "", line, 0, 0);
-    return ph__error_set(err, PH_ERROR_PARSE, fmt, what);
+    return ph__error_at(err, PH_ERROR_PARSE, name ? name : "", line, 0, PH__NO_OFFSET,
+                       fmt, what);
 }
 
 /* ------------------------------------------------------------------ rays */
@@ -191,9 +191,8 @@ ph_status ph_rays_parse(const void *data, size_t size, ph_file_form form, const 
         form = ph_file_form_for_name(name);
     if (form == PH_FORM_BINARY) {
         if (size % sizeof(ph_ray) != 0) {
-            ph__error_where(err, name ? name : "", 0, 0, (uint64_t)(size - size % sizeof(ph_ray)));
-            return ph__error_set(err, PH_ERROR_PARSE,
-                                 "ray file size %zu is not a multiple of 32 bytes (incomplete last ray)",
+            return ph__error_at(err, PH_ERROR_PARSE, name ? name : "", 0, 0, (uint64_t)(size - size % sizeof(ph_ray)),
+                               "ray file size %zu is not a multiple of 32 bytes (incomplete last ray)",
                                  size);
         }
         size_t n = size / sizeof(ph_ray);
@@ -235,9 +234,8 @@ ph_status ph_rays_parse(const void *data, size_t size, ph_file_form form, const 
             r.tmax = f[7];
         } else {
             grow_free(&g);
-            ph__error_where(err, name ? name : "", line, 0, 0);
-            return ph__error_set(err, PH_ERROR_PARSE,
-                                 "a ray needs 6 numbers (ox oy oz dx dy dz) or 8 (ox oy oz tmin dx dy dz tmax), found %s%d",
+            return ph__error_at(err, PH_ERROR_PARSE, name ? name : "", line, 0, PH__NO_OFFSET,
+                               "a ray needs 6 numbers (ox oy oz dx dy dz) or 8 (ox oy oz tmin dx dy dz tmax), found %s%d",
                                  n > 8 ? "more than " : "", n > 8 ? 8 : n);
         }
         if (!grow_push(&g, &r)) {
@@ -303,9 +301,8 @@ ph_status ph_hits_parse(const void *data, size_t size, ph_file_form form, const 
         form = ph_file_form_for_name(name);
     if (form == PH_FORM_BINARY) {
         if (size % sizeof(ph_hit_record) != 0) {
-            ph__error_where(err, name ? name : "", 0, 0,
-                            (uint64_t)(size - size % sizeof(ph_hit_record)));
-            return ph__error_set(err, PH_ERROR_PARSE,
+            return ph__error_at(err, PH_ERROR_PARSE, name ? name : "", 0, 0,
+                                (uint64_t)(size - size % sizeof(ph_hit_record)),
                                  "hit file size %zu is not a multiple of 16 bytes (incomplete last hit)",
                                  size);
         }
@@ -340,15 +337,14 @@ ph_status ph_hits_parse(const void *data, size_t size, ph_file_form form, const 
         if (!miss) {
             if (n != 4) {
                 grow_free(&g);
-                ph__error_where(err, name ? name : "", line, 0, 0);
-                return ph__error_set(err, PH_ERROR_PARSE,
-                                     "a hit needs 4 numbers (t face u v) or the word miss, found %s%d",
+                return ph__error_at(err, PH_ERROR_PARSE, name ? name : "", line, 0, PH__NO_OFFSET,
+                                   "a hit needs 4 numbers (t face u v) or the word miss, found %s%d",
                                      n > 4 ? "more than " : "", n > 4 ? 4 : n);
             }
             if (!(d[1] >= 0.0 && d[1] < 4294967295.0 && d[1] == floor(d[1]))) {
                 grow_free(&g);
-                ph__error_where(err, name ? name : "", line, 0, 0);
-                return ph__error_set(err, PH_ERROR_PARSE, "face %.17g is not a face index", d[1]);
+                return ph__error_at(err, PH_ERROR_PARSE, name ? name : "", line, 0, PH__NO_OFFSET,
+                                   "face %.17g is not a face index", d[1]);
             }
             h.t = f[0];
             h.face = (uint32_t)d[1];
@@ -412,8 +408,8 @@ static ph_status write_records(const char *path, const void *recs, size_t count,
     }
     if (!ok) {
         ph__atomic_abort(&af);
-        ph__error_where(err, path, 0, 0, 0);
-        return ph__error_set(err, PH_ERROR_IO, "write failed");
+        return ph__error_at(err, PH_ERROR_IO, path, 0, 0, PH__NO_OFFSET,
+                           "write failed");
     }
     return ph__atomic_commit(&af, err);
 }
@@ -472,11 +468,10 @@ ph_status ph_points_parse(const void *data, size_t size, ph_file_form form, cons
         form = ph_file_form_for_name(name);
     if (form == PH_FORM_BINARY) {
         if (size % sizeof(ph_vec3) != 0) {
-            ph__error_where(err, name ? name : "", 0, 0,
-                            (uint64_t)(size - size % sizeof(ph_vec3)));
-            return ph__error_set(err, PH_ERROR_PARSE,
-                                 "points file size %zu is not a multiple of 12 bytes (incomplete last point)",
-                                 size);
+            return ph__error_at(err, PH_ERROR_PARSE, name, 0, 0,
+                                (uint64_t)(size - size % sizeof(ph_vec3)),
+                                "points file size %zu is not a multiple of 12 bytes (incomplete last point)",
+                                size);
         }
         size_t n = size / sizeof(ph_vec3);
         if (n == 0)
@@ -506,9 +501,9 @@ ph_status ph_points_parse(const void *data, size_t size, ph_file_form form, cons
         }
         if (n != 3) {
             grow_free(&g);
-            ph__error_where(err, name ? name : "", line, 0, 0);
-            return ph__error_set(err, PH_ERROR_PARSE, "a point needs 3 numbers (x y z), found %s%d",
-                                 n > 3 ? "more than " : "", n > 3 ? 3 : n);
+            return ph__error_at(err, PH_ERROR_PARSE, name, line, 0, PH__NO_OFFSET,
+                                "a point needs 3 numbers (x y z), found %s%d", n > 3 ? "more than " : "",
+                                n > 3 ? 3 : n);
         }
         const ph_vec3 p = { f[0], f[1], f[2] };
         if (!grow_push(&g, &p)) {
