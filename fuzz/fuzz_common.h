@@ -33,14 +33,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 static inline void fuzz_trace(const ph_scene *scene, const ph_mesh *m)
 {
-    /* On a non-planar face the reported t (on its Newell plane) can lie outside
-     * the face's box, and the closest-hit traversal, which prunes boxes beyond
-     * its best t, may then return a farther face than the first of the
-     * all-hits list (docs/reliability.md, "Known issues"). The closest hit is
-     * compared with the all-hits list only for triangle meshes. */
-    bool triangles = true;
-    for (size_t f = 0; f < m->face_count && triangles; f++)
-        triangles = m->face_offsets[f + 1] - m->face_offsets[f] == 3;
     ph_aabb box = { { INFINITY, INFINITY, INFINITY }, { -INFINITY, -INFINITY, -INFINITY } };
     for (size_t i = 0; i < m->vertex_count; i++) {
         const float *p = m->positions + 3 * i;
@@ -73,7 +65,7 @@ static inline void fuzz_trace(const ph_scene *scene, const ph_mesh *m)
         if (hit) {
             FUZZ_ASSERT(h.face_id < m->face_count);
             FUZZ_ASSERT(h.t >= r.tmin && h.t <= r.tmax);
-            FUZZ_ASSERT(!triangles || hits[0].t == h.t);
+            FUZZ_ASSERT(hits[0].t == h.t); /* the closest hit is the first of all hits */
         }
         for (size_t i = 1; i < total && i < FUZZ_ALL_HITS; i++)
             FUZZ_ASSERT(hits[i - 1].t <= hits[i].t);

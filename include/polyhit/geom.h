@@ -211,9 +211,11 @@ typedef struct ph_ray_space_hit {
  * Because an edge shared by two faces is evaluated from bit-identical projected
  * vertices, a ray through a shared edge or vertex of a consistently oriented
  * mesh is inside exactly one of the faces. `rule` decides what winding numbers
- * count as inside. t comes from the plane of the ray-space vertices (for
- * triangles exactly Woop et al.'s barycentric formula). Returns true iff inside
- * and tmin <= t <= tmax; then fills *out (may be NULL). */
+ * count as inside. For a triangle t is Woop et al.'s barycentric interpolation
+ * of the ray-space depths; for a larger polygon it is where the ray meets the
+ * polygon's (Newell) plane, clamped to where the ray crosses the polygon's
+ * bounding box, which matters only for non-planar polygons. Returns true iff
+ * inside and tmin <= t <= tmax; then fills *out (may be NULL). */
 PH_API bool ph_intersect_watertight(const ph_ray *ray, const ph_vec3 *v, size_t n,
                                     ph_fill_rule rule, ph_ray_space_hit *out);
 

@@ -45,6 +45,7 @@
 /* A ray prepared for ray-space tests: computed once per ray. */
 typedef struct ph_rs_ray {
     float org[3];   /* ray origin */
+    float dir[3];   /* ray direction (for world-space t of n-gons) */
     int   kx, ky, kz; /* axis permutation: kz is the dominant axis of dir */
     float sx, sy, sz; /* shear: dir[kx]/dir[kz], dir[ky]/dir[kz], 1/dir[kz] */
     float tmin, tmax; /* the closed interval */
@@ -71,6 +72,9 @@ static inline bool ph__rs_setup(const ph_ray *ray, ph_rs_ray *rs)
     rs->org[0] = ray->org.x;
     rs->org[1] = ray->org.y;
     rs->org[2] = ray->org.z;
+    rs->dir[0] = d[0];
+    rs->dir[1] = d[1];
+    rs->dir[2] = d[2];
     rs->kx = kx;
     rs->ky = ky;
     rs->kz = kz;
@@ -139,6 +143,24 @@ static inline const float *ph__rs_vertex(const float *pos, const uint32_t *idx, 
     return pos + 3 * (idx ? (size_t)idx[i] : i);
 }
 
+/* t and the weights of b and c for projected triangle corners a, b, c, from
+ * the edge functions in double (exact products of floats). False when the
+ * projected triangle has no area. */
+static inline bool ph__rs_triangle_d(const float a[3], const float b[3], const float c[3], float *t,
+                                     float *u, float *v)
+{
+    const double da = (double)b[0] * c[1] - (double)b[1] * c[0];
+    const double db = (double)c[0] * a[1] - (double)c[1] * a[0];
+    const double dc = (double)a[0] * b[1] - (double)a[1] * b[0];
+    const double dd = da + db + dc;
+    if (!(dd != 0.0))
+        return false;
+    *t = (float)((da * a[2] + db * b[2] + dc * c[2]) / dd);
+    *u = (float)(db / dd);
+    *v = (float)(dc / dd);
+    return true;
+}
+
 /* Triangle a, b, c (3 floats each). On a hit within the interval fills *out. */
 static inline bool ph__rs_triangle(const ph_rs_ray *rs, const float *pa, const float *pb,
                                    const float *pc, ph_fill_rule rule, ph_ray_space_hit *out)
@@ -168,18 +190,10 @@ static inline bool ph__rs_triangle(const ph_rs_ray *rs, const float *pa, const f
         t = (ea * a[2] + eb * b[2] + ec * c[2]) * inv;
         u = eb * inv;
         v = ec * inv;
-    } else {
+    } else if (!ph__rs_triangle_d(a, b, c, &t, &u, &v)) {
         /* On an edge or a vertex, or overflowing in float: weights and t from
-         * the exact double products. */
-        const double da = (double)b[0] * c[1] - (double)b[1] * c[0];
-        const double db = (double)c[0] * a[1] - (double)c[1] * a[0];
-        const double dc = (double)a[0] * b[1] - (double)a[1] * b[0];
-        const double dd = da + db + dc;
-        if (!(dd != 0.0))
-            return false;
-        t = (float)((da * a[2] + db * b[2] + dc * c[2]) / dd);
-        u = (float)(db / dd);
-        v = (float)(dc / dd);
+         * the exact double products, unless the triangle has no area. */
+        return false;
     }
     if (!(t >= rs->tmin && t <= rs->tmax))
         return false;
@@ -192,9 +206,67 @@ static inline bool ph__rs_triangle(const ph_rs_ray *rs, const float *pa, const f
     return true;
 }
 
-/* Any polygon of n >= 3 vertices, vertex i at ph__rs_vertex(pos, idx, i). t is
- * where the ray meets the Newell plane of the ray-space vertices through their
- * centroid, in double. No allocation; one pass over the vertices. */
+/* t of a polygon hit: where the ray meets the Newell plane of the ray-space
+ * vertices through their centroid, in double, clamped to the interval in which
+ * the ray crosses the polygon's bounding box. For a planar polygon the clamp
+ * never acts (the hit point is on the polygon). For a non-planar one the plane
+ * can be met far from the polygon; the clamp keeps the reported point inside
+ * the polygon's box, so a BVH that culls boxes beyond the closest t found so
+ * far never misses the face that all-hit queries would list first. False when
+ * the projected polygon has no area. */
+static inline bool ph__rs_polygon_t(const ph_rs_ray *rs, const float *pos, const uint32_t *idx,
+                                    size_t n, float *t)
+{
+    double cx = 0, cy = 0, cz = 0, nx = 0, ny = 0, nz = 0;
+    double lo[3] = { INFINITY, INFINITY, INFINITY }, hi[3] = { -INFINITY, -INFINITY, -INFINITY };
+    double px, py, pz;
+    {
+        float p0[3];
+        ph__rs_project(rs, ph__rs_vertex(pos, idx, n - 1), p0);
+        px = p0[0]; py = p0[1]; pz = p0[2];
+    }
+    for (size_t i = 0; i < n; i++) {
+        const float *w = ph__rs_vertex(pos, idx, i);
+        float q[3];
+        ph__rs_project(rs, w, q);
+        const double qx = q[0], qy = q[1], qz = q[2];
+        nx += (py - qy) * (pz + qz);
+        ny += (pz - qz) * (px + qx);
+        nz += (px - qx) * (py + qy);
+        cx += qx; cy += qy; cz += qz;
+        px = qx; py = qy; pz = qz;
+        for (int k = 0; k < 3; k++) {
+            lo[k] = fmin(lo[k], w[k]);
+            hi[k] = fmax(hi[k], w[k]);
+        }
+    }
+    if (!(nz != 0.0))
+        return false;
+    const double inv_n = 1.0 / (double)n;
+    cx *= inv_n; cy *= inv_n; cz *= inv_n;
+    double tp = cz + (nx * cx + ny * cy) / nz;
+    double enter = -INFINITY, leave = INFINITY;
+    for (int k = 0; k < 3; k++) {
+        if (rs->dir[k] == 0.0f)
+            continue;
+        double a = (lo[k] - rs->org[k]) / rs->dir[k], b = (hi[k] - rs->org[k]) / rs->dir[k];
+        if (a > b) {
+            const double s = a;
+            a = b;
+            b = s;
+        }
+        enter = fmax(enter, a);
+        leave = fmin(leave, b);
+    }
+    if (enter <= leave)
+        tp = fmin(fmax(tp, enter), leave);
+    *t = (float)tp;
+    return true;
+}
+
+/* Any polygon of n >= 3 vertices, vertex i at ph__rs_vertex(pos, idx, i). The
+ * winding number comes from one pass over the edges; t, for hits only, from a
+ * second (ph__rs_polygon_t). No allocation. */
 static inline bool ph__rs_polygon(const ph_rs_ray *rs, const float *pos, const uint32_t *idx,
                                   size_t n, ph_fill_rule rule, ph_ray_space_hit *out)
 {
@@ -220,29 +292,9 @@ static inline bool ph__rs_polygon(const ph_rs_ray *rs, const float *pos, const u
     }
     if (!ph__rs_rule_inside(w, rule))
         return false;
-    /* Second pass for the plane: only for hits, so misses cost one pass. */
-    double cx = 0, cy = 0, cz = 0, nx = 0, ny = 0, nz = 0;
-    double px, py, pz;
-    {
-        float p0[3];
-        ph__rs_project(rs, ph__rs_vertex(pos, idx, n - 1), p0);
-        px = p0[0]; py = p0[1]; pz = p0[2];
-    }
-    for (size_t i = 0; i < n; i++) {
-        float q[3];
-        ph__rs_project(rs, ph__rs_vertex(pos, idx, i), q);
-        const double qx = q[0], qy = q[1], qz = q[2];
-        nx += (py - qy) * (pz + qz);
-        ny += (pz - qz) * (px + qx);
-        nz += (px - qx) * (py + qy);
-        cx += qx; cy += qy; cz += qz;
-        px = qx; py = qy; pz = qz;
-    }
-    if (!(nz != 0.0))
+    float t;
+    if (!ph__rs_polygon_t(rs, pos, idx, n, &t))
         return false;
-    const double inv_n = 1.0 / (double)n;
-    cx *= inv_n; cy *= inv_n; cz *= inv_n;
-    const float t = (float)(cz + (nx * cx + ny * cy) / nz);
     if (!(t >= rs->tmin && t <= rs->tmax))
         return false;
     if (out) {
