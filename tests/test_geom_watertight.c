@@ -227,9 +227,22 @@ static void test_hostile_numbers(void)
     ph_ray_space_hit h;
     bool hit = ph_intersect_watertight(&ok, bad, 3, PH_RULE_EVEN_ODD, &h);
     CHECK(!hit || isfinite(h.t)); /* defined: either a miss or a finite hit */
-    const ph_vec3 big[3] = { V(-1e30f, -1e30f, 0), V(1e30f, -1e30f, 0), V(0, 1e30f, 0) };
+    /* Within the supported range (|x| <= PH_COORD_LIMIT, about 4.6e18) huge
+     * triangles are hit exactly; beyond it they are rejected, as are rays
+     * starting beyond it and directions too small or too large to give a
+     * representable t. */
+    const ph_vec3 big[3] = { V(-4e18f, -4e18f, 0), V(4e18f, -4e18f, 0), V(0, 4e18f, 0) };
     CHECK(ph_intersect_watertight(&ok, big, 3, PH_RULE_EVEN_ODD, &h));
     CHECK_NEAR(h.t, 1.0, 1e-6);
+    const ph_vec3 huge[3] = { V(-1e30f, -1e30f, 0), V(1e30f, -1e30f, 0), V(0, 1e30f, 0) };
+    CHECK(!ph_intersect_watertight(&ok, huge, 3, PH_RULE_EVEN_ODD, &h));
+    ph_ray far = R(V(0, 0, 1e19f), V(0, 0, -1));
+    CHECK(!ph_intersect_watertight(&far, big, 3, PH_RULE_EVEN_ODD, NULL));
+    ph_ray tiny = R(V(0, 0, 1), V(0, 0, -1e-19f));
+    CHECK(!ph_intersect_watertight(&tiny, t, 3, PH_RULE_EVEN_ODD, NULL));
+    ph_ray small = R(V(0, 0, 1), V(0, 0, -1e-18f)); /* in range: t = 1e18 */
+    CHECK(ph_intersect_watertight(&small, t, 3, PH_RULE_EVEN_ODD, &h));
+    CHECK_NEAR(h.t / 1e18, 1.0, 1e-6);
     CHECK(!ph_intersect_watertight(&ok, t, 2, PH_RULE_EVEN_ODD, NULL));
     CHECK(!ph_intersect_watertight(NULL, t, 3, PH_RULE_EVEN_ODD, NULL));
 }

@@ -624,10 +624,13 @@ static void test_hostile(void)
         CHECK_EQ_INT(fns[k](sq, 2, V(0.5f, 0.5f, 0), w), PH_ERROR_INVALID_ARGUMENT);
         CHECK_EQ_INT(fns[k](NULL, 4, V(0.5f, 0.5f, 0), w), PH_ERROR_INVALID_ARGUMENT);
         CHECK_EQ_INT(fns[k](sq, 4, V(0.5f, 0.5f, 0), NULL), PH_ERROR_INVALID_ARGUMENT);
-        /* Huge but finite coordinates still work. */
-        const ph_vec3 big[4] = { V(0, 0, 0), V(1e30f, 0, 0), V(1e30f, 1e30f, 0), V(0, 1e30f, 0) };
-        CHECK_EQ_INT(fns[k](big, 4, V(2.5e29f, 5e29f, 0), w), PH_OK);
+        /* Huge coordinates within the supported range (PH_COORD_LIMIT, about
+         * 4.6e18) work; beyond it the polygon is rejected, as intersection does. */
+        const ph_vec3 big[4] = { V(0, 0, 0), V(4e18f, 0, 0), V(4e18f, 4e18f, 0), V(0, 4e18f, 0) };
+        CHECK_EQ_INT(fns[k](big, 4, V(1e18f, 2e18f, 0), w), PH_OK);
         CHECK_NEAR(sum_w(w, 4), 1.0, 1e-5);
+        const ph_vec3 huge[4] = { V(0, 0, 0), V(1e30f, 0, 0), V(1e30f, 1e30f, 0), V(0, 1e30f, 0) };
+        CHECK_EQ_INT(fns[k](huge, 4, V(2.5e29f, 5e29f, 0), w), PH_ERROR_DEGENERATE);
     }
     float w[3];
     CHECK_EQ_INT(ph_weights_barycentric(V(0, 0, 0), V(1, 0, 0), V(0, 1, 0), V(NAN, 0, 0), w),

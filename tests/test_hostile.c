@@ -191,6 +191,43 @@ static void test_huge_coordinates(void)
     }
 }
 
+/* The supported range (geom.h, PH_COORD_LIMIT): a face with a coordinate
+ * beyond 2^62 is skipped and counted at commit like a non-finite one; rays
+ * from beyond it and rays whose direction is too small (a denormal direction)
+ * or too large to give a representable t miss in every query; just inside the
+ * range everything answers exactly. */
+static void test_supported_range(void)
+{
+    tm_mesh m;
+    square_and_bad(&m, 1e30f);
+    ph_scene_stats st;
+    ph_scene *s = scene_of(&m, &st);
+    CHECK_EQ_INT(st.degenerate_count, 1);
+    CHECK_EQ_INT(st.first_degenerate_face, 2);
+    ph_ray r = { { 0.25f, 0.5f, 1 }, 0, { 0, 0, -1 }, INFINITY };
+    CHECK(!misses_everywhere(s, &r));
+    r.org.z = 1e30f; /* from far above: would hit at t = 1e30, but starts out of range */
+    CHECK(misses_everywhere(s, &r));
+    r.org.z = 1e18f; /* in range: hits at t = 1e18 */
+    ph_hit h;
+    CHECK(ph_scene_intersect(s, &r, &h));
+    CHECK_NEAR(h.t / 1e18, 1.0, 1e-6);
+    r.org.z = 1;
+    r.dir.z = -1e-40f; /* denormal: t would be 1e40, beyond float */
+    CHECK(misses_everywhere(s, &r));
+    r.dir.z = -1e-18f; /* small but in range: t = 1e18 */
+    CHECK(ph_scene_intersect(s, &r, &h));
+    CHECK_NEAR(h.t / 1e18, 1.0, 1e-6);
+    r.dir.z = -1e30f; /* too large */
+    CHECK(misses_everywhere(s, &r));
+    ph_scene_destroy(s);
+    tm_free(&m);
+    /* The mesh report calls such a face rejected, as the scene does. */
+    const ph_vec3 tri[3] = { { 0, 0, 0 }, { 1e30f, 0, 0 }, { 0, 1, 0 } };
+    ph_polygon_info info;
+    CHECK(ph_polygon_analyze(tri, 3, 0.0f, &info) & PH_DEFECT_NONFINITE);
+}
+
 /* A closed mesh far from the origin (offset 1e8, sized so that float spacing
  * there, 8, is small against it): rays from its centre cross it exactly once. */
 static void test_offset_1e8(void)
@@ -229,6 +266,7 @@ int main(void)
     RUN(test_denormal_vertices);
     RUN(test_hostile_rays);
     RUN(test_huge_coordinates);
+    RUN(test_supported_range);
     RUN(test_offset_1e8);
     return test_report();
 }

@@ -243,13 +243,20 @@ PH_API bool ph_intersect_polygon(const ph_ray *ray, const ph_polygon *poly, ph_m
  * reported and intersection handles them. */
 enum {
     PH_DEFECT_TOO_FEW_VERTICES  = 1u << 0, /* fewer than 3 vertices (rejected) */
-    PH_DEFECT_NONFINITE         = 1u << 1, /* a NaN or infinite coordinate (rejected) */
+    PH_DEFECT_NONFINITE         = 1u << 1, /* a NaN, infinite or out-of-range (|x| > PH_COORD_LIMIT) coordinate (rejected) */
     PH_DEFECT_ZERO_AREA         = 1u << 2, /* no plane: area <= PH_ZERO_AREA_TOLERANCE * diagonal^2 (rejected) */
     PH_DEFECT_REPEATED_VERTEX   = 1u << 3, /* two consecutive vertices are equal */
     PH_DEFECT_COLLINEAR         = 1u << 4, /* three consecutive vertices on a line */
     PH_DEFECT_NONPLANAR         = 1u << 5, /* a vertex is farther from the plane than the tolerance */
     PH_DEFECT_SELF_INTERSECTING = 1u << 6  /* two non-adjacent edges cross (checked for n <= PH_SELF_INTERSECTION_MAX_N) */
 };
+/* The supported range. Vertex coordinates and ray origins must satisfy
+ * |x| <= PH_COORD_LIMIT, and the largest component of a ray direction must lie
+ * in [1 / PH_COORD_LIMIT, PH_COORD_LIMIT]: then every product in the ray-space
+ * projection and the edge functions is finite in float. A face with a
+ * coordinate beyond it is rejected (PH_DEFECT_NONFINITE; scenes skip and count
+ * it) and such a ray hits nothing, in every query. 2^62 is about 4.6e18. */
+#define PH_COORD_LIMIT 0x1p62f
 #define PH_DEFECTS_REJECTED (PH_DEFECT_TOO_FEW_VERTICES | PH_DEFECT_NONFINITE | PH_DEFECT_ZERO_AREA)
 #define PH_SELF_INTERSECTION_MAX_N 64  /* the O(n^2) edge-pair check runs only up to this degree */
 #define PH_PLANARITY_TOLERANCE 1e-4f   /* default: distance from the plane relative to the bounding-box diagonal */

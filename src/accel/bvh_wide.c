@@ -253,8 +253,12 @@ static inline bool slab_lane(const ph_bvh_ray *br, const ph_wide_node *wn, uint3
         const bool neg = signbit(br->inv[a]);
         float t0 = ((neg ? wn->hi[a][k] : wn->lo[a][k]) - br->org[a]) * br->inv[a];
         float t1 = ((neg ? wn->lo[a][k] : wn->hi[a][k]) - br->org[a]) * br->inv[a];
-        t0 -= fabsf(t0) * br->slack[a];
-        t1 += fabsf(t1) * br->slack[a];
+        /* t0 - |t0| slack and t1 + |t1| slack, written as products so that the
+         * +-inf of an axis the ray is parallel to (slack 0) stays +-inf instead
+         * of becoming inf * 0 = NaN, which the comparisons would ignore and the
+         * axis would then never cull. */
+        t0 *= 1.0f - copysignf(br->slack[a], t0);
+        t1 *= 1.0f + copysignf(br->slack[a], t1);
         tn = t0 > tn ? t0 : tn;
         tf = t1 < tf ? t1 : tf;
     }

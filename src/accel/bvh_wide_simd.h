@@ -37,15 +37,17 @@ static inline unsigned simd_slab8(const ph_wide_node *wn, const __m256 org[3], c
                                   const __m256 slack[3], const int neg[3], __m256 tmin, __m256 tmax,
                                   float tn_out[PH_WIDE])
 {
-    const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
+    const __m256 sign_mask = _mm256_set1_ps(-0.0f), one = _mm256_set1_ps(1.0f);
     __m256 tn = tmin, tf = _mm256_set1_ps(INFINITY);
     for (int a = 0; a < 3; a++) {
         const __m256 lo = _mm256_loadu_ps(wn->lo[a]), hi = _mm256_loadu_ps(wn->hi[a]);
         const __m256 pn = neg[a] ? hi : lo, pf = neg[a] ? lo : hi;
         __m256 t0 = _mm256_mul_ps(_mm256_sub_ps(pn, org[a]), inv[a]);
         __m256 t1 = _mm256_mul_ps(_mm256_sub_ps(pf, org[a]), inv[a]);
-        t0 = _mm256_sub_ps(t0, _mm256_mul_ps(_mm256_and_ps(t0, abs_mask), slack[a]));
-        t1 = _mm256_add_ps(t1, _mm256_mul_ps(_mm256_and_ps(t1, abs_mask), slack[a]));
+        /* As the scalar slab: t * (1 -+ copysign(slack, t)), so the +-inf of an
+         * axis the ray is parallel to stays infinite and still culls. */
+        t0 = _mm256_mul_ps(t0, _mm256_sub_ps(one, _mm256_or_ps(_mm256_and_ps(t0, sign_mask), slack[a])));
+        t1 = _mm256_mul_ps(t1, _mm256_add_ps(one, _mm256_or_ps(_mm256_and_ps(t1, sign_mask), slack[a])));
         tn = _mm256_max_ps(t0, tn);
         tf = _mm256_min_ps(t1, tf);
     }

@@ -190,14 +190,14 @@ uint32_t ph_polygon_analyze(const ph_vec3 *v, size_t n, float planarity_toleranc
     if (!v || n < 3) {
         flag(info, PH_DEFECT_TOO_FEW_VERTICES, 0);
         for (size_t i = 0; v && i < n; i++)
-            if (!ph_vec3_is_finite(v[i])) {
+            if (!ph__vec3_ok(v[i])) {
                 flag(info, PH_DEFECT_NONFINITE, i);
                 break;
             }
         return info->defects;
     }
     for (size_t i = 0; i < n; i++)
-        if (!ph_vec3_is_finite(v[i])) {
+        if (!ph__vec3_ok(v[i])) {
             flag(info, PH_DEFECT_NONFINITE, i);
             info->area = NAN;
             info->diagonal = NAN;

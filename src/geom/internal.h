@@ -19,8 +19,9 @@ void ph__newell_normal_indexed_d(const float *pos, const uint32_t *idx, size_t n
  * PH_ZERO_AREA_TOLERANCE * diagonal^2 (diagonal: of the bounding box). */
 bool ph__area_is_negligible(const double normal[3], double diagonal);
 
-/* True when the polygon has no plane: n < 3, a non-finite coordinate, or zero
- * area by ph__area_is_negligible. */
+/* True when the polygon has no plane: n < 3, a coordinate outside the
+ * supported range (non-finite or beyond PH_COORD_LIMIT), or zero area by
+ * ph__area_is_negligible. */
 bool ph__polygon_has_zero_area(const ph_vec3 *v, size_t n);
 
 /* Same test for vertices pos + 3 * idx[i] (idx may be NULL: identity). When
@@ -28,6 +29,17 @@ bool ph__polygon_has_zero_area(const ph_vec3 *v, size_t n);
  * before computing it). */
 bool ph__polygon_has_zero_area_indexed(const float *pos, const uint32_t *idx, size_t n,
                                        double normal[3]);
+
+/* A coordinate in polyhit's supported range (finite, |x| <= PH_COORD_LIMIT). */
+static inline bool ph__coord_ok(float x)
+{
+    return x >= -PH_COORD_LIMIT && x <= PH_COORD_LIMIT; /* false for NaN */
+}
+
+static inline bool ph__vec3_ok(ph_vec3 p)
+{
+    return ph__coord_ok(p.x) && ph__coord_ok(p.y) && ph__coord_ok(p.z);
+}
 
 /* Small double-precision vector helpers of the lecture layer. */
 static inline double ph__dot_d(const double a[3], const double b[3])

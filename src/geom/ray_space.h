@@ -51,8 +51,10 @@ typedef struct ph_rs_ray {
     float tmin, tmax; /* the closed interval */
 } ph_rs_ray;
 
-/* Prepares a ray. Returns false (a ray that hits nothing) when the direction is
- * zero or not finite. */
+/* Prepares a ray. Returns false (a ray that hits nothing) outside the
+ * supported range (geom.h, PH_COORD_LIMIT): an origin coordinate beyond it or
+ * not finite, a direction that is not finite or whose largest component is
+ * not in [1 / PH_COORD_LIMIT, PH_COORD_LIMIT] (zero directions included). */
 static inline bool ph__rs_setup(const ph_ray *ray, ph_rs_ray *rs)
 {
     const float d[3] = { ray->dir.x, ray->dir.y, ray->dir.z };
@@ -60,8 +62,13 @@ static inline bool ph__rs_setup(const ph_ray *ray, ph_rs_ray *rs)
     int kz = 0;
     if (ad[1] > ad[kz]) kz = 1;
     if (ad[2] > ad[kz]) kz = 2;
-    if (!(ad[kz] > 0.0f) || !isfinite(ad[0]) || !isfinite(ad[1]) || !isfinite(ad[2]))
+    if (!(ad[kz] >= 1.0f / PH_COORD_LIMIT && ad[kz] <= PH_COORD_LIMIT) || !isfinite(ad[0]) ||
+        !isfinite(ad[1]) || !isfinite(ad[2]))
         return false;
+    const float o[3] = { ray->org.x, ray->org.y, ray->org.z };
+    for (int k = 0; k < 3; k++)
+        if (!(o[k] >= -PH_COORD_LIMIT && o[k] <= PH_COORD_LIMIT))
+            return false;
     int kx = kz == 2 ? 0 : kz + 1;
     int ky = kx == 2 ? 0 : kx + 1;
     if (d[kz] < 0.0f) {
