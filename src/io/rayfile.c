@@ -171,102 +171,204 @@ static bool grow_take(grow *g, void **out, size_t *count)
     return true;
 }
 
-static ph_status parse_error_line(ph_error *err, const char *name, size_t line, const char *fmt,
-                                  const char *what)
+/* ------------------------------------------------------------- readers */
+
+#define PH_TEXT_NUMBERS_MAX 8 /* numbers on one line of any text record */
+
+/* A record file: its binary record (`words` little-endian 4-byte words) and
+ * how one text line becomes a record. */
+typedef struct record_format {
+    const char *what;  /* "ray", "hit", "point": for messages */
+    size_t      words; /* 4-byte words a binary record */
+    int         max;   /* at most this many numbers on a text line */
+    /* Fills rec from a line of n numbers (f as floats, d as doubles), or from
+     * the word "miss" when miss is set; false with a message otherwise. */
+    bool (*from_text)(const float *f, const double *d, int n, bool miss, void *rec, char *msg,
+                      size_t msg_size);
+} record_format;
+
+static bool ray_from_text(const float *f, const double *d, int n, bool miss, void *rec, char *msg,
+                          size_t msg_size)
 {
-    return ph__error_at(err, PH_ERROR_PARSE, name ? name : "", line, 0, PH__NO_OFFSET,
-                       fmt, what);
+    (void)d;
+    ph_ray *r = rec;
+    if (miss) {
+        snprintf(msg, msg_size, "'miss' is not a number");
+        return false;
+    }
+    if (n == 6) {
+        r->org = (ph_vec3){ f[0], f[1], f[2] };
+        r->tmin = 0.0f;
+        r->dir = (ph_vec3){ f[3], f[4], f[5] };
+        r->tmax = INFINITY;
+        return true;
+    }
+    if (n == 8) {
+        r->org = (ph_vec3){ f[0], f[1], f[2] };
+        r->tmin = f[3];
+        r->dir = (ph_vec3){ f[4], f[5], f[6] };
+        r->tmax = f[7];
+        return true;
+    }
+    snprintf(msg, msg_size,
+             "a ray needs 6 numbers (ox oy oz dx dy dz) or 8 (ox oy oz tmin dx dy dz tmax), found %s%d",
+             n > 8 ? "more than " : "", n > 8 ? 8 : n);
+    return false;
 }
 
-/* ------------------------------------------------------------------ rays */
+static bool hit_from_text(const float *f, const double *d, int n, bool miss, void *rec, char *msg,
+                          size_t msg_size)
+{
+    ph_hit_record *h = rec;
+    if (miss) {
+        *h = (ph_hit_record){ INFINITY, PH_FACE_NONE, 0.0f, 0.0f };
+        return true;
+    }
+    if (n != 4) {
+        snprintf(msg, msg_size, "a hit needs 4 numbers (t face u v) or the word miss, found %s%d",
+                 n > 4 ? "more than " : "", n > 4 ? 4 : n);
+        return false;
+    }
+    if (!(d[1] >= 0.0 && d[1] < 4294967295.0 && d[1] == floor(d[1]))) {
+        snprintf(msg, msg_size, "face %.17g is not a face index", d[1]);
+        return false;
+    }
+    *h = (ph_hit_record){ f[0], (uint32_t)d[1], f[2], f[3] };
+    return true;
+}
+
+static bool point_from_text(const float *f, const double *d, int n, bool miss, void *rec, char *msg,
+                            size_t msg_size)
+{
+    (void)d;
+    if (miss) {
+        snprintf(msg, msg_size, "'miss' is not a number");
+        return false;
+    }
+    if (n != 3) {
+        snprintf(msg, msg_size, "a point needs 3 numbers (x y z), found %s%d", n > 3 ? "more than " : "",
+                 n > 3 ? 3 : n);
+        return false;
+    }
+    *(ph_vec3 *)rec = (ph_vec3){ f[0], f[1], f[2] };
+    return true;
+}
+
+static const record_format ray_format = { "ray", 8, 8, ray_from_text };
+static const record_format hit_format = { "hit", 4, 4, hit_from_text };
+static const record_format point_format = { "point", 3, 3, point_from_text };
+
+/* The one parser behind every record file. On success *out holds *count
+ * records allocated with alloc (NULL when there are none). */
+static ph_status parse_records(const record_format *fmt, const void *data, size_t size,
+                               ph_file_form form, const char *name, const ph_allocator *alloc,
+                               void **out, size_t *count, ph_error *err)
+{
+    if (!out || !count || (!data && size))
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "reading %ss: NULL argument", fmt->what);
+    *out = NULL;
+    *count = 0;
+    const size_t elem = 4 * fmt->words;
+    if (form == PH_FORM_AUTO)
+        form = ph_file_form_for_name(name);
+    if (form == PH_FORM_BINARY) {
+        if (size % elem != 0)
+            return ph__error_at(err, PH_ERROR_PARSE, name ? name : "", 0, 0, (uint64_t)(size - size % elem),
+                                "%s file size %zu is not a multiple of %zu bytes (incomplete last %s)",
+                                fmt->what, size, elem, fmt->what);
+        const size_t n = size / elem;
+        if (n == 0)
+            return PH_OK;
+        void *recs = ph__alloc_array(alloc, n, elem);
+        if (!recs)
+            return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory for %zu %ss", n, fmt->what);
+        memcpy(recs, data, n * elem);
+        le32_words(recs, n * fmt->words);
+        *out = recs;
+        *count = n;
+        return PH_OK;
+    }
+    grow g = { alloc, NULL, 0, 0, elem };
+    text_cursor c = { data, (const char *)data + size, 1 };
+    union { ph_ray ray; ph_hit_record hit; ph_vec3 point; } rec; /* room for any record */
+    while (c.p < c.end) {
+        float f[PH_TEXT_NUMBERS_MAX];
+        double d[PH_TEXT_NUMBERS_MAX];
+        bool miss;
+        char bad[PH_TEXT_TOKEN_MAX], msg[160];
+        const size_t line = c.line;
+        const int n = text_line_floats(&c, f, d, fmt->max, &miss, bad);
+        if (n == 0 && !miss)
+            continue;
+        bool ok = n >= 0;
+        if (!ok)
+            snprintf(msg, sizeof msg, "'%s' is not a number", bad);
+        else
+            ok = fmt->from_text(f, d, n, miss, &rec, msg, sizeof msg);
+        if (!ok) {
+            grow_free(&g);
+            return ph__error_at(err, PH_ERROR_PARSE, name ? name : "", line, 0, PH__NO_OFFSET, "%s", msg);
+        }
+        if (!grow_push(&g, &rec)) {
+            grow_free(&g);
+            return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory reading %ss", fmt->what);
+        }
+    }
+    if (!grow_take(&g, out, count))
+        return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory reading %ss", fmt->what);
+    return PH_OK;
+}
+
+/* Reads a whole record file (form from its name) and parses it. */
+static ph_status read_records(const record_format *fmt, const char *path, const ph_allocator *alloc,
+                              void **out, size_t *count, ph_error *err)
+{
+    char *data;
+    size_t size;
+    ph_status st = ph__file_read_all(path, alloc, PH_RAY_FILE_LIMIT, &data, &size, err);
+    if (st != PH_OK)
+        return st;
+    st = parse_records(fmt, data, size, PH_FORM_AUTO, path, alloc, out, count, err);
+    ph__free(alloc, data, size + 1);
+    return st;
+}
 
 ph_status ph_rays_parse(const void *data, size_t size, ph_file_form form, const char *name,
                         const ph_allocator *alloc, ph_ray **rays, size_t *count, ph_error *err)
 {
-    if (!rays || !count || (!data && size))
-        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "ph_rays_parse: NULL argument");
-    *rays = NULL;
-    *count = 0;
-    if (form == PH_FORM_AUTO)
-        form = ph_file_form_for_name(name);
-    if (form == PH_FORM_BINARY) {
-        if (size % sizeof(ph_ray) != 0) {
-            return ph__error_at(err, PH_ERROR_PARSE, name ? name : "", 0, 0, (uint64_t)(size - size % sizeof(ph_ray)),
-                               "ray file size %zu is not a multiple of 32 bytes (incomplete last ray)",
-                                 size);
-        }
-        size_t n = size / sizeof(ph_ray);
-        if (n == 0)
-            return PH_OK;
-        ph_ray *r = ph__alloc_array(alloc, n, sizeof(ph_ray));
-        if (!r)
-            return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory for %zu rays", n);
-        memcpy(r, data, n * sizeof(ph_ray));
-        le32_words(r, n * 8);
-        *rays = r;
-        *count = n;
-        return PH_OK;
-    }
-    grow g = { alloc, NULL, 0, 0, sizeof(ph_ray) };
-    text_cursor c = { data, (const char *)data + size, 1 };
-    while (c.p < c.end) {
-        float f[8];
-        bool miss;
-        char bad[PH_TEXT_TOKEN_MAX];
-        size_t line = c.line;
-        int n = text_line_floats(&c, f, NULL, 8, &miss, bad);
-        if (n == 0 && !miss)
-            continue;
-        if (n < 0 || miss) {
-            grow_free(&g);
-            return parse_error_line(err, name, line, "'%s' is not a number", miss ? "miss" : bad);
-        }
-        ph_ray r;
-        if (n == 6) {
-            r.org = (ph_vec3){ f[0], f[1], f[2] };
-            r.tmin = 0.0f;
-            r.dir = (ph_vec3){ f[3], f[4], f[5] };
-            r.tmax = INFINITY;
-        } else if (n == 8) {
-            r.org = (ph_vec3){ f[0], f[1], f[2] };
-            r.tmin = f[3];
-            r.dir = (ph_vec3){ f[4], f[5], f[6] };
-            r.tmax = f[7];
-        } else {
-            grow_free(&g);
-            return ph__error_at(err, PH_ERROR_PARSE, name ? name : "", line, 0, PH__NO_OFFSET,
-                               "a ray needs 6 numbers (ox oy oz dx dy dz) or 8 (ox oy oz tmin dx dy dz tmax), found %s%d",
-                                 n > 8 ? "more than " : "", n > 8 ? 8 : n);
-        }
-        if (!grow_push(&g, &r)) {
-            grow_free(&g);
-            return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory reading rays");
-        }
-    }
-    void *out;
-    if (!grow_take(&g, &out, count))
-        return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory reading rays");
-    *rays = out;
-    return PH_OK;
-}
-
-static ph_status read_whole(const char *path, const ph_allocator *alloc, char **data, size_t *size,
-                            ph_error *err)
-{
-    return ph__file_read_all(path, alloc, PH_RAY_FILE_LIMIT, data, size, err);
+    return parse_records(&ray_format, data, size, form, name, alloc, (void **)rays, count, err);
 }
 
 ph_status ph_rays_read_file(const char *path, const ph_allocator *alloc, ph_ray **rays,
                             size_t *count, ph_error *err)
 {
-    char *data;
-    size_t size;
-    ph_status st = read_whole(path, alloc, &data, &size, err);
-    if (st != PH_OK)
-        return st;
-    st = ph_rays_parse(data, size, PH_FORM_AUTO, path, alloc, rays, count, err);
-    ph__free(alloc, data, size + 1);
-    return st;
+    return read_records(&ray_format, path, alloc, (void **)rays, count, err);
+}
+
+ph_status ph_hits_parse(const void *data, size_t size, ph_file_form form, const char *name,
+                        const ph_allocator *alloc, ph_hit_record **hits, size_t *count,
+                        ph_error *err)
+{
+    return parse_records(&hit_format, data, size, form, name, alloc, (void **)hits, count, err);
+}
+
+ph_status ph_hits_read_file(const char *path, const ph_allocator *alloc, ph_hit_record **hits,
+                            size_t *count, ph_error *err)
+{
+    return read_records(&hit_format, path, alloc, (void **)hits, count, err);
+}
+
+ph_status ph_points_parse(const void *data, size_t size, ph_file_form form, const char *name,
+                          const ph_allocator *alloc, ph_vec3 **points, size_t *count,
+                          ph_error *err)
+{
+    return parse_records(&point_format, data, size, form, name, alloc, (void **)points, count, err);
+}
+
+ph_status ph_points_read_file(const char *path, const ph_allocator *alloc, ph_vec3 **points,
+                              size_t *count, ph_error *err)
+{
+    return read_records(&point_format, path, alloc, (void **)points, count, err);
 }
 
 /* Writes `count` records of `words` 4-byte words each, little-endian. */
@@ -285,95 +387,6 @@ static bool write_le_words(FILE *f, const void *recs, size_t count, size_t words
     (void)words;
     return count == 0 || fwrite(recs, words * 4, count, f) == count;
 #endif
-}
-
-/* ------------------------------------------------------------------ hits */
-
-ph_status ph_hits_parse(const void *data, size_t size, ph_file_form form, const char *name,
-                        const ph_allocator *alloc, ph_hit_record **hits, size_t *count,
-                        ph_error *err)
-{
-    if (!hits || !count || (!data && size))
-        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "ph_hits_parse: NULL argument");
-    *hits = NULL;
-    *count = 0;
-    if (form == PH_FORM_AUTO)
-        form = ph_file_form_for_name(name);
-    if (form == PH_FORM_BINARY) {
-        if (size % sizeof(ph_hit_record) != 0) {
-            return ph__error_at(err, PH_ERROR_PARSE, name ? name : "", 0, 0,
-                                (uint64_t)(size - size % sizeof(ph_hit_record)),
-                                 "hit file size %zu is not a multiple of 16 bytes (incomplete last hit)",
-                                 size);
-        }
-        size_t n = size / sizeof(ph_hit_record);
-        if (n == 0)
-            return PH_OK;
-        ph_hit_record *h = ph__alloc_array(alloc, n, sizeof *h);
-        if (!h)
-            return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory for %zu hits", n);
-        memcpy(h, data, n * sizeof *h);
-        le32_words(h, n * 4);
-        *hits = h;
-        *count = n;
-        return PH_OK;
-    }
-    grow g = { alloc, NULL, 0, 0, sizeof(ph_hit_record) };
-    text_cursor c = { data, (const char *)data + size, 1 };
-    while (c.p < c.end) {
-        float f[4];
-        double d[4];
-        bool miss;
-        char bad[PH_TEXT_TOKEN_MAX];
-        size_t line = c.line;
-        int n = text_line_floats(&c, f, d, 4, &miss, bad);
-        if (n == 0 && !miss)
-            continue;
-        if (n < 0) {
-            grow_free(&g);
-            return parse_error_line(err, name, line, "'%s' is not a number", bad);
-        }
-        ph_hit_record h = { INFINITY, PH_FACE_NONE, 0.0f, 0.0f };
-        if (!miss) {
-            if (n != 4) {
-                grow_free(&g);
-                return ph__error_at(err, PH_ERROR_PARSE, name ? name : "", line, 0, PH__NO_OFFSET,
-                                   "a hit needs 4 numbers (t face u v) or the word miss, found %s%d",
-                                     n > 4 ? "more than " : "", n > 4 ? 4 : n);
-            }
-            if (!(d[1] >= 0.0 && d[1] < 4294967295.0 && d[1] == floor(d[1]))) {
-                grow_free(&g);
-                return ph__error_at(err, PH_ERROR_PARSE, name ? name : "", line, 0, PH__NO_OFFSET,
-                                   "face %.17g is not a face index", d[1]);
-            }
-            h.t = f[0];
-            h.face = (uint32_t)d[1];
-            h.u = f[2];
-            h.v = f[3];
-        }
-        if (!grow_push(&g, &h)) {
-            grow_free(&g);
-            return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory reading hits");
-        }
-    }
-    void *out;
-    if (!grow_take(&g, &out, count))
-        return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory reading hits");
-    *hits = out;
-    return PH_OK;
-}
-
-ph_status ph_hits_read_file(const char *path, const ph_allocator *alloc, ph_hit_record **hits,
-                            size_t *count, ph_error *err)
-{
-    char *data;
-    size_t size;
-    ph_status st = read_whole(path, alloc, &data, &size, err);
-    if (st != PH_OK)
-        return st;
-    st = ph_hits_parse(data, size, PH_FORM_AUTO, path, alloc, hits, count, err);
-    ph__free(alloc, data, size + 1);
-    return st;
 }
 
 /* ------------------------------------------------------------- writers */
@@ -452,83 +465,6 @@ ph_status ph_hits_write_file(const char *path, const ph_hit_record *hits, size_t
 {
     return write_records(path, hits, count, 4, "# polyhit hits: t face u v, or miss\n", text_hit,
                          "ph_hits_write_file", err);
-}
-
-/* ---------------------------------------------------------------- points */
-
-ph_status ph_points_parse(const void *data, size_t size, ph_file_form form, const char *name,
-                          const ph_allocator *alloc, ph_vec3 **points, size_t *count,
-                          ph_error *err)
-{
-    if (!points || !count || (!data && size))
-        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "ph_points_parse: NULL argument");
-    *points = NULL;
-    *count = 0;
-    if (form == PH_FORM_AUTO)
-        form = ph_file_form_for_name(name);
-    if (form == PH_FORM_BINARY) {
-        if (size % sizeof(ph_vec3) != 0) {
-            return ph__error_at(err, PH_ERROR_PARSE, name, 0, 0,
-                                (uint64_t)(size - size % sizeof(ph_vec3)),
-                                "points file size %zu is not a multiple of 12 bytes (incomplete last point)",
-                                size);
-        }
-        size_t n = size / sizeof(ph_vec3);
-        if (n == 0)
-            return PH_OK;
-        ph_vec3 *p = ph__alloc_array(alloc, n, sizeof *p);
-        if (!p)
-            return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory for %zu points", n);
-        memcpy(p, data, n * sizeof *p);
-        le32_words(p, n * 3);
-        *points = p;
-        *count = n;
-        return PH_OK;
-    }
-    grow g = { alloc, NULL, 0, 0, sizeof(ph_vec3) };
-    text_cursor c = { data, (const char *)data + size, 1 };
-    while (c.p < c.end) {
-        float f[3];
-        bool miss;
-        char bad[PH_TEXT_TOKEN_MAX];
-        size_t line = c.line;
-        int n = text_line_floats(&c, f, NULL, 3, &miss, bad);
-        if (n == 0 && !miss)
-            continue;
-        if (n < 0 || miss) {
-            grow_free(&g);
-            return parse_error_line(err, name, line, "'%s' is not a number", miss ? "miss" : bad);
-        }
-        if (n != 3) {
-            grow_free(&g);
-            return ph__error_at(err, PH_ERROR_PARSE, name, line, 0, PH__NO_OFFSET,
-                                "a point needs 3 numbers (x y z), found %s%d", n > 3 ? "more than " : "",
-                                n > 3 ? 3 : n);
-        }
-        const ph_vec3 p = { f[0], f[1], f[2] };
-        if (!grow_push(&g, &p)) {
-            grow_free(&g);
-            return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory reading points");
-        }
-    }
-    void *out;
-    if (!grow_take(&g, &out, count))
-        return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory reading points");
-    *points = out;
-    return PH_OK;
-}
-
-ph_status ph_points_read_file(const char *path, const ph_allocator *alloc, ph_vec3 **points,
-                              size_t *count, ph_error *err)
-{
-    char *data;
-    size_t size;
-    ph_status st = read_whole(path, alloc, &data, &size, err);
-    if (st != PH_OK)
-        return st;
-    st = ph_points_parse(data, size, PH_FORM_AUTO, path, alloc, points, count, err);
-    ph__free(alloc, data, size + 1);
-    return st;
 }
 
 static void text_point(FILE *f, const void *recs, size_t i)
