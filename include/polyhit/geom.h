@@ -65,12 +65,18 @@ typedef enum ph_fill_rule {
     PH_RULE_NONZERO       /* inside iff the winding number is not zero */
 } ph_fill_rule;
 
-/* Short static names: "half-space", "crossing", ...; "even-odd", "nonzero". */
+/* Short static names (never NULL, never freed; thread-safe): "half-space",
+ * "crossing", ..., "unknown method" for a value out of range; "even-odd",
+ * "nonzero" (every value other than PH_RULE_NONZERO names even-odd). */
 PH_API const char *ph_method_name(ph_method method);
 PH_API const char *ph_fill_rule_name(ph_fill_rule rule);
 
 /* ----------------------------------------------------- vector helpers */
 
+/* Plain float vector arithmetic on values: no errors, no allocation, no
+ * rounding other than each float operation's own (compiled with
+ * -ffp-contract=off, so no fused multiply-adds); thread-safe. Non-finite
+ * inputs propagate as IEEE arithmetic says. */
 PH_API ph_vec3 ph_vec3_make(float x, float y, float z);
 PH_API ph_vec3 ph_vec3_add(ph_vec3 a, ph_vec3 b);
 PH_API ph_vec3 ph_vec3_sub(ph_vec3 a, ph_vec3 b);
@@ -337,6 +343,8 @@ typedef enum ph_weights_kind {
     PH_WEIGHTS_FAN              /* the fan triangle (v0, v[i], v[i+1]) that contains p, as a triangulating renderer does */
 } ph_weights_kind;
 
+/* Static name of a weights kind ("barycentric", "mean-value", "wachspress",
+ * "fan"; "unknown weights" out of range); never NULL, never freed. */
 PH_API const char *ph_weights_name(ph_weights_kind kind);
 
 /* Common rules of the weight functions below: w receives n floats (3 for

@@ -62,15 +62,24 @@ PH_API ph_status ph_rays_parse(const void *data, size_t size, ph_file_form form,
                                const ph_allocator *alloc, ph_ray **rays, size_t *count,
                                ph_error *err);
 
-/* Reads a ray file (form from the name, PH_FORM_AUTO). Errors name the path. */
+/* Reads a ray file (form from the name, PH_FORM_AUTO). Errors name the path:
+ * PH_ERROR_INVALID_ARGUMENT (NULL path, rays or count), PH_ERROR_IO (cannot
+ * open or read, a directory), PH_ERROR_LIMIT (larger than 1 TiB), those of
+ * ph_rays_parse. Ownership of *rays as for ph_rays_parse. */
 PH_API ph_status ph_rays_read_file(const char *path, const ph_allocator *alloc, ph_ray **rays,
                                    size_t *count, ph_error *err);
 
-/* Writes rays; the form follows the name. */
+/* Writes rays; the form follows the name. rays may be NULL only when count is
+ * 0 (an empty file); a NULL or empty path, or NULL rays with a non-zero count,
+ * is PH_ERROR_INVALID_ARGUMENT. The file is written under a temporary name and
+ * renamed into place: on a failure (PH_ERROR_IO, naming the path) no file of
+ * that name is created or changed.
+ * The caller keeps ownership of rays. */
 PH_API ph_status ph_rays_write_file(const char *path, const ph_ray *rays, size_t count,
                                     ph_error *err);
 
-/* Parses / reads / writes hit files, as the ray functions above. */
+/* Parses / reads / writes hit files, with the NULL rules, ownership and errors
+ * of the ray functions above (16-byte records). */
 PH_API ph_status ph_hits_parse(const void *data, size_t size, ph_file_form form, const char *name,
                                const ph_allocator *alloc, ph_hit_record **hits, size_t *count,
                                ph_error *err);
@@ -94,12 +103,14 @@ PH_API ph_status ph_points_parse(const void *data, size_t size, ph_file_form for
 PH_API ph_status ph_points_read_file(const char *path, const ph_allocator *alloc,
                                      ph_vec3 **points, size_t *count, ph_error *err);
 
-/* Writes points; the form follows the name. */
+/* Writes points; the form follows the name. NULL rules and errors as
+ * ph_rays_write_file. */
 PH_API ph_status ph_points_write_file(const char *path, const ph_vec3 *points, size_t count,
                                       ph_error *err);
 
 /* Writes one byte a record (occlusion or inside, 0 or 1) or one uint32 a ray
- * (counts). */
+ * (counts; little-endian); text (one integer a line) when the name ends in
+ * ".txt". NULL rules and errors as ph_rays_write_file. */
 PH_API ph_status ph_bytes_write_file(const char *path, const uint8_t *values, size_t count,
                                      ph_error *err);
 PH_API ph_status ph_counts_write_file(const char *path, const uint32_t *values, size_t count,
