@@ -13,7 +13,8 @@
 #define PH_RAYS_MAX ((uint64_t)1 << 32) /* rays in one file (128 GiB): a sanity limit */
 
 static const char *const rays_help =
-    "usage: polyhit rays MESH --kind primary|random|diffuse -n N [--seed S] -o RAYS\n"
+    "usage: polyhit rays MESH --kind primary|random|diffuse -n N [--seed S] [--threads T]\n"
+    "                    -o RAYS\n"
     "\n"
     "Writes N rays for MESH to RAYS (binary, or text when the name ends in .txt;\n"
     "see docs/formats.md). The same arguments always give the same rays.\n"
@@ -22,8 +23,14 @@ static const char *const rays_help =
     "  random   from random points on a sphere around the mesh towards random\n"
     "           points in its bounding box\n"
     "  diffuse  cosine-weighted bounces from the hits of primary rays\n"
+    "  -n N          number of rays (1 to 2^32)\n"
+    "  -o RAYS       output file (also --output)\n"
     "  --seed S      random seed (default 1)\n"
-    "  --threads N   threads for tracing the primary rays of diffuse sets\n";
+    "  --threads T   threads for tracing the primary rays of diffuse sets\n"
+    "                (default: all cores); the file does not depend on T\n"
+    "\n"
+    "Exit status: 0 written, 1 the mesh cannot be read or RAYS cannot be written,\n"
+    "2 bad arguments.\n";
 
 int ph_cmd_rays(int argc, char **argv)
 {
