@@ -172,7 +172,7 @@ int ph_cmd_render(int argc, char **argv)
             bad = bad || !parse_camera(val, &opt.camera);
             have_camera = true;
         } else if (cli_opt(argc, argv, &i, "--light", &val, &bad, "render")) {
-            float p[3];
+            float p[3] = { 0.0f, 0.0f, 0.0f }; /* read below even when parsing failed */
             bad = bad || !cli_parse_floats("render", "--light", val, p, 3);
             opt.light = ph_vec3_make(p[0], p[1], p[2]);
             have_light = true;
