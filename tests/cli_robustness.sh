@@ -85,10 +85,8 @@ expect_fail "subdivide bad levels" "$work/out.off" -- "$ph" subdivide "$mesh" --
 expect_fail "subdivide zero levels" "$work/out.off" -- "$ph" subdivide "$mesh" --levels 0 -o "$work/out.off"
 expect_fail "unknown command" "" -- "$ph" frobnicate
 for cmd in render inside; do
-  if "$ph" --help 2>&1 | grep -q "^  $cmd "; then
-    expect_fail "$cmd missing file" "$work/out.png" -- "$ph" $cmd "$work/missing.obj" -o "$work/out.png"
-    expect_fail "$cmd unknown flag" "$work/out.png" -- "$ph" $cmd "$mesh" --frobnicate -o "$work/out.png"
-  fi
+  expect_fail "$cmd missing file" "$work/out.png" -- "$ph" $cmd "$work/missing.obj" -o "$work/out.png"
+  expect_fail "$cmd unknown flag" "$work/out.png" -- "$ph" $cmd "$mesh" --frobnicate -o "$work/out.png"
 done
 
 # A failed write over an existing output keeps the old file whole.
