@@ -132,7 +132,11 @@ PH_API ph_status ph_scene_add_mesh(ph_scene *scene, const ph_mesh *mesh, uint32_
  * available). Committing an empty scene is fine (every query misses), and
  * committing again is a no-op. On failure (PH_ERROR_OUT_OF_MEMORY, or
  * PH_ERROR_INVALID_ARGUMENT for a NULL scene) the scene stays uncommitted and
- * unchanged, and commit may be called again. */
+ * unchanged, and commit may be called again. Commit also picks the scene's
+ * traversal kernels from the CPU's features (AVX-512, AVX2 or the scalar
+ * reference; every kernel gives bit-identical answers): the environment
+ * variable PH_FORCE_SCALAR=1, read here, or the CMake option PH_FORCE_SCALAR
+ * forces the scalar reference. */
 PH_API ph_status ph_scene_commit(ph_scene *scene, ph_error *err);
 
 /* Frees the scene and everything it holds. NULL does nothing. */
