@@ -4,8 +4,11 @@
  * exactly at every vertex and edge midpoint, on triangle, quad, concave-quad,
  * hexagon and random-soup meshes and under both fill rules, every kernel that
  * this CPU can run (scalar wide, AVX2, AVX-512) gives bit-identical closest
- * hits (t, primitive, u, v, winding) to the scalar wide kernel and to the
- * binary-tree traversal, the same any-hit answers, and no escapes.
+ * hits (t, face, u, v, winding) to a brute-force loop of the shared kernel
+ * over every face, the same any-hit answers, the brute-force hit count from
+ * the all-hits visitor, and no escapes. Rays with tmin < 0 and rays almost
+ * parallel to an axis plane exercise the SIMD kernels' hand-over to the
+ * scalar one.
  */
 #include "scene_meshes.h"
 
@@ -46,6 +49,8 @@ static uint32_t bits(float f)
 typedef struct answer {
     bool        hit, any;
     ph_bvh_hit  h;
+    uint32_t    face;
+    size_t      all;
 } answer;
 
 static answer trace(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule)
@@ -59,16 +64,45 @@ static answer trace(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule)
     ph__bvh_ray_setup(ray, &br);
     a.hit = ph__bvh_closest(bvh, &rs, &br, rule, &a.h, NULL);
     a.any = ph__bvh_any(bvh, &rs, &br, rule, NULL, NULL);
+    a.face = a.hit ? bvh->prims[a.h.prim].face_id : 0;
+    a.all = ph__bvh_all(bvh, &rs, &br, rule, NULL, 0);
+    return a;
+}
+
+/* The reference: the shared kernel on every face of the mesh, the smallest
+ * (t, face). */
+static answer brute(const tm_mesh *m, const ph_ray *ray, ph_fill_rule rule)
+{
+    answer a;
+    memset(&a, 0, sizeof a);
+    ph_rs_ray rs;
+    if (!ph__rs_setup(ray, &rs))
+        return a;
+    for (size_t f = 0; f < m->nf; f++) {
+        ph_ray_space_hit h;
+        const uint32_t b = m->off[f];
+        if (!ph__rs_polygon(&rs, m->pos, m->idx + b, m->off[f + 1] - b, rule, &h))
+            continue;
+        a.all++;
+        if (a.hit && !(h.t < a.h.t))
+            continue;
+        a.hit = a.any = true;
+        a.h.t = h.t;
+        a.h.u = h.u;
+        a.h.v = h.v;
+        a.h.winding = h.winding;
+        a.face = (uint32_t)f;
+    }
     return a;
 }
 
 static bool same(const answer *x, const answer *y)
 {
-    if (x->hit != y->hit || x->any != y->any)
+    if (x->hit != y->hit || x->any != y->any || x->all != y->all)
         return false;
     if (!x->hit)
         return true;
-    return bits(x->h.t) == bits(y->h.t) && x->h.prim == y->h.prim && bits(x->h.u) == bits(y->h.u) &&
+    return bits(x->h.t) == bits(y->h.t) && x->face == y->face && bits(x->h.u) == bits(y->h.u) &&
            bits(x->h.v) == bits(y->h.v) && x->h.winding == y->h.winding;
 }
 
@@ -76,13 +110,12 @@ typedef struct tally {
     long rays, mismatches, escapes, any_mismatch;
 } tally;
 
-/* One ray on every kernel: all must agree with the binary reference. */
-static void check_ray(ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule, bool must_hit, tally *t)
+/* One ray on every kernel: all must agree with the brute-force reference. */
+static void check_ray(ph_bvh *bvh, const tm_mesh *m, const ph_ray *ray, ph_fill_rule rule, bool must_hit,
+                      tally *t)
 {
     ph_wide_trace_fn saved = bvh->wide_trace;
-    bvh->wide_trace = NULL; /* the binary tree's traversal */
-    const answer ref = trace(bvh, ray, rule);
-    bvh->wide_trace = saved;
+    const answer ref = brute(m, ray, rule);
     t->rays++;
     for (int k = 0; k < KERNELS; k++) {
         if (!ph__bvh_select_kernel(bvh, kernels[k]))
@@ -127,7 +160,14 @@ static void check_mesh(const char *name, const tm_mesh *m, const ph_vec3 *inside
             }
             ph_ray ray = { { o[0], o[1], o[2] }, 0.0f, { p[0] - o[0], p[1] - o[1], p[2] - o[2] },
                            i % 4 == 3 ? 1.0f : INFINITY };
-            check_ray(&bvh, &ray, rule, false, &t);
+            check_ray(&bvh, m, &ray, rule, false, &t);
+            /* The same ray from tmin < 0, and with its x direction almost in
+             * the y-z plane: both leave the folded slab test. */
+            ray.tmin = -0.5f;
+            check_ray(&bvh, m, &ray, rule, false, &t);
+            ray.tmin = 0.0f;
+            ray.dir.x = (fabsf(ray.dir.y) + fabsf(ray.dir.z)) * (i % 2 ? 0x1p-23f : -0x1p-30f);
+            check_ray(&bvh, m, &ray, rule, false, &t);
         }
         /* From inside, exactly through every vertex and edge midpoint. */
         for (int q = 0; q < ninside; q++) {
@@ -135,7 +175,7 @@ static void check_mesh(const char *name, const tm_mesh *m, const ph_vec3 *inside
             for (size_t v = 0; v < m->nv; v++) {
                 const float *p = m->pos + 3 * v;
                 ph_ray ray = { o, 0.0f, { p[0] - o.x, p[1] - o.y, p[2] - o.z }, INFINITY };
-                check_ray(&bvh, &ray, rule, true, &t);
+                check_ray(&bvh, m, &ray, rule, true, &t);
             }
             for (size_t f = 0; f < m->nf; f++) {
                 const uint32_t b = m->off[f], d = m->off[f + 1] - b;
@@ -145,7 +185,7 @@ static void check_mesh(const char *name, const tm_mesh *m, const ph_vec3 *inside
                     ph_ray ray = { o, 0.0f,
                                    { 0.5f * (p[0] + s[0]) - o.x, 0.5f * (p[1] + s[1]) - o.y,
                                      0.5f * (p[2] + s[2]) - o.z }, INFINITY };
-                    check_ray(&bvh, &ray, rule, true, &t);
+                    check_ray(&bvh, m, &ray, rule, true, &t);
                 }
             }
         }

@@ -307,9 +307,9 @@ void ph__bvh_free(ph_bvh *bvh, const ph_allocator *a)
 {
     if (!bvh)
         return;
-    ph__free(a, bvh->nodes, bvh->node_count * sizeof *bvh->nodes);
+    if (bvh->nodes)
+        ph__free(a, bvh->nodes, bvh->node_count * sizeof *bvh->nodes);
     ph__free(a, bvh->prims, bvh->prim_count * sizeof *bvh->prims);
-    ph__free(a, bvh->verts, bvh->vert_count * 3 * sizeof(float));
     ph__free(a, bvh->normals, bvh->prim_count * 3 * sizeof(float));
     ph__bvh_free_wide(bvh, a);
     memset(bvh, 0, sizeof *bvh);
@@ -329,6 +329,9 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
         corners += src[i].degree;
     if (corners >= UINT32_MAX)
         return ph__error_set(err, PH_ERROR_LIMIT, "%zu corners exceed the BVH limit", corners);
+    if (n > PH_WIDE_INDEX_MASK)
+        return ph__error_set(err, PH_ERROR_LIMIT, "%zu primitives exceed the wide BVH limit of %u", n,
+                             (unsigned)PH_WIDE_INDEX_MASK);
 
     const size_t tmp_nodes = 2 * n - 1;
     float *box = ph__alloc_array(a, n, 6 * sizeof(float));
@@ -383,12 +386,10 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
     const size_t node_count = compact(tmp, NULL, &leaves, &depth, &sah);
     out->nodes = ph__alloc_array(a, node_count, sizeof(ph_bvh_node));
     out->prims = ph__alloc_array(a, n, sizeof(ph_bvh_prim));
-    out->verts = ph__alloc_array(a, corners, 3 * sizeof(float));
     out->normals = ph__alloc_array(a, n, 3 * sizeof(float));
     out->node_count = node_count;
     out->prim_count = n;
-    out->vert_count = corners;
-    if (!out->nodes || !out->prims || !out->verts || !out->normals)
+    if (!out->nodes || !out->prims || !out->normals)
         goto oom;
     compact(tmp, out->nodes, &leaves, &depth, &sah);
     for (size_t i = 0; i < node_count; i++) {
@@ -402,29 +403,27 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
             nd->hi[k] += pad;
         }
     }
+    memcpy(out->root_lo, out->nodes[0].lo, sizeof out->root_lo);
+    memcpy(out->root_hi, out->nodes[0].hi, sizeof out->root_hi);
     out->leaf_count = leaves;
     out->max_depth = depth;
     out->sah_cost = sah;
 
-    uint32_t v = 0;
     for (size_t i = 0; i < n; i++) {
         const ph_bvh_source *s = &src[idx[i]];
         ph_bvh_prim *p = &out->prims[i];
-        p->vstart = v;
+        p->vstart = UINT32_MAX; /* set by the wide build for primitives outside blocks */
         p->degree = s->degree;
         p->mesh_id = s->mesh_id;
         p->face_id = s->face_id;
-        for (uint32_t j = 0; j < s->degree; j++)
-            memcpy(out->verts + 3 * (size_t)(v + j), s->pos + 3 * (size_t)s->idx[j], 3 * sizeof(float));
         memcpy(out->normals + 3 * i, s->ng, 3 * sizeof(float));
-        v += s->degree;
     }
     ph__free(a, box, n * 6 * sizeof(float));
     ph__free(a, cent, n * 3 * sizeof(float));
-    ph__free(a, idx, n * sizeof(uint32_t));
     ph__free(a, tmp, tmp_nodes * sizeof(ph_bvh_node));
     {
-        const ph_status st = ph__bvh_build_wide(out, a, err);
+        const ph_status st = ph__bvh_build_wide(out, src, idx, a, err);
+        ph__free(a, idx, n * sizeof(uint32_t));
         if (st != PH_OK)
             ph__bvh_free(out, a);
         return st;
@@ -454,33 +453,24 @@ void ph__bvh_ray_setup(const ph_ray *ray, ph_bvh_ray *br)
          * subtraction that the box padding covers: no widening there. */
         br->slack[a] = d[a] != 0.0f ? PH_BVH_PROJ_SLACK * dmax * fabsf(br->inv[a]) : 0.0f;
     }
-}
-
-/* Conservative slab test against [tmin, tmax]. The near plane of each slab is
- * chosen by the sign of the direction (a -0 direction picks as -inf does), so
- * a ray parallel to a slab and lying in its boundary plane produces NaN only
- * in a term that the comparisons then ignore: the box is not culled. */
-static inline bool slab(const ph_bvh_ray *br, const ph_bvh_node *nd, float tmin, float tmax,
-                        float *tnear)
-{
-    float tn = tmin, tf = INFINITY;
+    /* The SIMD kernels' folded slab test. With tmin >= 0 only distances >= 0
+     * matter (a negative entry is clamped to tmin, a negative exit culls), and
+     * for t >= 0 the widened entry t - |t| s is t (1 - s), the widened exit
+     * t (1 + s) times the far-side rounding bound. (plane - org) * inv_near is
+     * below t (1 - s) as long as the extra factor 1 - PH_BVH_FOLD_MARGIN
+     * exceeds the 4 roundings of the product and the factor; negative
+     * distances stay negative as long as s < 1. So the fold is taken only for
+     * s <= PH_BVH_FOLD_MAX_SLACK; other rays (directions within 2^-21 of an
+     * axis plane, but not in it) take the unfolded test of the scalar kernel. */
+    br->folded = true;
     for (int a = 0; a < 3; a++) {
-        const bool neg = signbit(br->inv[a]);
-        float t0 = ((neg ? nd->hi[a] : nd->lo[a]) - br->org[a]) * br->inv[a];
-        float t1 = ((neg ? nd->lo[a] : nd->hi[a]) - br->org[a]) * br->inv[a];
-        t0 -= fabsf(t0) * br->slack[a];
-        t1 += fabsf(t1) * br->slack[a];
-        tn = t0 > tn ? t0 : tn;
-        tf = t1 < tf ? t1 : tf;
+        const float s = br->slack[a];
+        br->folded = br->folded && s <= PH_BVH_FOLD_MAX_SLACK;
+        br->inv_near[a] = br->inv[a] * ((1.0f - s) * (1.0f - PH_BVH_FOLD_MARGIN));
+        br->inv_far[a] = br->inv[a] * ((1.0f + s) * (1.0f + PH_BVH_FOLD_MARGIN) * PH_SLAB_FAR_SCALE);
+        br->near_row[a] = 2 * a + (signbit(br->inv[a]) ? 1 : 0);
     }
-    tf *= PH_SLAB_FAR_SCALE;
-    tf = tmax < tf ? tmax : tf;
-    *tnear = tn;
-    return tn <= tf;
 }
-
-#define hit_before ph__bvh_hit_before
-#define leaf_test ph__bvh_leaf_test
 
 static inline bool public_hit_before(const ph_hit *a, const ph_hit *b)
 {
@@ -511,153 +501,61 @@ void ph__bvh_hit_fill(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_hit *
     }
 }
 
-typedef struct stack_item {
-    uint32_t node;
-    float    tnear;
-} stack_item;
-
-enum { MODE_CLOSEST, MODE_ANY, MODE_ALL, MODE_VISIT };
-
-/* One traversal loop for the three queries; `mode` is a constant at each call
- * site, so the compiler specialises it. */
-static inline size_t traverse(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br,
-                              ph_fill_rule rule, int mode, ph_bvh_hit *hits, ph_hit *all,
-                              size_t capacity, ph_trace_stats *stats, ph_bvh_visit_fn visit,
-                              void *user)
-{
-    if (bvh->node_count == 0)
-        return 0;
-    ph_rs_ray rs = *rs0;
-    const ph_bvh_node *nodes = bvh->nodes;
-    uint64_t visited = 0, boxes = 1, tested = 0;
-    size_t found = 0;
-    stack_item stack[PH_BVH_STACK_SIZE];
-    size_t sp = 0;
-    uint32_t cur = 0;
-    float tn;
-    const float cull_tmin = rs.tmin - fabsf(rs.tmin) * PH_BVH_CULL_SLACK;
-    float cull_tmax = rs.tmax + fabsf(rs.tmax) * PH_BVH_CULL_SLACK;
-    if (!slab(br, &nodes[0], cull_tmin, cull_tmax, &tn))
-        goto done;
-    for (;;) {
-        const ph_bvh_node *nd = &nodes[cur];
-        visited++;
-        if (nd->count) {
-            const uint32_t end = nd->first + nd->count;
-            for (uint32_t k = nd->first; k < end; k++) {
-                ph_bvh_hit h;
-                tested++;
-                if (!leaf_test(bvh, &rs, k, rule, &h))
-                    continue;
-                if (mode == MODE_ANY) {
-                    if (hits)
-                        hits[0] = h;
-                    found = 1;
-                    goto done;
-                } else if (mode == MODE_CLOSEST) {
-                    if (!found || hit_before(bvh, &h, &hits[0])) {
-                        hits[0] = h;
-                        found = 1;
-                        rs.tmax = h.t; /* closed interval: ties still reach the leaves */
-                        cull_tmax = h.t + fabsf(h.t) * PH_BVH_CULL_SLACK;
-                    }
-                } else if (mode == MODE_VISIT) {
-                    found++;
-                    if (!visit(user, bvh, &h))
-                        goto done;
-                } else {
-                    /* Keep the `capacity` nearest in order; count them all. */
-                    found++;
-                    if (capacity == 0)
-                        continue;
-                    ph_hit full;
-                    ph__bvh_hit_fill(bvh, &rs, &h, &full);
-                    size_t m = found - 1 < capacity ? found - 1 : capacity;
-                    if (m == capacity && !public_hit_before(&full, &all[m - 1]))
-                        continue;
-                    size_t pos = m < capacity ? m : capacity - 1;
-                    while (pos > 0 && public_hit_before(&full, &all[pos - 1])) {
-                        all[pos] = all[pos - 1];
-                        pos--;
-                    }
-                    all[pos] = full;
-                }
-            }
-        } else {
-            const uint32_t l = nd->first;
-            float tl, tr;
-            const bool hl = slab(br, &nodes[l], cull_tmin, cull_tmax, &tl);
-            const bool hr = slab(br, &nodes[l + 1], cull_tmin, cull_tmax, &tr);
-            boxes += 2;
-            if (hl && hr) {
-                if (tr < tl) {
-                    stack[sp].node = l;
-                    stack[sp].tnear = tl;
-                    cur = l + 1;
-                } else {
-                    stack[sp].node = l + 1;
-                    stack[sp].tnear = tr;
-                    cur = l;
-                }
-                sp++;
-                continue;
-            }
-            if (hl) {
-                cur = l;
-                continue;
-            }
-            if (hr) {
-                cur = l + 1;
-                continue;
-            }
-        }
-        /* Pop, skipping boxes that a closer hit has since put out of reach. */
-        for (;;) {
-            if (sp == 0)
-                goto done;
-            sp--;
-            if (stack[sp].tnear <= cull_tmax) {
-                cur = stack[sp].node;
-                break;
-            }
-        }
-    }
-done:
-    if (stats) {
-        stats->rays++;
-        stats->nodes_visited += visited;
-        stats->boxes_tested += boxes;
-        stats->primitives_tested += tested;
-    }
-    return found;
-}
-
 PH_FLATTEN bool ph__bvh_closest(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
-                     ph_fill_rule rule, ph_bvh_hit *hit, ph_trace_stats *stats)
+                                ph_fill_rule rule, ph_bvh_hit *hit, ph_trace_stats *stats)
 {
-    if (bvh->wide_trace)
-        return bvh->wide_trace(bvh, rs, br, rule, 0, hit, stats);
-    return traverse(bvh, rs, br, rule, MODE_CLOSEST, hit, NULL, 0, stats, NULL, NULL) != 0;
+    if (!bvh->wide_trace) {
+        if (stats)
+            stats->rays++;
+        return false;
+    }
+    return bvh->wide_trace(bvh, rs, br, rule, 0, hit, stats);
 }
 
 PH_FLATTEN bool ph__bvh_any(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
-                 ph_fill_rule rule, ph_bvh_hit *hit, ph_trace_stats *stats)
+                            ph_fill_rule rule, ph_bvh_hit *hit, ph_trace_stats *stats)
 {
-    if (bvh->wide_trace)
-        return bvh->wide_trace(bvh, rs, br, rule, 1, hit, stats);
-    return traverse(bvh, rs, br, rule, MODE_ANY, hit, NULL, 0, stats, NULL, NULL) != 0;
+    if (!bvh->wide_trace) {
+        if (stats)
+            stats->rays++;
+        return false;
+    }
+    return bvh->wide_trace(bvh, rs, br, rule, 1, hit, stats);
 }
 
-PH_FLATTEN size_t ph__bvh_all(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
+typedef struct all_ctx {
+    const ph_rs_ray *rs;
+    ph_hit          *all;
+    size_t           capacity, found;
+} all_ctx;
+
+/* Keeps the `capacity` nearest in (t, mesh, face) order; counts them all. */
+static bool all_visit(void *user, const ph_bvh *bvh, const ph_bvh_hit *h)
+{
+    all_ctx *c = user;
+    c->found++;
+    if (c->capacity == 0)
+        return true;
+    ph_hit full;
+    ph__bvh_hit_fill(bvh, c->rs, h, &full);
+    const size_t m = c->found - 1 < c->capacity ? c->found - 1 : c->capacity;
+    if (m == c->capacity && !public_hit_before(&full, &c->all[m - 1]))
+        return true;
+    size_t pos = m < c->capacity ? m : c->capacity - 1;
+    while (pos > 0 && public_hit_before(&full, &c->all[pos - 1])) {
+        c->all[pos] = c->all[pos - 1];
+        pos--;
+    }
+    c->all[pos] = full;
+    return true;
+}
+
+size_t ph__bvh_all(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
                    ph_fill_rule rule, ph_hit *hits, size_t capacity)
 {
-    return traverse(bvh, rs, br, rule, MODE_ALL, NULL, hits, capacity, NULL, NULL, NULL);
-}
-
-PH_FLATTEN size_t ph__bvh_visit(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
-                                ph_fill_rule rule, ph_bvh_visit_fn visit, void *user)
-{
-    return traverse(bvh, rs, br, rule, MODE_VISIT, NULL, NULL, 0, NULL, visit, user);
+    all_ctx c = { rs, hits, capacity, 0 };
+    ph__bvh_visit(bvh, rs, br, rule, all_visit, &c);
+    return c.found;
 }
 
 void ph__bvh_fan_weights(const ph_rs_ray *rs, const float *verts, size_t n, int winding,

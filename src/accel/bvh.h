@@ -38,6 +38,8 @@
 #define PH_BVH_BOX_PAD_REL 0x1p-20f  /* node boxes grow by this times their largest |coordinate| */
 #define PH_BVH_PROJ_SLACK 0x1p-20f   /* leaf projection error bound, relative to |p - org| */
 #define PH_BVH_CULL_SLACK 0x1p-16f   /* boxes are culled only beyond t (1 + this) of the best hit */
+#define PH_BVH_FOLD_MARGIN 0x1p-21f  /* extra widening of the folded SIMD slab test (> 4 roundings) */
+#define PH_BVH_FOLD_MAX_SLACK 0.5f   /* the folded slab test needs slack < 1 on every axis */
 
 /* A node. Inner: count == 0 and children at first, first + 1. Leaf: count > 0
  * primitives starting at prims[first]. */
@@ -69,26 +71,44 @@ typedef struct ph_bvh_source {
 /* The wide BVH (accel/bvh_wide.c): the binary tree collapsed into nodes of up
  * to PH_WIDE children, each node holding its children's boxes as one SIMD
  * register per bound and axis, so that one ray meets all of them in a few
- * instructions. */
+ * instructions. Once the wide tree exists the binary nodes are freed; every
+ * traversal runs on the wide tree. */
 #define PH_WIDE 8                   /* children of a wide node: one AVX register of boxes */
 #define PH_WIDE_LANES 4             /* triangles in one leaf block */
 #define PH_WIDE_STACK_SIZE 1024     /* > (PH_WIDE - 1) * the deepest binary leaf + 1 */
-#define PH_WIDE_NO_BLOCK 0xFFFFFFFFu /* aux of a leaf tested one primitive at a time */
+#define PH_WIDE_ALIGN 64            /* nodes start on cache lines: one node is 4 lines */
+
+/* A child reference. Inner child: the index of its wide node (top bit clear).
+ * Leaf: PH_WIDE_LEAF | (PH_WIDE_BLOCKS when its primitives are triangles held
+ * in blocks) | (count - 1) << PH_WIDE_COUNT_SHIFT | index, where index is its
+ * first triangle block, or else its first primitive in leaf order. */
+#define PH_WIDE_LEAF 0x80000000u
+#define PH_WIDE_BLOCKS 0x40000000u
+#define PH_WIDE_COUNT_SHIFT 27
+#define PH_WIDE_COUNT_MASK 7u
+#define PH_WIDE_INDEX_MASK 0x07FFFFFFu  /* so at most 2^27 primitives and blocks */
+#define PH_WIDE_EMPTY 0xFFFFFFFFu       /* ref of an unused child slot */
+
+static inline uint32_t ph__wide_ref_count(uint32_t ref)
+{
+    return ((ref >> PH_WIDE_COUNT_SHIFT) & PH_WIDE_COUNT_MASK) + 1u;
+}
 
 typedef struct ph_wide_node {
-    float    lo[3][PH_WIDE];   /* children's box minima, per axis */
-    float    hi[3][PH_WIDE];   /* children's box maxima, per axis */
-    uint32_t child[PH_WIDE];   /* inner child: its wide node; leaf: its first primitive */
-    uint32_t aux[PH_WIDE];     /* leaf: its first triangle block, or PH_WIDE_NO_BLOCK */
-    uint8_t  count[PH_WIDE];   /* 0: inner child; n > 0: a leaf of n primitives */
-    uint32_t n;                /* children in use, packed at the front */
-    uint32_t pad;
+    /* Children's boxes by row: lo x, hi x, lo y, hi y, lo z, hi z. A ray picks
+     * its near and far row per axis once from its direction's signs. Unused
+     * slots hold lo = +inf, hi = -inf, which no ray meets. */
+    float    b[6][PH_WIDE];
+    uint32_t ref[PH_WIDE];  /* see PH_WIDE_LEAF */
+    uint32_t n;             /* children in use, packed at the front */
+    uint32_t pad[7];        /* to 256 bytes, four cache lines */
 } ph_wide_node;
 
 /* Up to PH_WIDE_LANES triangles of one leaf, transposed: v[corner][axis][lane].
  * Coordinates are bit-identical copies of the mesh's, so projecting a lane
  * gives exactly the floats ph__rs_project gives. Lanes past the leaf's
- * triangles repeat its last one. */
+ * triangles repeat its last one. These are the only copy of a blocked
+ * triangle's corners. */
 typedef struct ph_tri_block {
     float    v[3][3][PH_WIDE_LANES];
     uint32_t prim[PH_WIDE_LANES];  /* leaf-order primitive of each lane */
@@ -103,19 +123,21 @@ typedef bool (*ph_wide_trace_fn)(const struct ph_bvh *bvh, const ph_rs_ray *rs,
                                  struct ph_bvh_hit *hit, ph_trace_stats *stats);
 
 typedef struct ph_bvh {
-    ph_bvh_node *nodes;      /* node_count nodes; nodes[0] is the root */
-    size_t       node_count;
+    ph_bvh_node *nodes;      /* the binary tree; freed (NULL) once the wide tree is built */
+    size_t       node_count; /* binary nodes (kept for the statistics) */
     ph_bvh_prim *prims;      /* prim_count primitives in leaf order */
     size_t       prim_count;
-    float       *verts;      /* 3 * vert_count floats: the corners of prims in order */
+    float       *verts;      /* 3 * vert_count floats: corners of the primitives not in blocks */
     size_t       vert_count;
     float       *normals;    /* 3 * prim_count floats: unit normal of each prim */
     size_t       leaf_count;
     size_t       max_depth;
     double       sah_cost;
-    ph_wide_node *wide;      /* wide_count wide nodes; wide[0] is the root */
+    float        root_lo[3], root_hi[3]; /* the root's padded box */
+    ph_wide_node *wide;      /* wide_count wide nodes (PH_WIDE_ALIGN aligned); wide[0] is the root */
     size_t       wide_count;
-    size_t       wide_capacity;
+    void        *wide_mem;   /* the allocation holding `wide` */
+    size_t       wide_bytes;
     ph_tri_block *blocks;    /* block_count triangle blocks */
     size_t       block_count;
     ph_wide_trace_fn wide_trace; /* the kernel chosen at build for this CPU */
@@ -141,14 +163,23 @@ typedef struct ph_bvh_ray {
     float org[3];
     float inv[3];  /* 1 / dir per axis (+-inf for a zero component) */
     float slack[3];/* relative widening of the slab distances per axis, see bvh.c */
+    /* The SIMD kernels' slab test: entry and exit distances are (plane - org)
+     * times these, which fold the widening by slack (and the far side's
+     * rounding bound) into one multiply; see ph__bvh_ray_setup. */
+    float inv_near[3], inv_far[3];
+    int   near_row[3];  /* row of ph_wide_node.b holding each axis's entry plane */
+    bool  folded;       /* the folded test is conservative for this ray (tmin >= 0 aside) */
 } ph_bvh_ray;
 
 void ph__bvh_ray_setup(const ph_ray *ray, ph_bvh_ray *br);
 
-/* Collapses the binary tree of *bvh into its wide tree and triangle blocks and
+/* Collapses the binary tree of *bvh into its wide tree, fills the triangle
+ * blocks and the corner copies of the other primitives from the sources
+ * (order[i]: the source of leaf-order primitive i), frees the binary nodes and
  * picks the traversal kernel (PH_FORCE_SCALAR in the environment or at build
  * time forces the scalar one). Called by ph__bvh_build. */
-ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_allocator *a, ph_error *err);
+ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *order,
+                             const ph_allocator *a, ph_error *err);
 void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a);
 
 /* The kernels: the scalar reference and the SIMD ones (NULL when not built). */
@@ -202,6 +233,26 @@ static inline bool ph__bvh_leaf_test(const ph_bvh *bvh, const ph_rs_ray *rs, uin
     return true;
 }
 
+/* The shared watertight kernel on lane l of a triangle block: the same call
+ * as ph__bvh_leaf_test on the same floats. */
+static inline bool ph__bvh_lane_test(const ph_tri_block *blk, uint32_t l, const ph_rs_ray *rs,
+                                     ph_fill_rule rule, ph_bvh_hit *out)
+{
+    float v[9];
+    for (int c = 0; c < 3; c++)
+        for (int a = 0; a < 3; a++)
+            v[3 * c + a] = blk->v[c][a][l];
+    ph_ray_space_hit h;
+    if (!ph__rs_triangle(rs, v, v + 3, v + 6, rule, &h))
+        return false;
+    out->t = h.t;
+    out->winding = h.winding;
+    out->u = h.u;
+    out->v = h.v;
+    out->prim = blk->prim[l];
+    return true;
+}
+
 /* 1 + 2 gamma(3) with gamma(n) = n u / (1 - n u), u = 2^-24, rounded up to the
  * next float (1 + 4 ulp): Ize 2013, section 3. */
 #define PH_SLAB_FAR_SCALE (1.0f + 4.0f * 0x1p-23f)
@@ -210,12 +261,11 @@ static inline bool ph__bvh_leaf_test(const ph_bvh *bvh, const ph_rs_ray *rs, uin
 static inline bool ph__bvh_slab_root(const ph_bvh *bvh, const ph_bvh_ray *br, float tmin, float tmax,
                                      float *tnear)
 {
-    const ph_bvh_node *nd = &bvh->nodes[0];
     float tn = tmin, tf = INFINITY;
     for (int a = 0; a < 3; a++) {
         const bool neg = signbit(br->inv[a]);
-        float t0 = ((neg ? nd->hi[a] : nd->lo[a]) - br->org[a]) * br->inv[a];
-        float t1 = ((neg ? nd->lo[a] : nd->hi[a]) - br->org[a]) * br->inv[a];
+        float t0 = ((neg ? bvh->root_hi[a] : bvh->root_lo[a]) - br->org[a]) * br->inv[a];
+        float t1 = ((neg ? bvh->root_lo[a] : bvh->root_hi[a]) - br->org[a]) * br->inv[a];
         t0 -= fabsf(t0) * br->slack[a];
         t1 += fabsf(t1) * br->slack[a];
         tn = t0 > tn ? t0 : tn;

@@ -25,6 +25,7 @@
 #include "core/internal.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -37,12 +38,92 @@ static double node_area(const ph_bvh_node *nd)
     return dx * dy + dy * dz + dz * dx;
 }
 
+typedef struct collapse_ctx {
+    ph_bvh          *bvh;
+    ph_wide_node    *wide;       /* the wide nodes while they are made */
+    uint32_t       (*work)[2];   /* binary node, wide slot */
+    size_t           wp;
+    uint32_t         next_wide, next_block, next_vert;
+    const ph_bvh_source *src;
+    const uint32_t  *order;
+} collapse_ctx;
+
+static bool leaf_is_blocks(const ph_bvh *bvh, const ph_bvh_node *c)
+{
+    bool tris = true;
+    for (uint32_t i = 0; i < c->count; i++)
+        tris = tris && bvh->prims[c->first + i].degree == 3;
+    return tris;
+}
+
+/* Fills the blocks of a block leaf whose primitives are prims[first ..
+ * first + count). */
+static void fill_block_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *order,
+                            uint32_t block, uint32_t first, uint32_t count)
+{
+    for (uint32_t i = 0; i < count; i += PH_WIDE_LANES) {
+        ph_tri_block *blk = &bvh->blocks[block + i / PH_WIDE_LANES];
+        for (uint32_t l = 0; l < PH_WIDE_LANES; l++) {
+            const uint32_t p = first + (i + l < count ? i + l : count - 1);
+            const ph_bvh_source *s = &src[order[p]];
+            blk->prim[l] = p;
+            for (int c = 0; c < 3; c++) {
+                const float *v = s->pos + 3 * (size_t)s->idx[c];
+                for (int a = 0; a < 3; a++)
+                    blk->v[c][a][l] = v[a];
+            }
+        }
+    }
+}
+
+/* The reference of binary leaf c: its triangles go to blocks when it has
+ * only triangles; otherwise its corners get copied to the vertex stream. */
+static uint32_t leaf_ref(collapse_ctx *cc, const ph_bvh_node *c)
+{
+    ph_bvh *bvh = cc->bvh;
+    uint32_t ref = PH_WIDE_LEAF | (c->count - 1u) << PH_WIDE_COUNT_SHIFT;
+    if (leaf_is_blocks(bvh, c)) {
+        ref |= PH_WIDE_BLOCKS | cc->next_block;
+        fill_block_leaf(bvh, cc->src, cc->order, cc->next_block, c->first, c->count);
+        cc->next_block += (c->count + PH_WIDE_LANES - 1) / PH_WIDE_LANES;
+    } else {
+        ref |= c->first;
+        for (uint32_t i = 0; i < c->count; i++) {
+            ph_bvh_prim *p = &bvh->prims[c->first + i];
+            const ph_bvh_source *s = &cc->src[cc->order[c->first + i]];
+            p->vstart = cc->next_vert;
+            for (uint32_t j = 0; j < p->degree; j++)
+                memcpy(bvh->verts + 3 * ((size_t)p->vstart + j), s->pos + 3 * (size_t)s->idx[j],
+                       3 * sizeof(float));
+            cc->next_vert += p->degree;
+        }
+    }
+    return ref;
+}
+
+static void node_clear(ph_wide_node *wn)
+{
+    memset(wn, 0, sizeof *wn);
+    for (int r = 0; r < 6; r++)
+        for (uint32_t k = 0; k < PH_WIDE; k++)
+            wn->b[r][k] = r & 1 ? -INFINITY : INFINITY;
+    for (uint32_t k = 0; k < PH_WIDE; k++)
+        wn->ref[k] = PH_WIDE_EMPTY;
+}
+
+static void node_set_box(ph_wide_node *wn, uint32_t k, const ph_bvh_node *c)
+{
+    for (int a = 0; a < 3; a++) {
+        wn->b[2 * a][k] = c->lo[a];
+        wn->b[2 * a + 1][k] = c->hi[a];
+    }
+}
+
 /* Fills wide node w from binary inner node b; pushes its inner children on
  * the work stack with the wide slots they will fill. */
-static uint32_t collapse_node(ph_bvh *bvh, uint32_t b, uint32_t w, uint32_t *next_wide,
-                              uint32_t (*work)[2], size_t *wp, uint32_t *next_block)
+static void collapse_node(collapse_ctx *cc, uint32_t b, uint32_t w)
 {
-    const ph_bvh_node *nodes = bvh->nodes;
+    const ph_bvh_node *nodes = cc->bvh->nodes;
     uint32_t kids[PH_WIDE];
     uint32_t n = 2;
     kids[0] = nodes[b].first;
@@ -63,75 +144,37 @@ static uint32_t collapse_node(ph_bvh *bvh, uint32_t b, uint32_t w, uint32_t *nex
         kids[best] = nodes[split].first;
         kids[n++] = nodes[split].first + 1;
     }
-    ph_wide_node *wn = &bvh->wide[w];
-    memset(wn, 0, sizeof *wn);
-    for (int a = 0; a < 3; a++)
-        for (uint32_t k = 0; k < PH_WIDE; k++) {
-            wn->lo[a][k] = INFINITY;
-            wn->hi[a][k] = -INFINITY;
-        }
+    ph_wide_node *wn = &cc->wide[w];
+    node_clear(wn);
     wn->n = n;
     for (uint32_t k = 0; k < n; k++) {
         const ph_bvh_node *c = &nodes[kids[k]];
-        for (int a = 0; a < 3; a++) {
-            wn->lo[a][k] = c->lo[a];
-            wn->hi[a][k] = c->hi[a];
-        }
+        node_set_box(wn, k, c);
         if (c->count) {
-            wn->child[k] = c->first;
-            wn->count[k] = (uint8_t)c->count;
-            bool tris = true;
-            for (uint32_t i = 0; i < c->count; i++)
-                tris = tris && bvh->prims[c->first + i].degree == 3;
-            if (tris) {
-                wn->aux[k] = *next_block;
-                *next_block += (c->count + PH_WIDE_LANES - 1) / PH_WIDE_LANES;
-            } else {
-                wn->aux[k] = PH_WIDE_NO_BLOCK;
-            }
+            wn->ref[k] = leaf_ref(cc, c);
         } else {
-            const uint32_t slot = (*next_wide)++;
-            wn->child[k] = slot;
-            wn->count[k] = 0;
-            wn->aux[k] = 0;
-            work[*wp][0] = kids[k];
-            work[*wp][1] = slot;
-            (*wp)++;
-        }
-    }
-    return n;
-}
-
-static void fill_blocks(ph_bvh *bvh)
-{
-    for (size_t w = 0; w < bvh->wide_count; w++) {
-        const ph_wide_node *wn = &bvh->wide[w];
-        for (uint32_t k = 0; k < wn->n; k++) {
-            if (!wn->count[k] || wn->aux[k] == PH_WIDE_NO_BLOCK)
-                continue;
-            const uint32_t first = wn->child[k], count = wn->count[k];
-            for (uint32_t i = 0; i < count; i += PH_WIDE_LANES) {
-                ph_tri_block *blk = &bvh->blocks[wn->aux[k] + i / PH_WIDE_LANES];
-                for (uint32_t l = 0; l < PH_WIDE_LANES; l++) {
-                    const uint32_t p = first + (i + l < count ? i + l : count - 1);
-                    const float *v = bvh->verts + 3 * (size_t)bvh->prims[p].vstart;
-                    blk->prim[l] = p;
-                    for (int c = 0; c < 3; c++)
-                        for (int a = 0; a < 3; a++)
-                            blk->v[c][a][l] = v[3 * c + a];
-                }
-            }
+            const uint32_t slot = cc->next_wide++;
+            wn->ref[k] = slot;
+            cc->work[cc->wp][0] = kids[k];
+            cc->work[cc->wp][1] = slot;
+            cc->wp++;
         }
     }
 }
 
 void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a)
 {
-    ph__free(a, bvh->wide, bvh->wide_capacity * sizeof *bvh->wide);
-    ph__free(a, bvh->blocks, bvh->block_count * sizeof *bvh->blocks);
+    if (bvh->wide_mem)
+        ph__free(a, bvh->wide_mem, bvh->wide_bytes);
+    if (bvh->blocks)
+        ph__free(a, bvh->blocks, bvh->block_count * sizeof *bvh->blocks);
+    if (bvh->verts)
+        ph__free(a, bvh->verts, bvh->vert_count * 3 * sizeof(float));
     bvh->wide = NULL;
+    bvh->wide_mem = NULL;
     bvh->blocks = NULL;
-    bvh->wide_count = bvh->wide_capacity = bvh->block_count = 0;
+    bvh->verts = NULL;
+    bvh->wide_count = bvh->wide_bytes = bvh->block_count = bvh->vert_count = 0;
     bvh->wide_trace = NULL;
 }
 
@@ -171,73 +214,88 @@ bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name)
     return false;
 }
 
-ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_allocator *a, ph_error *err)
+ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *order,
+                             const ph_allocator *a, ph_error *err)
 {
     if (bvh->node_count == 0)
         return PH_OK;
-    /* Every wide node consumes at least one binary inner node. */
+    /* Sizes first: blocks of the all-triangle leaves, corners of the others,
+     * and a bound on the wide nodes (each consumes a binary inner node). */
+    size_t blocks = 0, corners = 0;
+    for (size_t i = 0; i < bvh->node_count; i++) {
+        const ph_bvh_node *c = &bvh->nodes[i];
+        if (!c->count)
+            continue;
+        if (leaf_is_blocks(bvh, c)) {
+            blocks += (c->count + PH_WIDE_LANES - 1) / PH_WIDE_LANES;
+        } else {
+            for (uint32_t k = 0; k < c->count; k++)
+                corners += bvh->prims[c->first + k].degree;
+        }
+    }
     const size_t inner = bvh->node_count - bvh->leaf_count;
     const size_t cap = inner > 0 ? inner : 1;
-    if (cap >= (size_t)1 << 28)
+    if (cap > PH_WIDE_INDEX_MASK || blocks > PH_WIDE_INDEX_MASK)
         return ph__error_set(err, PH_ERROR_LIMIT, "%zu BVH nodes exceed the wide BVH limit", cap);
-    bvh->wide = ph__alloc_array(a, cap, sizeof *bvh->wide);
-    if (!bvh->wide)
+    collapse_ctx cc;
+    memset(&cc, 0, sizeof cc);
+    cc.bvh = bvh;
+    cc.src = src;
+    cc.order = order;
+    cc.next_wide = 1;
+    cc.wide = ph__alloc_array(a, cap, sizeof *cc.wide);
+    cc.work = ph__alloc_array(a, cap, sizeof *cc.work);
+    bvh->blocks = blocks ? ph__alloc_array(a, blocks, sizeof *bvh->blocks) : NULL;
+    bvh->block_count = blocks;
+    bvh->verts = corners ? ph__alloc_array(a, corners, 3 * sizeof(float)) : NULL;
+    bvh->vert_count = corners;
+    if (!cc.wide || !cc.work || (blocks && !bvh->blocks) || (corners && !bvh->verts))
         goto oom;
-    bvh->wide_capacity = cap;
-    uint32_t next_wide = 1, next_block = 0;
     if (bvh->nodes[0].count) {
         /* A root leaf: one wide node with one leaf child. */
-        ph_wide_node *wn = &bvh->wide[0];
-        memset(wn, 0, sizeof *wn);
-        for (int ax = 0; ax < 3; ax++)
-            for (uint32_t k = 0; k < PH_WIDE; k++) {
-                wn->lo[ax][k] = k ? INFINITY : bvh->nodes[0].lo[ax];
-                wn->hi[ax][k] = k ? -INFINITY : bvh->nodes[0].hi[ax];
-            }
-        wn->n = 1;
-        wn->child[0] = bvh->nodes[0].first;
-        wn->count[0] = (uint8_t)bvh->nodes[0].count;
-        bool tris = true;
-        for (uint32_t i = 0; i < wn->count[0]; i++)
-            tris = tris && bvh->prims[wn->child[0] + i].degree == 3;
-        wn->aux[0] = tris ? 0 : PH_WIDE_NO_BLOCK;
-        next_block = tris ? (wn->count[0] + PH_WIDE_LANES - 1) / PH_WIDE_LANES : 0;
+        node_clear(&cc.wide[0]);
+        cc.wide[0].n = 1;
+        node_set_box(&cc.wide[0], 0, &bvh->nodes[0]);
+        cc.wide[0].ref[0] = leaf_ref(&cc, &bvh->nodes[0]);
     } else {
-        uint32_t (*work)[2] = ph__alloc_array(a, cap, sizeof *work);
-        if (!work)
-            goto oom;
-        size_t wp = 0;
-        work[wp][0] = 0;
-        work[wp][1] = 0;
-        wp++;
-        while (wp) {
-            wp--;
-            const uint32_t b = work[wp][0], w = work[wp][1];
-            collapse_node(bvh, b, w, &next_wide, work, &wp, &next_block);
-        }
-        ph__free(a, work, cap * sizeof *work);
-    }
-    bvh->wide_count = next_wide;
-    if (next_wide < cap) {
-        /* The bound above is loose (a wide node takes up to 7 binary ones). */
-        ph_wide_node *shrunk = ph__realloc_array(a, bvh->wide, cap, next_wide, sizeof *bvh->wide);
-        if (shrunk) {
-            bvh->wide = shrunk;
-            bvh->wide_capacity = next_wide;
+        cc.work[0][0] = 0;
+        cc.work[0][1] = 0;
+        cc.wp = 1;
+        while (cc.wp) {
+            cc.wp--;
+            collapse_node(&cc, cc.work[cc.wp][0], cc.work[cc.wp][1]);
         }
     }
-    bvh->blocks = ph__alloc_array(a, next_block ? next_block : 1, sizeof *bvh->blocks);
-    if (!bvh->blocks)
+    ph__free(a, cc.work, cap * sizeof *cc.work);
+    cc.work = NULL;
+    /* The exact number of nodes, on cache-line boundaries. */
+    bvh->wide_bytes = 0;
+    if (!ph__mul_size(cc.next_wide, sizeof(ph_wide_node), &bvh->wide_bytes) ||
+        !ph__add_size(bvh->wide_bytes, PH_WIDE_ALIGN, &bvh->wide_bytes))
         goto oom;
-    bvh->block_count = next_block ? next_block : 1;
-    memset(bvh->blocks, 0, sizeof *bvh->blocks);
-    fill_blocks(bvh);
+    bvh->wide_mem = ph__alloc(a, bvh->wide_bytes);
+    if (!bvh->wide_mem)
+        goto oom;
+    {
+        const uintptr_t at = ((uintptr_t)bvh->wide_mem + PH_WIDE_ALIGN - 1) & ~(uintptr_t)(PH_WIDE_ALIGN - 1);
+        bvh->wide = (ph_wide_node *)(void *)at;
+    }
+    memcpy(bvh->wide, cc.wide, cc.next_wide * sizeof *cc.wide);
+    bvh->wide_count = cc.next_wide;
+    ph__free(a, cc.wide, cap * sizeof *cc.wide);
+    /* Every traversal runs on the wide tree from here on. */
+    ph__free(a, bvh->nodes, bvh->node_count * sizeof *bvh->nodes);
+    bvh->nodes = NULL;
     bvh->wide_trace = ph__wide_trace_scalar;
     bvh->kernel_name = "scalar";
     if (!env_forces_scalar() && !ph__bvh_select_kernel(bvh, "avx512"))
         ph__bvh_select_kernel(bvh, "avx2");
     return PH_OK;
 oom:
+    if (cc.wide)
+        ph__free(a, cc.wide, cap * sizeof *cc.wide);
+    if (cc.work)
+        ph__free(a, cc.work, cap * sizeof *cc.work);
     ph__bvh_free_wide(bvh, a);
     return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory building the wide BVH");
 }
@@ -251,8 +309,9 @@ static inline bool slab_lane(const ph_bvh_ray *br, const ph_wide_node *wn, uint3
     float tn = tmin, tf = INFINITY;
     for (int a = 0; a < 3; a++) {
         const bool neg = signbit(br->inv[a]);
-        float t0 = ((neg ? wn->hi[a][k] : wn->lo[a][k]) - br->org[a]) * br->inv[a];
-        float t1 = ((neg ? wn->lo[a][k] : wn->hi[a][k]) - br->org[a]) * br->inv[a];
+        const float lo = wn->b[2 * a][k], hi = wn->b[2 * a + 1][k];
+        float t0 = ((neg ? hi : lo) - br->org[a]) * br->inv[a];
+        float t1 = ((neg ? lo : hi) - br->org[a]) * br->inv[a];
         t0 -= fabsf(t0) * br->slack[a];
         t1 += fabsf(t1) * br->slack[a];
         tn = t0 > tn ? t0 : tn;
@@ -265,55 +324,82 @@ static inline bool slab_lane(const ph_bvh_ray *br, const ph_wide_node *wn, uint3
 }
 
 typedef struct wide_item {
-    uint32_t ref;   /* inner: wide node; leaf: (wide node << 3 | child) with the top bit */
+    uint32_t ref;   /* a child reference, or 0 for the root */
     float    tnear;
 } wide_item;
 
-#define WIDE_LEAF_BIT 0x80000000u
+/* Calls fn(user, hit) for every hit of the leaf `ref` (in lane order); stops
+ * and returns false when fn does. */
+static inline bool leaf_each(const ph_bvh *bvh, const ph_rs_ray *rs, uint32_t ref, ph_fill_rule rule,
+                             bool (*fn)(void *, const ph_bvh *, const ph_bvh_hit *), void *user,
+                             uint64_t *tested)
+{
+    const uint32_t count = ph__wide_ref_count(ref), index = ref & PH_WIDE_INDEX_MASK;
+    *tested += count;
+    for (uint32_t i = 0; i < count; i++) {
+        ph_bvh_hit h;
+        const bool hit = ref & PH_WIDE_BLOCKS
+            ? ph__bvh_lane_test(&bvh->blocks[index + i / PH_WIDE_LANES], i % PH_WIDE_LANES, rs, rule, &h)
+            : ph__bvh_leaf_test(bvh, rs, index + i, rule, &h);
+        if (hit && !fn(user, bvh, &h))
+            return false;
+    }
+    return true;
+}
 
+typedef struct best_ctx {
+    ph_rs_ray  rs;
+    ph_bvh_hit best;
+    bool       found, any;
+    float      cull_tmax;
+} best_ctx;
+
+static bool best_visit(void *user, const ph_bvh *bvh, const ph_bvh_hit *h)
+{
+    best_ctx *c = user;
+    if (c->any) {
+        c->best = *h;
+        c->found = true;
+        return false;
+    }
+    if (!c->found || ph__bvh_hit_before(bvh, h, &c->best)) {
+        c->best = *h;
+        c->found = true;
+        c->rs.tmax = h->t; /* closed interval: ties still reach the leaves */
+        c->cull_tmax = h->t + fabsf(h->t) * PH_BVH_CULL_SLACK;
+    }
+    return true;
+}
+
+/* The reference: each child's slab test one at a time, children pushed
+ * farthest first, each primitive through the shared scalar kernel. */
 bool ph__wide_trace_scalar(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br,
                            ph_fill_rule rule, int any, ph_bvh_hit *hit, ph_trace_stats *stats)
 {
-    ph_rs_ray rs = *rs0;
+    best_ctx c;
+    c.rs = *rs0;
+    c.found = false;
+    c.any = any != 0;
     const ph_wide_node *wide = bvh->wide;
     uint64_t visited = 0, boxes = 1, tested = 0;
-    bool found = false;
-    ph_bvh_hit best;
     wide_item stack[PH_WIDE_STACK_SIZE];
     size_t sp = 0;
     float tn;
-    const float cull_tmin = rs.tmin - fabsf(rs.tmin) * PH_BVH_CULL_SLACK;
-    float cull_tmax = rs.tmax + fabsf(rs.tmax) * PH_BVH_CULL_SLACK;
-    if (!ph__bvh_slab_root(bvh, br, cull_tmin, cull_tmax, &tn))
+    const float cull_tmin = c.rs.tmin - fabsf(c.rs.tmin) * PH_BVH_CULL_SLACK;
+    c.cull_tmax = c.rs.tmax + fabsf(c.rs.tmax) * PH_BVH_CULL_SLACK;
+    if (!wide || !ph__bvh_slab_root(bvh, br, cull_tmin, c.cull_tmax, &tn))
         goto done;
     stack[sp].ref = 0;
     stack[sp].tnear = tn;
     sp++;
     while (sp) {
         const wide_item it = stack[--sp];
-        if (!(it.tnear <= cull_tmax))
+        if (!(it.tnear <= c.cull_tmax))
             continue;
         visited++;
-        if (it.ref & WIDE_LEAF_BIT) {
-            const ph_wide_node *wn = &wide[(it.ref & ~WIDE_LEAF_BIT) >> 3];
-            const uint32_t k = it.ref & 7u, first = wn->child[k], end = first + wn->count[k];
-            for (uint32_t p = first; p < end; p++) {
-                ph_bvh_hit h;
-                tested++;
-                if (!ph__bvh_leaf_test(bvh, &rs, p, rule, &h))
-                    continue;
-                if (any) {
-                    best = h;
-                    found = true;
-                    goto done;
-                }
-                if (!found || ph__bvh_hit_before(bvh, &h, &best)) {
-                    best = h;
-                    found = true;
-                    rs.tmax = h.t;
-                    cull_tmax = h.t + fabsf(h.t) * PH_BVH_CULL_SLACK;
-                }
-            }
+        if (it.ref & PH_WIDE_LEAF) {
+            if (!leaf_each(bvh, &c.rs, it.ref, rule, best_visit, &c, &tested))
+                goto done;
             continue;
         }
         const ph_wide_node *wn = &wide[it.ref];
@@ -322,17 +408,15 @@ bool ph__wide_trace_scalar(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh
         boxes += wn->n;
         for (uint32_t k = 0; k < wn->n; k++) {
             float t;
-            if (!slab_lane(br, wn, k, cull_tmin, cull_tmax, &t))
+            if (!slab_lane(br, wn, k, cull_tmin, c.cull_tmax, &t))
                 continue;
-            kids[m].ref = wn->count[k] ? (WIDE_LEAF_BIT | it.ref << 3 | k) : wn->child[k];
-            kids[m].tnear = t;
             /* Insertion sort, farthest first, so the nearest is pushed last. */
             uint32_t j = m++;
             while (j > 0 && kids[j - 1].tnear < t) {
                 kids[j] = kids[j - 1];
                 j--;
             }
-            kids[j].ref = wn->count[k] ? (WIDE_LEAF_BIT | it.ref << 3 | k) : wn->child[k];
+            kids[j].ref = wn->ref[k];
             kids[j].tnear = t;
         }
         for (uint32_t j = 0; j < m; j++)
@@ -345,7 +429,54 @@ done:
         stats->boxes_tested += boxes;
         stats->primitives_tested += tested;
     }
-    if (found && hit)
-        *hit = best;
-    return found;
+    if (c.found && hit)
+        *hit = c.best;
+    return c.found;
+}
+
+typedef struct visit_ctx {
+    ph_bvh_visit_fn fn;
+    void           *user;
+    size_t          count;
+} visit_ctx;
+
+static bool count_visit(void *user, const ph_bvh *bvh, const ph_bvh_hit *h)
+{
+    visit_ctx *v = user;
+    v->count++;
+    return v->fn(v->user, bvh, h);
+}
+
+/* Every hit, in no particular order: the wide tree without ordering or
+ * culling against a best hit, so each leaf whose box meets the interval is
+ * tested once and each face, living in exactly one leaf, is reported once. */
+size_t ph__bvh_visit(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
+                     ph_fill_rule rule, ph_bvh_visit_fn visit, void *user)
+{
+    visit_ctx v = { visit, user, 0 };
+    const ph_wide_node *wide = bvh->wide;
+    uint64_t tested = 0;
+    uint32_t stack[PH_WIDE_STACK_SIZE];
+    size_t sp = 0;
+    float tn;
+    const float cull_tmin = rs->tmin - fabsf(rs->tmin) * PH_BVH_CULL_SLACK;
+    const float cull_tmax = rs->tmax + fabsf(rs->tmax) * PH_BVH_CULL_SLACK;
+    if (!wide || !ph__bvh_slab_root(bvh, br, cull_tmin, cull_tmax, &tn))
+        return 0;
+    stack[sp++] = 0;
+    while (sp) {
+        const uint32_t ref = stack[--sp];
+        if (ref & PH_WIDE_LEAF) {
+            if (!leaf_each(bvh, rs, ref, rule, count_visit, &v, &tested))
+                break;
+            continue;
+        }
+        const ph_wide_node *wn = &wide[ref];
+        for (uint32_t k = 0; k < wn->n; k++) {
+            float t;
+            if (slab_lane(br, wn, k, cull_tmin, cull_tmax, &t))
+                stack[sp++] = wn->ref[k];
+        }
+    }
+    return v.count;
 }

@@ -4,17 +4,36 @@
  * each built for its own target; the layout follows libdeflate's per-ISA
  * implementation headers). The including file defines PH_WIDE_SIMD_NAME.
  *
- * Every floating-point operation here is the one of the scalar reference, in
- * the same order and with the same operands, on one lane: the 8 slab tests of
- * a node are the slab test of bvh.c (max/min keep their second operand on a
- * NaN, as the scalar `a > b ? a : b` does), and the 4-lane triangle test
- * projects each corner exactly as ph__rs_project and evaluates the edge
- * functions exactly as ph__rs_edge. The triangle lanes only filter: a lane
- * whose winding number is inside, or whose crossing edge function rounds to
- * zero or NaN (where the scalar kernel goes to double), is handed to the
- * scalar kernel, which gives the answer. No FMA: these files are compiled
- * without -mfma and with -ffp-contract=off, and the intrinsics are separate
- * multiplies and subtractions.
+ * Boxes: the 8 children of a node are tested at once with the folded slab
+ * test of ph__bvh_ray_setup: per axis, the entry plane's row is picked once
+ * per ray from the direction's sign, and each distance is one subtraction and
+ * one multiply by a factor that holds the conservative widening (Ize 2013's
+ * far-side bound and the leaf's projection slack), so a box test costs 6
+ * sub, 6 mul, 6 max/min and a compare for 8 boxes. Rays for which the fold
+ * is not conservative (tmin < 0, or a direction within 2^-21 of an axis
+ * plane but not in it) take the scalar kernel. Box tests decide only which
+ * leaves are visited, never an answer: closest hit is the exact minimum over
+ * the faces whose boxes are conservatively met, whatever the order.
+ *
+ * Order: the node's hit children are pushed on a stack of (node, entry
+ * distance), sorted so that the nearest is on top, and the nearest is taken
+ * at once without a round trip through memory; AVX-512 packs the hit lanes
+ * with vcompress instead of a bit loop. Popped entries farther than the
+ * current best hit are skipped.
+ *
+ * Triangles: the 4 lanes of a block are projected exactly as ph__rs_project
+ * and their edge functions evaluated exactly as ph__rs_edge. A lane whose
+ * three edge functions are non-zero has exact signs (rounding is monotonic):
+ * all of one sign means the origin is strictly inside, where the crossing
+ * rule of ph__rs_triangle counts a winding number of exactly +-1, and mixed
+ * signs mean strictly outside (winding 0), for degenerate projections too,
+ * whose three exact weights sum to zero. Such a lane is decided here, with t,
+ * u, v computed by the operations of ph__rs_triangle in its order; a lane
+ * with an edge function of zero or NaN, or a determinant that is zero or not
+ * finite, goes to the scalar kernel. So every answer is the scalar kernel's,
+ * bit for bit. No FMA: these files are compiled without -mfma and with
+ * -ffp-contract=off, and the intrinsics are separate multiplies and
+ * subtractions.
  */
 #ifndef PH_WIDE_SIMD_NAME
 #  error "define PH_WIDE_SIMD_NAME before including bvh_wide_simd.h"
@@ -25,241 +44,248 @@
 #include <immintrin.h>
 #include <math.h>
 
-typedef struct simd_item {
-    uint32_t ref;   /* as in bvh_wide.c */
-    float    tnear;
-} simd_item;
+#if defined(__GNUC__)
+#  define SIMD_INLINE static inline __attribute__((always_inline))
+#else
+#  define SIMD_INLINE static inline
+#endif
 
-#define SIMD_LEAF_BIT 0x80000000u
-
-/* Bit k set when child k's box meets [tmin, tmax]; entry distances in tn[]. */
-static inline unsigned simd_slab8(const ph_wide_node *wn, const __m256 org[3], const __m256 inv[3],
-                                  const __m256 slack[3], const int neg[3], __m256 tmin, __m256 tmax,
-                                  float tn_out[PH_WIDE])
+/* The lanes of a block: returns the lanes that hit within [tmin, tmax] on
+ * the kernel's float path (t, u, v in t[], u[], v[]; *front: the lanes whose
+ * reported winding is -1, the others +1), and in *unsure the lanes that the
+ * scalar kernel must decide. */
+SIMD_INLINE unsigned simd_block(const ph_tri_block *b, int kx, int ky, int kz, __m128 ox, __m128 oy,
+                                __m128 oz, __m128 sx, __m128 sy, __m128 sz, __m128 tmin, __m128 tmax,
+                                unsigned *unsure, unsigned *pos_out, float t[4], float u[4], float v[4])
 {
-    const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
-    __m256 tn = tmin, tf = _mm256_set1_ps(INFINITY);
-    for (int a = 0; a < 3; a++) {
-        const __m256 lo = _mm256_loadu_ps(wn->lo[a]), hi = _mm256_loadu_ps(wn->hi[a]);
-        const __m256 pn = neg[a] ? hi : lo, pf = neg[a] ? lo : hi;
-        __m256 t0 = _mm256_mul_ps(_mm256_sub_ps(pn, org[a]), inv[a]);
-        __m256 t1 = _mm256_mul_ps(_mm256_sub_ps(pf, org[a]), inv[a]);
-        t0 = _mm256_sub_ps(t0, _mm256_mul_ps(_mm256_and_ps(t0, abs_mask), slack[a]));
-        t1 = _mm256_add_ps(t1, _mm256_mul_ps(_mm256_and_ps(t1, abs_mask), slack[a]));
-        tn = _mm256_max_ps(t0, tn);
-        tf = _mm256_min_ps(t1, tf);
-    }
-    tf = _mm256_mul_ps(tf, _mm256_set1_ps(PH_SLAB_FAR_SCALE));
-    tf = _mm256_min_ps(tmax, tf);
-    _mm256_storeu_ps(tn_out, tn);
-    const unsigned m = (unsigned)_mm256_movemask_ps(_mm256_cmp_ps(tn, tf, _CMP_LE_OQ));
-    return m & ((1u << wn->n) - 1u);
-}
-
-/* One edge a->b of a lane's triangle: its edge function, its winding
- * contribution (as -1 masks, so *w sums to minus the scalar winding number)
- * and whether its sign needs the scalar kernel's exact fallback. */
-static inline __m128 simd_edge(__m128 ax, __m128 ay, __m128 bx, __m128 by, __m128i *w, __m128 *unsure)
-{
-    const __m128 zero = _mm_setzero_ps();
-    const __m128 e = _mm_sub_ps(_mm_mul_ps(ax, by), _mm_mul_ps(ay, bx));
-    const __m128 up = _mm_and_ps(_mm_cmp_ps(ay, zero, _CMP_LE_OQ), _mm_cmp_ps(by, zero, _CMP_GT_OQ));
-    const __m128 down = _mm_and_ps(_mm_cmp_ps(ay, zero, _CMP_NLE_UQ), _mm_cmp_ps(by, zero, _CMP_LE_OQ));
-    const __m128 pos = _mm_cmp_ps(e, zero, _CMP_GT_OQ), neg = _mm_cmp_ps(e, zero, _CMP_LT_OQ);
-    *w = _mm_add_epi32(*w, _mm_castps_si128(_mm_and_ps(up, pos)));
-    *w = _mm_sub_epi32(*w, _mm_castps_si128(_mm_and_ps(down, neg)));
-    *unsure = _mm_or_ps(*unsure, _mm_andnot_ps(_mm_or_ps(pos, neg), _mm_or_ps(up, down)));
-    return e;
-}
-
-/* The lanes of a block. Returns the lanes the scalar kernel must decide (an
- * edge function rounding to zero or NaN, where it switches to double); *hits
- * gets the lanes that hit within [tmin, tmax] on the kernel's float path, with
- * their t, u, v and winding computed by the same operations in the same
- * order as ph__rs_triangle. */
-static inline unsigned simd_block(const ph_tri_block *b, const ph_rs_ray *rs, __m128 ox, __m128 oy,
-                                  __m128 oz, __m128 sx, __m128 sy, __m128 sz, ph_fill_rule rule,
-                                  unsigned *hits, float t[4], float u[4], float v[4], int32_t w_out[4])
-{
-    __m128 px[3], py[3], pz[3];
+    __m128 px[3], py[3], az[3];
     for (int c = 0; c < 3; c++) {
-        const __m128 az = _mm_sub_ps(_mm_loadu_ps(b->v[c][rs->kz]), oz);
-        const __m128 ax = _mm_sub_ps(_mm_loadu_ps(b->v[c][rs->kx]), ox);
-        const __m128 ay = _mm_sub_ps(_mm_loadu_ps(b->v[c][rs->ky]), oy);
-        px[c] = _mm_sub_ps(ax, _mm_mul_ps(sx, az));
-        py[c] = _mm_sub_ps(ay, _mm_mul_ps(sy, az));
-        pz[c] = _mm_mul_ps(sz, az);
+        az[c] = _mm_sub_ps(_mm_loadu_ps(b->v[c][kz]), oz);
+        const __m128 ax = _mm_sub_ps(_mm_loadu_ps(b->v[c][kx]), ox);
+        const __m128 ay = _mm_sub_ps(_mm_loadu_ps(b->v[c][ky]), oy);
+        px[c] = _mm_sub_ps(ax, _mm_mul_ps(sx, az[c]));
+        py[c] = _mm_sub_ps(ay, _mm_mul_ps(sy, az[c]));
     }
-    __m128i w = _mm_setzero_si128();
-    __m128 unsure = _mm_setzero_ps();
-    const __m128 ec = simd_edge(px[0], py[0], px[1], py[1], &w, &unsure);
-    const __m128 ea = simd_edge(px[1], py[1], px[2], py[2], &w, &unsure);
-    const __m128 eb = simd_edge(px[2], py[2], px[0], py[0], &w, &unsure);
-    __m128 inside;
-    if (rule == PH_RULE_NONZERO)
-        inside = _mm_castsi128_ps(_mm_xor_si128(_mm_cmpeq_epi32(w, _mm_setzero_si128()), _mm_set1_epi32(-1)));
-    else
-        inside = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(w, _mm_set1_epi32(1)), _mm_set1_epi32(1)));
-    inside = _mm_andnot_ps(unsure, inside);
-    unsigned m_inside = (unsigned)_mm_movemask_ps(inside);
-    const unsigned m_unsure = (unsigned)_mm_movemask_ps(unsure);
-    *hits = 0;
-    if (!m_inside)
-        return m_unsure;
-    /* The kernel's float path needs every weight non-zero and a finite,
-     * non-zero determinant; other inside lanes go to the scalar kernel. */
     const __m128 zero = _mm_setzero_ps();
+    const __m128 ea = _mm_sub_ps(_mm_mul_ps(px[1], py[2]), _mm_mul_ps(py[1], px[2]));
+    const __m128 eb = _mm_sub_ps(_mm_mul_ps(px[2], py[0]), _mm_mul_ps(py[2], px[0]));
+    const __m128 ec = _mm_sub_ps(_mm_mul_ps(px[0], py[1]), _mm_mul_ps(py[0], px[1]));
+    const __m128 pos = _mm_and_ps(_mm_and_ps(_mm_cmp_ps(ea, zero, _CMP_GT_OQ), _mm_cmp_ps(eb, zero, _CMP_GT_OQ)),
+                                  _mm_cmp_ps(ec, zero, _CMP_GT_OQ));
+    const __m128 neg = _mm_and_ps(_mm_and_ps(_mm_cmp_ps(ea, zero, _CMP_LT_OQ), _mm_cmp_ps(eb, zero, _CMP_LT_OQ)),
+                                  _mm_cmp_ps(ec, zero, _CMP_LT_OQ));
+    const __m128 zer = _mm_or_ps(_mm_or_ps(_mm_cmp_ps(ea, zero, _CMP_EQ_UQ), _mm_cmp_ps(eb, zero, _CMP_EQ_UQ)),
+                                 _mm_cmp_ps(ec, zero, _CMP_EQ_UQ));
+    const unsigned m_zero = (unsigned)_mm_movemask_ps(zer);
+    const unsigned m_in = (unsigned)_mm_movemask_ps(_mm_or_ps(pos, neg));
+    *unsure = m_zero;
+    if (!m_in)
+        return 0;
+    /* The float path of ph__rs_triangle needs a finite, non-zero determinant. */
     const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
     const __m128 det = _mm_add_ps(_mm_add_ps(ea, eb), ec);
-    const __m128 fast = _mm_and_ps(
-        _mm_and_ps(_mm_and_ps(_mm_cmp_ps(ea, zero, _CMP_NEQ_UQ), _mm_cmp_ps(eb, zero, _CMP_NEQ_UQ)),
-                   _mm_cmp_ps(ec, zero, _CMP_NEQ_UQ)),
-        _mm_and_ps(_mm_cmp_ps(_mm_and_ps(det, abs_mask), _mm_set1_ps(INFINITY), _CMP_LT_OQ),
-                   _mm_cmp_ps(det, zero, _CMP_NEQ_UQ)));
+    const __m128 fast = _mm_and_ps(_mm_cmp_ps(_mm_and_ps(det, abs_mask), _mm_set1_ps(INFINITY), _CMP_LT_OQ),
+                                   _mm_cmp_ps(det, zero, _CMP_NEQ_UQ));
     const unsigned m_fast = (unsigned)_mm_movemask_ps(fast);
+    *unsure |= m_in & ~m_fast;
     const __m128 inv = _mm_div_ps(_mm_set1_ps(1.0f), det);
-    const __m128 tt = _mm_mul_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(ea, pz[0]), _mm_mul_ps(eb, pz[1])),
-                                            _mm_mul_ps(ec, pz[2])), inv);
-    const __m128 in_range = _mm_and_ps(_mm_cmp_ps(tt, _mm_set1_ps(rs->tmin), _CMP_GE_OQ),
-                                       _mm_cmp_ps(tt, _mm_set1_ps(rs->tmax), _CMP_LE_OQ));
-    *hits = m_inside & m_fast & (unsigned)_mm_movemask_ps(in_range);
-    if (*hits) {
+    const __m128 tt = _mm_mul_ps(
+        _mm_add_ps(_mm_add_ps(_mm_mul_ps(ea, _mm_mul_ps(sz, az[0])), _mm_mul_ps(eb, _mm_mul_ps(sz, az[1]))),
+                   _mm_mul_ps(ec, _mm_mul_ps(sz, az[2]))),
+        inv);
+    const __m128 in_range = _mm_and_ps(_mm_cmp_ps(tt, tmin, _CMP_GE_OQ), _mm_cmp_ps(tt, tmax, _CMP_LE_OQ));
+    const unsigned hits = m_in & m_fast & (unsigned)_mm_movemask_ps(in_range);
+    if (hits) {
         _mm_storeu_ps(t, tt);
         _mm_storeu_ps(u, _mm_mul_ps(eb, inv));
         _mm_storeu_ps(v, _mm_mul_ps(ec, inv));
-        _mm_storeu_si128((__m128i *)(void *)w_out, w);
+        *pos_out = (unsigned)_mm_movemask_ps(pos);
     }
-    return m_unsure | (m_inside & ~m_fast);
+    return hits;
 }
 
-bool PH_WIDE_SIMD_NAME(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br,
-                       ph_fill_rule rule, int any, ph_bvh_hit *hit, ph_trace_stats *stats)
+/* The kernel; `any` and `count` are constants at each call site. */
+SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br,
+                            ph_fill_rule rule, const int any, ph_bvh_hit *hit, ph_trace_stats *stats,
+                            const int count)
 {
     ph_rs_ray rs = *rs0;
+    const float cull_tmin = rs.tmin - fabsf(rs.tmin) * PH_BVH_CULL_SLACK;
+    float cull_tmax = rs.tmax + fabsf(rs.tmax) * PH_BVH_CULL_SLACK;
+    if (!(cull_tmin >= 0.0f) || !br->folded)
+        return ph__wide_trace_scalar(bvh, rs0, br, rule, any, hit, stats);
     const ph_wide_node *wide = bvh->wide;
     uint64_t visited = 0, boxes = 1, tested = 0;
     bool found = false;
     ph_bvh_hit best;
-    simd_item stack[PH_WIDE_STACK_SIZE];
-    size_t sp = 0;
-    float tn;
-    const float cull_tmin = rs.tmin - fabsf(rs.tmin) * PH_BVH_CULL_SLACK;
-    float cull_tmax = rs.tmax + fabsf(rs.tmax) * PH_BVH_CULL_SLACK;
-    if (!ph__bvh_slab_root(bvh, br, cull_tmin, cull_tmax, &tn))
+    best.t = 0.0f;
+    best.prim = 0;
+    float tn0;
+    if (!ph__bvh_slab_root(bvh, br, cull_tmin, cull_tmax, &tn0))
         goto done;
-    __m256 org[3], inv[3], slack[3];
-    int neg[3];
-    for (int a = 0; a < 3; a++) {
-        org[a] = _mm256_set1_ps(br->org[a]);
-        inv[a] = _mm256_set1_ps(br->inv[a]);
-        slack[a] = _mm256_set1_ps(br->slack[a]);
-        neg[a] = signbit(br->inv[a]) != 0;
-    }
-    const __m128 ox = _mm_set1_ps(rs.org[rs.kx]), oy = _mm_set1_ps(rs.org[rs.ky]),
-                 oz = _mm_set1_ps(rs.org[rs.kz]);
-    const __m128 sx = _mm_set1_ps(rs.sx), sy = _mm_set1_ps(rs.sy), sz = _mm_set1_ps(rs.sz);
-    const __m256 vtmin = _mm256_set1_ps(cull_tmin);
-    __m256 vtmax = _mm256_set1_ps(cull_tmax);
-    stack[sp].ref = 0;
-    stack[sp].tnear = tn;
-    sp++;
-    while (sp) {
-        const simd_item it = stack[--sp];
-        if (!(it.tnear <= cull_tmax))
-            continue;
-        visited++;
-        if (it.ref & SIMD_LEAF_BIT) {
-            const ph_wide_node *wn = &wide[(it.ref & ~SIMD_LEAF_BIT) >> 3];
-            const uint32_t k = it.ref & 7u, first = wn->child[k], count = wn->count[k];
-            if (wn->aux[k] == PH_WIDE_NO_BLOCK) {
-                for (uint32_t p = first; p < first + count; p++) {
-                    ph_bvh_hit h;
-                    tested++;
-                    if (!ph__bvh_leaf_test(bvh, &rs, p, rule, &h))
-                        continue;
-                    if (any) {
-                        best = h;
-                        found = true;
-                        goto done;
-                    }
-                    if (!found || ph__bvh_hit_before(bvh, &h, &best)) {
-                        best = h;
-                        found = true;
-                        rs.tmax = h.t;
-                        cull_tmax = h.t + fabsf(h.t) * PH_BVH_CULL_SLACK;
-                        vtmax = _mm256_set1_ps(cull_tmax);
+    {
+        __m256 org[3], invn[3], invf[3];
+        int rn[3], rf[3];
+        for (int a = 0; a < 3; a++) {
+            org[a] = _mm256_set1_ps(br->org[a]);
+            invn[a] = _mm256_set1_ps(br->inv_near[a]);
+            invf[a] = _mm256_set1_ps(br->inv_far[a]);
+            rn[a] = br->near_row[a];
+            rf[a] = rn[a] ^ 1;
+        }
+        const int kx = rs.kx, ky = rs.ky, kz = rs.kz;
+        const __m128 ox = _mm_set1_ps(rs.org[kx]), oy = _mm_set1_ps(rs.org[ky]), oz = _mm_set1_ps(rs.org[kz]);
+        const __m128 sx = _mm_set1_ps(rs.sx), sy = _mm_set1_ps(rs.sy), sz = _mm_set1_ps(rs.sz);
+        const __m128 ttmin = _mm_set1_ps(rs.tmin);
+        __m128 ttmax = _mm_set1_ps(rs.tmax);
+        const __m256 vtmin = _mm256_set1_ps(cull_tmin);
+        __m256 vtmax = _mm256_set1_ps(cull_tmax);
+        /* PH_WIDE more than the bound: a node's children are written before
+         * the top one is taken. */
+        uint32_t sref[PH_WIDE_STACK_SIZE + PH_WIDE];
+        float st[PH_WIDE_STACK_SIZE + PH_WIDE];
+        size_t sp = 0;
+        uint32_t cur = 0;
+        for (;;) {
+            if (!(cur & PH_WIDE_LEAF)) {
+                const ph_wide_node *wn = &wide[cur];
+                if (count) {
+                    visited++;
+                    boxes += wn->n;
+                }
+                const __m256 tx0 = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(wn->b[rn[0]]), org[0]), invn[0]);
+                const __m256 ty0 = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(wn->b[rn[1]]), org[1]), invn[1]);
+                const __m256 tz0 = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(wn->b[rn[2]]), org[2]), invn[2]);
+                const __m256 tx1 = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(wn->b[rf[0]]), org[0]), invf[0]);
+                const __m256 ty1 = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(wn->b[rf[1]]), org[1]), invf[1]);
+                const __m256 tz1 = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(wn->b[rf[2]]), org[2]), invf[2]);
+                /* max/min return their second operand on NaN (0 * inf on a
+                 * slab boundary of a ray parallel to it): that term is ignored. */
+                const __m256 tn = _mm256_max_ps(tx0, _mm256_max_ps(ty0, _mm256_max_ps(tz0, vtmin)));
+                const __m256 tf = _mm256_min_ps(tx1, _mm256_min_ps(ty1, _mm256_min_ps(tz1, vtmax)));
+                unsigned m = (unsigned)_mm256_movemask_ps(_mm256_cmp_ps(tn, tf, _CMP_LE_OQ));
+                if (!m)
+                    goto pop;
+                if ((m & (m - 1)) == 0) {
+                    cur = wn->ref[__builtin_ctz(m)];
+                    continue;
+                }
+                /* Two or more: all go on the stack, nearest on top, which is
+                 * then taken. */
+                const size_t base = sp;
+#if defined(__AVX512VL__)
+                const __mmask8 km = (__mmask8)m;
+                _mm256_storeu_ps(&st[sp], _mm256_maskz_compress_ps(km, tn));
+                _mm256_storeu_si256((__m256i *)(void *)&sref[sp],
+                                    _mm256_maskz_compress_epi32(km, _mm256_load_si256((const __m256i *)(const void *)wn->ref)));
+                sp += (size_t)__builtin_popcount(m);
+#else
+                float tns[PH_WIDE];
+                _mm256_storeu_ps(tns, tn);
+                while (m) {
+                    const unsigned k = (unsigned)__builtin_ctz(m);
+                    m &= m - 1;
+                    st[sp] = tns[k];
+                    sref[sp] = wn->ref[k];
+                    sp++;
+                }
+#endif
+                if (!any) {
+                    /* Insertion sort of the run, farthest first. */
+                    for (size_t i = base + 1; i < sp; i++) {
+                        const float t = st[i];
+                        const uint32_t r = sref[i];
+                        size_t j = i;
+                        while (j > base && st[j - 1] < t) {
+                            st[j] = st[j - 1];
+                            sref[j] = sref[j - 1];
+                            j--;
+                        }
+                        st[j] = t;
+                        sref[j] = r;
                     }
                 }
+                cur = sref[--sp];
                 continue;
             }
-            const ph_tri_block *blk = &bvh->blocks[wn->aux[k]];
-            for (uint32_t i = 0; i < count; i += PH_WIDE_LANES, blk++) {
-                const uint32_t lanes = count - i < PH_WIDE_LANES ? count - i : PH_WIDE_LANES;
-                tested += lanes;
-                const unsigned valid = (1u << lanes) - 1u;
-                unsigned hm;
-                float lt[4], lu[4], lv[4];
-                int32_t lw[4];
-                unsigned m = simd_block(blk, &rs, ox, oy, oz, sx, sy, sz, rule, &hm, lt, lu, lv, lw);
-                m = (m | hm) & valid;
-                while (m) {
-                    const uint32_t l = (uint32_t)__builtin_ctz(m);
-                    m &= m - 1;
-                    ph_bvh_hit h;
-                    if (hm >> l & 1u) {
-                        h.t = lt[l];
-                        h.u = lu[l];
-                        h.v = lv[l];
-                        h.winding = lw[l];
-                        h.prim = blk->prim[l];
-                    } else if (!ph__bvh_leaf_test(bvh, &rs, blk->prim[l], rule, &h)) {
-                        continue;
+            /* A leaf. */
+            {
+                const uint32_t n = ph__wide_ref_count(cur), index = cur & PH_WIDE_INDEX_MASK;
+                if (count) {
+                    visited++;
+                    tested += n;
+                }
+                if (!(cur & PH_WIDE_BLOCKS)) {
+                    for (uint32_t p = index; p < index + n; p++) {
+                        ph_bvh_hit h;
+                        if (!ph__bvh_leaf_test(bvh, &rs, p, rule, &h))
+                            continue;
+                        if (any) {
+                            best = h;
+                            found = true;
+                            goto done;
+                        }
+                        if (!found || ph__bvh_hit_before(bvh, &h, &best)) {
+                            best = h;
+                            found = true;
+                            rs.tmax = h.t;
+                            cull_tmax = h.t + fabsf(h.t) * PH_BVH_CULL_SLACK;
+                            vtmax = _mm256_set1_ps(cull_tmax);
+                            ttmax = _mm_set1_ps(h.t);
+                        }
                     }
-                    if (any) {
-                        best = h;
-                        found = true;
-                        goto done;
-                    }
-                    if (!found || ph__bvh_hit_before(bvh, &h, &best)) {
-                        best = h;
-                        found = true;
-                        rs.tmax = h.t;
-                        cull_tmax = h.t + fabsf(h.t) * PH_BVH_CULL_SLACK;
-                        vtmax = _mm256_set1_ps(cull_tmax);
+                    goto pop;
+                }
+                const ph_tri_block *blk = &bvh->blocks[index];
+                for (uint32_t i = 0; i < n; i += PH_WIDE_LANES, blk++) {
+                    const uint32_t lanes = n - i < PH_WIDE_LANES ? n - i : PH_WIDE_LANES;
+                    const unsigned valid = (1u << lanes) - 1u;
+                    unsigned unsure, pos = 0;
+                    float lt[4], lu[4], lv[4];
+                    unsigned hm = simd_block(blk, kx, ky, kz, ox, oy, oz, sx, sy, sz, ttmin, ttmax, &unsure,
+                                             &pos, lt, lu, lv);
+                    hm &= valid;
+                    unsure &= valid;
+                    unsigned m = hm | unsure;
+                    while (m) {
+                        const uint32_t l = (uint32_t)__builtin_ctz(m);
+                        m &= m - 1;
+                        ph_bvh_hit h;
+                        if (hm >> l & 1u) {
+                            h.t = lt[l];
+                            h.u = lu[l];
+                            h.v = lv[l];
+                            h.winding = pos >> l & 1u ? PH__RS_FRONT_SIGN : -PH__RS_FRONT_SIGN;
+                            h.prim = blk->prim[l];
+                        } else if (!ph__bvh_lane_test(blk, l, &rs, rule, &h)) {
+                            continue;
+                        }
+                        if (any) {
+                            best = h;
+                            found = true;
+                            goto done;
+                        }
+                        if (!found || ph__bvh_hit_before(bvh, &h, &best)) {
+                            best = h;
+                            found = true;
+                            rs.tmax = h.t;
+                            cull_tmax = h.t + fabsf(h.t) * PH_BVH_CULL_SLACK;
+                            vtmax = _mm256_set1_ps(cull_tmax);
+                            ttmax = _mm_set1_ps(h.t);
+                        }
                     }
                 }
             }
-            continue;
-        }
-        const ph_wide_node *wn = &wide[it.ref];
-        float tns[PH_WIDE];
-        boxes += wn->n;
-        unsigned m = simd_slab8(wn, org, inv, slack, neg, vtmin, vtmax, tns);
-        if (!m)
-            continue;
-        if ((m & (m - 1)) == 0 || any) {
-            /* One child, or any hit (order does not matter): push as found. */
-            while (m) {
-                const uint32_t k = (uint32_t)__builtin_ctz(m);
-                m &= m - 1;
-                stack[sp].ref = wn->count[k] ? (SIMD_LEAF_BIT | it.ref << 3 | k) : wn->child[k];
-                stack[sp].tnear = tns[k];
-                sp++;
+        pop:
+            for (;;) {
+                if (sp == 0)
+                    goto done;
+                sp--;
+                if (st[sp] <= cull_tmax) {
+                    cur = sref[sp];
+                    break;
+                }
             }
-            continue;
-        }
-        /* Nearest last: insertion sort of the hit children, farthest first. */
-        const size_t base = sp;
-        while (m) {
-            const uint32_t k = (uint32_t)__builtin_ctz(m);
-            m &= m - 1;
-            const simd_item in = { wn->count[k] ? (SIMD_LEAF_BIT | it.ref << 3 | k) : wn->child[k], tns[k] };
-            size_t j = sp++;
-            while (j > base && stack[j - 1].tnear < in.tnear) {
-                stack[j] = stack[j - 1];
-                j--;
-            }
-            stack[j] = in;
         }
     }
 done:
@@ -272,4 +298,12 @@ done:
     if (found && hit)
         *hit = best;
     return found;
+}
+
+bool PH_WIDE_SIMD_NAME(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
+                       ph_fill_rule rule, int any, ph_bvh_hit *hit, ph_trace_stats *stats)
+{
+    if (stats)
+        return any ? simd_trace(bvh, rs, br, rule, 1, hit, stats, 1) : simd_trace(bvh, rs, br, rule, 0, hit, stats, 1);
+    return any ? simd_trace(bvh, rs, br, rule, 1, hit, NULL, 0) : simd_trace(bvh, rs, br, rule, 0, hit, NULL, 0);
 }
