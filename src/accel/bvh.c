@@ -309,8 +309,8 @@ void ph__bvh_free(ph_bvh *bvh, const ph_allocator *a)
         return;
     if (bvh->nodes)
         ph__free(a, bvh->nodes, bvh->node_count * sizeof *bvh->nodes);
-    ph__free(a, bvh->prims, bvh->prim_count * sizeof *bvh->prims);
-    ph__free(a, bvh->normals, bvh->prim_count * 3 * sizeof(float));
+    if (bvh->prims_mem)
+        ph__free(a, bvh->prims_mem, bvh->prims_bytes);
     ph__bvh_free_wide(bvh, a);
     memset(bvh, 0, sizeof *bvh);
 }
@@ -385,11 +385,10 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
     double sah;
     const size_t node_count = compact(tmp, NULL, &leaves, &depth, &sah);
     out->nodes = ph__alloc_array(a, node_count, sizeof(ph_bvh_node));
-    out->prims = ph__alloc_array(a, n, sizeof(ph_bvh_prim));
-    out->normals = ph__alloc_array(a, n, 3 * sizeof(float));
+    out->prims = ph__bvh_alloc_aligned(a, n, sizeof(ph_bvh_prim), &out->prims_mem, &out->prims_bytes);
     out->node_count = node_count;
     out->prim_count = n;
-    if (!out->nodes || !out->prims || !out->normals)
+    if (!out->nodes || !out->prims)
         goto oom;
     compact(tmp, out->nodes, &leaves, &depth, &sah);
     for (size_t i = 0; i < node_count; i++) {
@@ -416,7 +415,8 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
         p->degree = s->degree;
         p->mesh_id = s->mesh_id;
         p->face_id = s->face_id;
-        memcpy(out->normals + 3 * i, s->ng, 3 * sizeof(float));
+        memcpy(p->ng, s->ng, sizeof p->ng);
+        p->pad = 0;
     }
     ph__free(a, box, n * 6 * sizeof(float));
     ph__free(a, cent, n * 3 * sizeof(float));
@@ -482,7 +482,7 @@ static inline bool public_hit_before(const ph_hit *a, const ph_hit *b)
 void ph__bvh_hit_fill(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_hit *bh, ph_hit *out)
 {
     const ph_bvh_prim *p = &bvh->prims[bh->prim];
-    const float *ng = bvh->normals + 3 * (size_t)bh->prim;
+    const float *ng = p->ng;
     out->t = bh->t;
     out->mesh_id = p->mesh_id;
     out->face_id = p->face_id;

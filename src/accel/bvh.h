@@ -13,7 +13,8 @@
  *     transposed into SIMD lanes. Copies are bit-identical to the mesh's
  *     positions, so faces sharing a vertex still project it identically and the
  *     ray-space test stays watertight.
- *   - the unit normals needed only for the final hit live in their own array.
+ *   - each primitive's record holds its ids and unit normal together, so the
+ *     final hit reads one cache line.
  */
 #ifndef PH_ACCEL_BVH_H
 #define PH_ACCEL_BVH_H
@@ -52,10 +53,12 @@ typedef struct ph_bvh_node {
 
 /* A primitive in leaf order. */
 typedef struct ph_bvh_prim {
-    uint32_t vstart;  /* its first vertex in the vertex stream (3 floats each) */
+    uint32_t vstart;  /* its first vertex in the vertex stream (3 floats each), when not in a block */
     uint32_t degree;  /* number of corners, >= 3 */
     uint32_t mesh_id; /* the mesh it came from */
     uint32_t face_id; /* its index in that mesh */
+    float    ng[3];   /* unit normal */
+    uint32_t pad;     /* to 32 bytes: one record never straddles a cache line */
 } ph_bvh_prim;
 
 /* One primitive as the scene hands it to the build, in any order. */
@@ -125,11 +128,12 @@ typedef bool (*ph_wide_trace_fn)(const struct ph_bvh *bvh, const ph_rs_ray *rs,
 typedef struct ph_bvh {
     ph_bvh_node *nodes;      /* the binary tree; freed (NULL) once the wide tree is built */
     size_t       node_count; /* binary nodes (kept for the statistics) */
-    ph_bvh_prim *prims;      /* prim_count primitives in leaf order */
+    ph_bvh_prim *prims;      /* prim_count primitives in leaf order (PH_WIDE_ALIGN aligned) */
+    void        *prims_mem;  /* the allocation holding `prims`, of prims_bytes */
+    size_t       prims_bytes;
     size_t       prim_count;
     float       *verts;      /* 3 * vert_count floats: corners of the primitives not in blocks */
     size_t       vert_count;
-    float       *normals;    /* 3 * prim_count floats: unit normal of each prim */
     size_t       leaf_count;
     size_t       max_depth;
     double       sah_cost;
@@ -138,7 +142,9 @@ typedef struct ph_bvh {
     size_t       wide_count;
     void        *wide_mem;   /* the allocation holding `wide` */
     size_t       wide_bytes;
-    ph_tri_block *blocks;    /* block_count triangle blocks */
+    ph_tri_block *blocks;    /* block_count triangle blocks (PH_WIDE_ALIGN aligned) */
+    void        *blocks_mem; /* the allocation holding `blocks`, of blocks_bytes */
+    size_t       blocks_bytes;
     size_t       block_count;
     ph_wide_trace_fn wide_trace; /* the kernel chosen at build for this CPU */
     const char  *kernel_name;
@@ -154,6 +160,11 @@ typedef struct ph_bvh_params {
  * the calling thread through `a`; on failure nothing is left allocated. */
 ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
                         const ph_bvh_params *params, const ph_allocator *a, ph_error *err);
+
+/* count * size bytes starting on a PH_WIDE_ALIGN boundary (nodes, blocks and
+ * records are read by cache line); *mem and *bytes receive the allocation to
+ * pass to ph__free. NULL on overflow or failure. */
+void *ph__bvh_alloc_aligned(const ph_allocator *a, size_t count, size_t size, void **mem, size_t *bytes);
 
 /* Frees what ph__bvh_build allocated and zeroes *bvh. */
 void ph__bvh_free(ph_bvh *bvh, const ph_allocator *a);

@@ -31,6 +31,21 @@
 
 /* ---------------------------------------------------------------- build */
 
+void *ph__bvh_alloc_aligned(const ph_allocator *a, size_t count, size_t size, void **mem, size_t *bytes)
+{
+    size_t n;
+    *mem = NULL;
+    *bytes = 0;
+    if (!ph__mul_size(count, size, &n) || !ph__add_size(n, PH_WIDE_ALIGN, &n))
+        return NULL;
+    *mem = ph__alloc(a, n);
+    if (!*mem)
+        return NULL;
+    *bytes = n;
+    const uintptr_t at = ((uintptr_t)*mem + PH_WIDE_ALIGN - 1) & ~(uintptr_t)(PH_WIDE_ALIGN - 1);
+    return (void *)at;
+}
+
 static double node_area(const ph_bvh_node *nd)
 {
     const double dx = (double)nd->hi[0] - nd->lo[0], dy = (double)nd->hi[1] - nd->lo[1],
@@ -166,15 +181,16 @@ void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a)
 {
     if (bvh->wide_mem)
         ph__free(a, bvh->wide_mem, bvh->wide_bytes);
-    if (bvh->blocks)
-        ph__free(a, bvh->blocks, bvh->block_count * sizeof *bvh->blocks);
+    if (bvh->blocks_mem)
+        ph__free(a, bvh->blocks_mem, bvh->blocks_bytes);
     if (bvh->verts)
         ph__free(a, bvh->verts, bvh->vert_count * 3 * sizeof(float));
     bvh->wide = NULL;
     bvh->wide_mem = NULL;
     bvh->blocks = NULL;
+    bvh->blocks_mem = NULL;
     bvh->verts = NULL;
-    bvh->wide_count = bvh->wide_bytes = bvh->block_count = bvh->vert_count = 0;
+    bvh->wide_count = bvh->wide_bytes = bvh->block_count = bvh->blocks_bytes = bvh->vert_count = 0;
     bvh->wide_trace = NULL;
 }
 
@@ -245,7 +261,8 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32
     cc.next_wide = 1;
     cc.wide = ph__alloc_array(a, cap, sizeof *cc.wide);
     cc.work = ph__alloc_array(a, cap, sizeof *cc.work);
-    bvh->blocks = blocks ? ph__alloc_array(a, blocks, sizeof *bvh->blocks) : NULL;
+    bvh->blocks = blocks ? ph__bvh_alloc_aligned(a, blocks, sizeof *bvh->blocks, &bvh->blocks_mem, &bvh->blocks_bytes)
+                         : NULL;
     bvh->block_count = blocks;
     bvh->verts = corners ? ph__alloc_array(a, corners, 3 * sizeof(float)) : NULL;
     bvh->vert_count = corners;
@@ -269,17 +286,9 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32
     ph__free(a, cc.work, cap * sizeof *cc.work);
     cc.work = NULL;
     /* The exact number of nodes, on cache-line boundaries. */
-    bvh->wide_bytes = 0;
-    if (!ph__mul_size(cc.next_wide, sizeof(ph_wide_node), &bvh->wide_bytes) ||
-        !ph__add_size(bvh->wide_bytes, PH_WIDE_ALIGN, &bvh->wide_bytes))
+    bvh->wide = ph__bvh_alloc_aligned(a, cc.next_wide, sizeof(ph_wide_node), &bvh->wide_mem, &bvh->wide_bytes);
+    if (!bvh->wide)
         goto oom;
-    bvh->wide_mem = ph__alloc(a, bvh->wide_bytes);
-    if (!bvh->wide_mem)
-        goto oom;
-    {
-        const uintptr_t at = ((uintptr_t)bvh->wide_mem + PH_WIDE_ALIGN - 1) & ~(uintptr_t)(PH_WIDE_ALIGN - 1);
-        bvh->wide = (ph_wide_node *)(void *)at;
-    }
     memcpy(bvh->wide, cc.wide, cc.next_wide * sizeof *cc.wide);
     bvh->wide_count = cc.next_wide;
     ph__free(a, cc.wide, cap * sizeof *cc.wide);

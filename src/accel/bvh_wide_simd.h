@@ -232,6 +232,9 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                             cull_tmax = h.t + fabsf(h.t) * PH_BVH_CULL_SLACK;
                             vtmax = _mm256_set1_ps(cull_tmax);
                             ttmax = _mm_set1_ps(h.t);
+                            /* The hit's record is read once traversal ends:
+                             * fetch it while traversal goes on. */
+                            _mm_prefetch((const char *)&bvh->prims[h.prim], _MM_HINT_T0);
                         }
                     }
                     goto pop;
@@ -272,6 +275,9 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                             cull_tmax = h.t + fabsf(h.t) * PH_BVH_CULL_SLACK;
                             vtmax = _mm256_set1_ps(cull_tmax);
                             ttmax = _mm_set1_ps(h.t);
+                            /* The hit's record is read once traversal ends:
+                             * fetch it while traversal goes on. */
+                            _mm_prefetch((const char *)&bvh->prims[h.prim], _MM_HINT_T0);
                         }
                     }
                 }

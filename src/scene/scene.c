@@ -261,8 +261,8 @@ ph_status ph_scene_commit(ph_scene *scene, ph_error *err)
         bytes += m->vertex_count * 3 * sizeof(float) + (m->face_count + 1 + m->corner_count) * sizeof(uint32_t);
     }
     /* The binary nodes are gone by now: only the wide tree is counted. */
-    bytes += n * sizeof(ph_bvh_prim) + scene->bvh.vert_count * 3 * sizeof(float) + n * 3 * sizeof(float) +
-             scene->bvh.wide_bytes + scene->bvh.block_count * sizeof(ph_tri_block);
+    bytes += scene->bvh.prims_bytes + scene->bvh.vert_count * 3 * sizeof(float) + scene->bvh.wide_bytes +
+             scene->bvh.blocks_bytes;
     st.memory_bytes = bytes;
     scene->stats = st;
     scene->committed = true;
