@@ -35,6 +35,9 @@
 
 #include <math.h>
 #include <string.h>
+#if defined(__SSE2__)
+#  include <emmintrin.h>
+#endif
 
 /* The traversal loops inline the leaf kernel, whose size puts it just past
  * the compiler's own inlining limits. */
@@ -54,14 +57,22 @@
 
 /* ---------------------------------------------------------------- build */
 
+/* Bounds of a set of primitives: their boxes' union and their centroids'
+ * bounds, 4 floats a row (the 4th unused) so that the loops over them become
+ * vector min/max instructions. */
+typedef struct bvh_bounds {
+    _Alignas(16) float lo[4];
+    float hi[4], clo[4], chi[4];
+} bvh_bounds;
+
 typedef struct bvh_bin {
-    float    lo[3], hi[3];
-    uint32_t count;
+    bvh_bounds b;
+    uint32_t   count;
 } bvh_bin;
 
 typedef struct build_ctx {
-    const float *box;   /* 6 floats per primitive: lo xyz, hi xyz */
-    const float *cent;  /* 3 floats per primitive: box centre */
+    const float *box;   /* 8 floats per primitive: lo xyz 0, hi xyz 0 */
+    const float *cent;  /* 4 floats per primitive: box centre, 0 */
     uint32_t    *idx;   /* permutation of primitives, partitioned in place */
     ph_bvh_node *nodes; /* 2n - 1 slots */
     int          bins;
@@ -82,6 +93,67 @@ static void box_grow(float lo[3], float hi[3], const float *plo, const float *ph
         lo[a] = plo[a] < lo[a] ? plo[a] : lo[a];
         hi[a] = phi[a] > hi[a] ? phi[a] : hi[a];
     }
+}
+
+static void bounds_empty(bvh_bounds *b)
+{
+    for (int a = 0; a < 4; a++) {
+        b->lo[a] = b->clo[a] = INFINITY;
+        b->hi[a] = b->chi[a] = -INFINITY;
+    }
+}
+
+#if defined(__SSE2__)
+/* _mm_min_ps(x, y) is x < y ? x : y lane by lane, the scalar loops' own
+ * expression, so both give the same bounds. */
+static inline void bounds_add(bvh_bounds *b, const float *pb, const float *pc)
+{
+    const __m128 c = _mm_loadu_ps(pc);
+    _mm_store_ps(b->lo, _mm_min_ps(_mm_loadu_ps(pb), _mm_load_ps(b->lo)));
+    _mm_store_ps(b->hi, _mm_max_ps(_mm_loadu_ps(pb + 4), _mm_load_ps(b->hi)));
+    _mm_store_ps(b->clo, _mm_min_ps(c, _mm_load_ps(b->clo)));
+    _mm_store_ps(b->chi, _mm_max_ps(c, _mm_load_ps(b->chi)));
+}
+
+static inline void bounds_union(bvh_bounds *b, const bvh_bounds *o)
+{
+    _mm_store_ps(b->lo, _mm_min_ps(_mm_load_ps(o->lo), _mm_load_ps(b->lo)));
+    _mm_store_ps(b->hi, _mm_max_ps(_mm_load_ps(o->hi), _mm_load_ps(b->hi)));
+    _mm_store_ps(b->clo, _mm_min_ps(_mm_load_ps(o->clo), _mm_load_ps(b->clo)));
+    _mm_store_ps(b->chi, _mm_max_ps(_mm_load_ps(o->chi), _mm_load_ps(b->chi)));
+}
+#else
+/* Grows b by one primitive (box pb, centroid pc). */
+static inline void bounds_add(bvh_bounds *b, const float *pb, const float *pc)
+{
+    for (int a = 0; a < 4; a++) {
+        b->lo[a] = pb[a] < b->lo[a] ? pb[a] : b->lo[a];
+        b->hi[a] = pb[4 + a] > b->hi[a] ? pb[4 + a] : b->hi[a];
+        b->clo[a] = pc[a] < b->clo[a] ? pc[a] : b->clo[a];
+        b->chi[a] = pc[a] > b->chi[a] ? pc[a] : b->chi[a];
+    }
+}
+
+static inline void bounds_union(bvh_bounds *b, const bvh_bounds *o)
+{
+    for (int a = 0; a < 4; a++) {
+        b->lo[a] = o->lo[a] < b->lo[a] ? o->lo[a] : b->lo[a];
+        b->hi[a] = o->hi[a] > b->hi[a] ? o->hi[a] : b->hi[a];
+        b->clo[a] = o->clo[a] < b->clo[a] ? o->clo[a] : b->clo[a];
+        b->chi[a] = o->chi[a] > b->chi[a] ? o->chi[a] : b->chi[a];
+    }
+}
+#endif
+
+static bvh_bounds bounds_of(const build_ctx *c, uint32_t begin, uint32_t end)
+{
+    bvh_bounds b;
+    bounds_empty(&b);
+    for (uint32_t i = begin; i < end; i++) {
+        const uint32_t p = c->idx[i];
+        bounds_add(&b, c->box + 8 * (size_t)p, c->cent + 4 * (size_t)p);
+    }
+    return b;
 }
 
 /* Half the surface area (the SAH needs only ratios). */
@@ -110,10 +182,13 @@ static inline int bin_of(float c, float lo, float scale, int k)
     return b < k ? b : k - 1;
 }
 
-/* The cheapest binned SAH plane: axis and last bin of the left side. Returns
- * false when no plane separates the centroids. *cost is sum(area * count). */
-static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const float clo[3],
-                      const float chi[3], int *axis_out, int *bin_out, double *cost_out)
+/* The cheapest binned SAH plane: axis and last bin of the left side, and the
+ * bounds of both sides (the bins hold them, so the children need no pass of
+ * their own over their primitives). Returns false when no plane separates
+ * the centroids. *cost is sum(area * count). One pass over the primitives
+ * fills the bins of all axes. */
+static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bvh_bounds *nb,
+                      int *axis_out, int *bin_out, double *cost_out, bvh_bounds *left, bvh_bounds *right)
 {
     const int k = c->bins;
     bvh_bin bins[3][PH_BVH_BINS_MAX];
@@ -121,10 +196,10 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const fl
     bool use[3];
     int widest = 0;
     for (int a = 0; a < 3; a++) {
-        const float ext = chi[a] - clo[a];
+        const float ext = nb->chi[a] - nb->clo[a];
         use[a] = ext > 0.0f && isfinite(ext);
         scale[a] = use[a] ? (float)k / ext : 0.0f;
-        if (ext > chi[widest] - clo[widest])
+        if (ext > nb->chi[widest] - nb->clo[widest])
             widest = a;
     }
     if (!c->all_axes)
@@ -132,18 +207,45 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const fl
             use[a] = use[a] && a == widest;
     for (int a = 0; a < 3; a++)
         for (int b = 0; b < k; b++) {
-            box_empty(bins[a][b].lo, bins[a][b].hi);
+            bounds_empty(&bins[a][b].b);
             bins[a][b].count = 0;
         }
+#if defined(__SSE2__)
+    if (use[0] && use[1] && use[2]) {
+        /* The three bin indices at once: the operations of bin_of, lane by
+         * lane (a NaN or negative f truncates to a value that max clamps to
+         * 0, as bin_of's f > 0 test does). */
+        const __m128 vlo = _mm_loadu_ps(nb->clo);
+        const __m128 vscale = _mm_setr_ps(scale[0], scale[1], scale[2], 0.0f);
+        const __m128i vk = _mm_set1_epi32(k - 1), vzero = _mm_setzero_si128();
+        for (uint32_t i = begin; i < end; i++) {
+            const uint32_t p = c->idx[i];
+            const float *pb = c->box + 8 * (size_t)p;
+            const float *pc = c->cent + 4 * (size_t)p;
+            __m128i bi = _mm_cvttps_epi32(_mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(pc), vlo), vscale));
+            /* SSE2 has no 32-bit integer min/max: compare and select. */
+            bi = _mm_and_si128(bi, _mm_cmpgt_epi32(bi, vzero));
+            const __m128i over = _mm_cmpgt_epi32(bi, vk);
+            bi = _mm_or_si128(_mm_andnot_si128(over, bi), _mm_and_si128(over, vk));
+            _Alignas(16) int32_t b3[4];
+            _mm_store_si128((__m128i *)(void *)b3, bi);
+            for (int a = 0; a < 3; a++) {
+                bvh_bin *bn = &bins[a][b3[a]];
+                bounds_add(&bn->b, pb, pc);
+                bn->count++;
+            }
+        }
+    } else
+#endif
     for (uint32_t i = begin; i < end; i++) {
         const uint32_t p = c->idx[i];
-        const float *pb = c->box + 6 * (size_t)p;
-        const float *pc = c->cent + 3 * (size_t)p;
+        const float *pb = c->box + 8 * (size_t)p;
+        const float *pc = c->cent + 4 * (size_t)p;
         for (int a = 0; a < 3; a++) {
             if (!use[a])
                 continue;
-            bvh_bin *bn = &bins[a][bin_of(pc[a], clo[a], scale[a], k)];
-            box_grow(bn->lo, bn->hi, pb, pb + 3);
+            bvh_bin *bn = &bins[a][bin_of(pc[a], nb->clo[a], scale[a], k)];
+            bounds_add(&bn->b, pb, pc);
             bn->count++;
         }
     }
@@ -152,30 +254,35 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const fl
     for (int a = 0; a < 3; a++) {
         if (!use[a])
             continue;
-        /* Suffix sweep first, storing right-side costs; then the prefix sweep. */
+        /* Suffix sweep first, storing right-side bounds and costs; then the
+         * prefix sweep. */
+        bvh_bounds right_b[PH_BVH_BINS_MAX];
         double right_cost[PH_BVH_BINS_MAX];
         uint32_t right_count[PH_BVH_BINS_MAX];
-        float lo[3], hi[3];
-        box_empty(lo, hi);
+        bvh_bounds acc;
+        bounds_empty(&acc);
         uint32_t n = 0;
         for (int b = k - 1; b > 0; b--) {
-            box_grow(lo, hi, bins[a][b].lo, bins[a][b].hi);
+            bounds_union(&acc, &bins[a][b].b);
             n += bins[a][b].count;
-            right_cost[b] = n ? box_half_area(lo, hi) * leaf_blocks(n) : 0.0;
+            right_b[b] = acc;
+            right_cost[b] = n ? box_half_area(acc.lo, acc.hi) * leaf_blocks(n) : 0.0;
             right_count[b] = n;
         }
-        box_empty(lo, hi);
+        bounds_empty(&acc);
         n = 0;
         for (int b = 0; b < k - 1; b++) {
-            box_grow(lo, hi, bins[a][b].lo, bins[a][b].hi);
+            bounds_union(&acc, &bins[a][b].b);
             n += bins[a][b].count;
             if (n == 0 || right_count[b + 1] == 0)
                 continue;
-            const double cost = box_half_area(lo, hi) * leaf_blocks(n) + right_cost[b + 1];
+            const double cost = box_half_area(acc.lo, acc.hi) * leaf_blocks(n) + right_cost[b + 1];
             if (cost < best) {
                 best = cost;
                 *axis_out = a;
                 *bin_out = b;
+                *left = acc;
+                *right = right_b[b + 1];
                 found = true;
             }
         }
@@ -190,22 +297,13 @@ static void make_leaf(ph_bvh_node *nd, uint32_t begin, uint32_t end)
     nd->count = end - begin;
 }
 
+/* Builds the subtree of prims idx[begin .. end), whose bounds are *nb. */
 static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32_t end,
-                       uint32_t free_base, uint32_t depth)
+                       uint32_t free_base, uint32_t depth, bvh_bounds nb)
 {
     ph_bvh_node *nd = &c->nodes[node];
-    float lo[3], hi[3], clo[3], chi[3];
-    box_empty(lo, hi);
-    box_empty(clo, chi);
-    for (uint32_t i = begin; i < end; i++) {
-        const uint32_t p = c->idx[i];
-        const float *pb = c->box + 6 * (size_t)p;
-        const float *pc = c->cent + 3 * (size_t)p;
-        box_grow(lo, hi, pb, pb + 3);
-        box_grow(clo, chi, pc, pc);
-    }
-    memcpy(nd->lo, lo, sizeof lo);
-    memcpy(nd->hi, hi, sizeof hi);
+    memcpy(nd->lo, nb.lo, sizeof nd->lo);
+    memcpy(nd->hi, nb.hi, sizeof nd->hi);
     const uint32_t n = end - begin;
     if (n <= PH_BVH_MIN_LEAF_SIZE) {
         make_leaf(nd, begin, end);
@@ -214,8 +312,9 @@ static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32
     uint32_t mid;
     int axis = 0, bin = 0;
     double cost = 0.0;
-    if (depth < PH_BVH_SAH_DEPTH_LIMIT && sah_split(c, begin, end, clo, chi, &axis, &bin, &cost)) {
-        const double area = box_half_area(lo, hi);
+    bvh_bounds lb, rb;
+    if (depth < PH_BVH_SAH_DEPTH_LIMIT && sah_split(c, begin, end, &nb, &axis, &bin, &cost, &lb, &rb)) {
+        const double area = box_half_area(nb.lo, nb.hi);
         const double split_cost = area > 0.0
             ? PH_BVH_TRAVERSAL_COST + PH_BVH_INTERSECT_COST * cost / area
             : INFINITY;
@@ -223,12 +322,12 @@ static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32
             make_leaf(nd, begin, end);
             return;
         }
-        const float ext = chi[axis] - clo[axis];
+        const float ext = nb.chi[axis] - nb.clo[axis];
         const float scale = (float)c->bins / ext;
         uint32_t i = begin, j = end;
         while (i < j) {
-            const float *pc = c->cent + 3 * (size_t)c->idx[i];
-            if (bin_of(pc[axis], clo[axis], scale, c->bins) <= bin) {
+            const float *pc = c->cent + 4 * (size_t)c->idx[i];
+            if (bin_of(pc[axis], nb.clo[axis], scale, c->bins) <= bin) {
                 i++;
             } else {
                 j--;
@@ -246,6 +345,8 @@ static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32
             return;
         }
         mid = begin + n / 2;
+        lb = bounds_of(c, begin, mid);
+        rb = bounds_of(c, mid, end);
     }
     const uint32_t left = free_base, right = free_base + 1;
     const uint32_t nl = mid - begin;
@@ -254,13 +355,13 @@ static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32
     /* The left subtree's descendants take 2 nl - 2 slots after the pair. */
     const uint32_t left_base = free_base + 2, right_base = free_base + 2 * nl;
     if (n >= PH_BVH_TASK_MIN_PRIMS) {
-        PH_OMP(omp task default(none) firstprivate(c, left, begin, mid, left_base, depth))
-        build_node(c, left, begin, mid, left_base, depth + 1);
-        build_node(c, right, mid, end, right_base, depth + 1);
+        PH_OMP(omp task default(none) firstprivate(c, left, begin, mid, left_base, depth, lb))
+        build_node(c, left, begin, mid, left_base, depth + 1, lb);
+        build_node(c, right, mid, end, right_base, depth + 1, rb);
         PH_OMP(omp taskwait)
     } else {
-        build_node(c, left, begin, mid, left_base, depth + 1);
-        build_node(c, right, mid, end, right_base, depth + 1);
+        build_node(c, left, begin, mid, left_base, depth + 1, lb);
+        build_node(c, right, mid, end, right_base, depth + 1, rb);
     }
 }
 
@@ -334,8 +435,8 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
                              (unsigned)PH_WIDE_INDEX_MASK);
 
     const size_t tmp_nodes = 2 * n - 1;
-    float *box = ph__alloc_array(a, n, 6 * sizeof(float));
-    float *cent = ph__alloc_array(a, n, 3 * sizeof(float));
+    float *box = ph__alloc_array(a, n, 8 * sizeof(float));
+    float *cent = ph__alloc_array(a, n, 4 * sizeof(float));
     uint32_t *idx = ph__alloc_array(a, n, sizeof(uint32_t));
     ph_bvh_node *tmp = ph__alloc_array(a, tmp_nodes, sizeof(ph_bvh_node));
     if (!box || !cent || !idx || !tmp)
@@ -348,10 +449,13 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
             const float *p = src[i].pos + 3 * (size_t)src[i].idx[j];
             box_grow(lo, hi, p, p);
         }
-        memcpy(box + 6 * i, lo, sizeof lo);
-        memcpy(box + 6 * i + 3, hi, sizeof hi);
+        memcpy(box + 8 * i, lo, sizeof lo);
+        box[8 * i + 3] = 0.0f;
+        memcpy(box + 8 * i + 4, hi, sizeof hi);
+        box[8 * i + 7] = 0.0f;
         for (int k = 0; k < 3; k++)
-            cent[3 * i + k] = 0.5f * lo[k] + 0.5f * hi[k];
+            cent[4 * i + k] = 0.5f * lo[k] + 0.5f * hi[k];
+        cent[4 * i + 3] = 0.0f;
         idx[i] = (uint32_t)i;
     }
 
@@ -365,20 +469,21 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
     case PH_BUILD_QUALITY_HIGH: ctx.bins = PH_BVH_BINS_HIGH; ctx.all_axes = true; break;
     default: ctx.bins = PH_BVH_BINS_DEFAULT; ctx.all_axes = true; break;
     }
+    const bvh_bounds root = bounds_of(&ctx, 0, (uint32_t)n);
 #if defined(PH_HAVE_OPENMP)
     {
         const int threads = params && params->thread_count > 0 ? params->thread_count
                                                                : omp_get_max_threads();
         const build_ctx *cp = &ctx;
         const uint32_t count = (uint32_t)n;
-        PH_OMP(omp parallel num_threads(threads) default(none) shared(cp, count) if(count >= PH_BVH_TASK_MIN_PRIMS))
+        PH_OMP(omp parallel num_threads(threads) default(none) shared(cp, count, root) if(count >= PH_BVH_TASK_MIN_PRIMS))
         {
             PH_OMP(omp single)
-            build_node(cp, 0, 0, count, 1, 0);
+            build_node(cp, 0, 0, count, 1, 0, root);
         }
     }
 #else
-    build_node(&ctx, 0, 0, (uint32_t)n, 1, 0);
+    build_node(&ctx, 0, 0, (uint32_t)n, 1, 0, root);
 #endif
 
     size_t leaves, depth;
@@ -418,8 +523,8 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
         memcpy(p->ng, s->ng, sizeof p->ng);
         p->pad = 0;
     }
-    ph__free(a, box, n * 6 * sizeof(float));
-    ph__free(a, cent, n * 3 * sizeof(float));
+    ph__free(a, box, n * 8 * sizeof(float));
+    ph__free(a, cent, n * 4 * sizeof(float));
     ph__free(a, tmp, tmp_nodes * sizeof(ph_bvh_node));
     {
         const ph_status st = ph__bvh_build_wide(out, src, idx, a, err);
@@ -430,8 +535,8 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
     }
 
 oom:
-    ph__free(a, box, n * 6 * sizeof(float));
-    ph__free(a, cent, n * 3 * sizeof(float));
+    ph__free(a, box, n * 8 * sizeof(float));
+    ph__free(a, cent, n * 4 * sizeof(float));
     ph__free(a, idx, n * sizeof(uint32_t));
     ph__free(a, tmp, tmp_nodes * sizeof(ph_bvh_node));
     ph__bvh_free(out, a);
