@@ -32,6 +32,7 @@
 #include "accel/bvh.h"
 
 #include "core/internal.h"
+#include "geom/internal.h"
 
 #include <math.h>
 #include <string.h>
@@ -586,16 +587,36 @@ static inline bool public_hit_before(const ph_hit *a, const ph_hit *b)
 
 void ph__bvh_hit_fill(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_hit *bh, ph_hit *out)
 {
-    const ph_bvh_prim *p = &bvh->prims[bh->prim];
-    const float *ng = p->ng;
     out->t = bh->t;
-    out->mesh_id = p->mesh_id;
-    out->face_id = p->face_id;
-    out->ng.x = ng[0];
-    out->ng.y = ng[1];
-    out->ng.z = ng[2];
+    out->mesh_id = bh->mesh_id;
+    out->face_id = bh->face_id;
     out->winding = (int8_t)(bh->winding > 127 ? 127 : bh->winding < -127 ? -127 : bh->winding);
     out->reserved = 0;
+    if (bh->ref & PH_BVH_HIT_LANE) {
+        /* A blocked triangle: its normal from its corners, as the scene's
+         * commit computed it from the same floats. */
+        const ph_tri_block *blk = &bvh->blocks[(bh->ref & ~PH_BVH_HIT_LANE) >> 2];
+        const uint32_t l = bh->ref & 3u;
+        float v[9];
+        for (int c = 0; c < 3; c++)
+            for (int a = 0; a < 3; a++)
+                v[3 * c + a] = blk->v[c][a][l];
+        double nd[3];
+        float ng[3];
+        ph__newell_normal_indexed_d(v, NULL, 3, nd);
+        ph__bvh_unit_normal(nd, ng);
+        out->ng.x = ng[0];
+        out->ng.y = ng[1];
+        out->ng.z = ng[2];
+        out->u = bh->u;
+        out->v = bh->v;
+        out->fan = 0;
+        return;
+    }
+    const ph_bvh_prim *p = &bvh->prims[bh->ref];
+    out->ng.x = p->ng[0];
+    out->ng.y = p->ng[1];
+    out->ng.z = p->ng[2];
     if (p->degree == 3) {
         out->u = bh->u;
         out->v = bh->v;

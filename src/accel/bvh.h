@@ -114,7 +114,8 @@ typedef struct ph_wide_node {
  * triangle's corners. */
 typedef struct ph_tri_block {
     float    v[3][3][PH_WIDE_LANES];
-    uint32_t prim[PH_WIDE_LANES];  /* leaf-order primitive of each lane */
+    uint32_t mesh_id[PH_WIDE_LANES]; /* ids of each lane's face: a blocked triangle */
+    uint32_t face_id[PH_WIDE_LANES]; /* has no primitive record */
 } ph_tri_block;
 
 struct ph_bvh;
@@ -128,7 +129,7 @@ typedef bool (*ph_wide_trace_fn)(const struct ph_bvh *bvh, const ph_rs_ray *rs,
 typedef struct ph_bvh {
     ph_bvh_node *nodes;      /* the binary tree; freed (NULL) once the wide tree is built */
     size_t       node_count; /* binary nodes (kept for the statistics) */
-    ph_bvh_prim *prims;      /* prim_count primitives in leaf order (PH_WIDE_ALIGN aligned) */
+    ph_bvh_prim *prims;      /* prim_count records of the primitives outside blocks (PH_WIDE_ALIGN aligned) */
     void        *prims_mem;  /* the allocation holding `prims`, of prims_bytes */
     size_t       prims_bytes;
     size_t       prim_count;
@@ -205,21 +206,36 @@ bool ph__wide_trace_avx512(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_
  * false, leaving the choice as it was, when that kernel cannot run here. */
 bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name);
 
-/* A candidate hit inside the traversal. */
+/* A candidate hit inside the traversal. It carries its ids, so comparing
+ * two hits reads no memory. */
 typedef struct ph_bvh_hit {
     float    t;
     int      winding;
     float    u, v;
-    uint32_t prim;   /* index into prims (leaf order) */
+    uint32_t mesh_id, face_id;
+    uint32_t ref;    /* PH_BVH_HIT_LANE | block << 2 | lane, or an index into prims */
 } ph_bvh_hit;
+
+#define PH_BVH_HIT_LANE 0x80000000u
 
 /* (t, mesh, face) order of two candidate hits. */
 static inline bool ph__bvh_hit_before(const ph_bvh *bvh, const ph_bvh_hit *a, const ph_bvh_hit *b)
 {
+    (void)bvh;
     if (a->t != b->t)
         return a->t < b->t;
-    const ph_bvh_prim *pa = &bvh->prims[a->prim], *pb = &bvh->prims[b->prim];
-    return pa->mesh_id != pb->mesh_id ? pa->mesh_id < pb->mesh_id : pa->face_id < pb->face_id;
+    return a->mesh_id != b->mesh_id ? a->mesh_id < b->mesh_id : a->face_id < b->face_id;
+}
+
+/* The unit normal that the scene reports, from a face's Newell normal in
+ * double (ph__newell_normal_indexed_d, which ph__polygon_has_zero_area_indexed
+ * also returns). The scene's commit
+ * and the hit of a blocked triangle both call this on the same floats. */
+static inline void ph__bvh_unit_normal(const double nd[3], float ng[3])
+{
+    const double len = sqrt(nd[0] * nd[0] + nd[1] * nd[1] + nd[2] * nd[2]);
+    for (int k = 0; k < 3; k++)
+        ng[k] = (float)(nd[k] / len);
 }
 
 /* The shared watertight kernel on primitive k (leaf order). */
@@ -240,15 +256,18 @@ static inline bool ph__bvh_leaf_test(const ph_bvh *bvh, const ph_rs_ray *rs, uin
     out->winding = h.winding;
     out->u = h.u;
     out->v = h.v;
-    out->prim = k;
+    out->mesh_id = p->mesh_id;
+    out->face_id = p->face_id;
+    out->ref = k;
     return true;
 }
 
 /* The shared watertight kernel on lane l of a triangle block: the same call
  * as ph__bvh_leaf_test on the same floats. */
-static inline bool ph__bvh_lane_test(const ph_tri_block *blk, uint32_t l, const ph_rs_ray *rs,
+static inline bool ph__bvh_lane_test(const ph_bvh *bvh, uint32_t block, uint32_t l, const ph_rs_ray *rs,
                                      ph_fill_rule rule, ph_bvh_hit *out)
 {
+    const ph_tri_block *blk = &bvh->blocks[block];
     float v[9];
     for (int c = 0; c < 3; c++)
         for (int a = 0; a < 3; a++)
@@ -260,7 +279,9 @@ static inline bool ph__bvh_lane_test(const ph_tri_block *blk, uint32_t l, const 
     out->winding = h.winding;
     out->u = h.u;
     out->v = h.v;
-    out->prim = blk->prim[l];
+    out->mesh_id = blk->mesh_id[l];
+    out->face_id = blk->face_id[l];
+    out->ref = PH_BVH_HIT_LANE | block << 2 | l;
     return true;
 }
 

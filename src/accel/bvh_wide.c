@@ -58,7 +58,8 @@ typedef struct collapse_ctx {
     ph_wide_node    *wide;       /* the wide nodes while they are made */
     uint32_t       (*work)[2];   /* binary node, wide slot */
     size_t           wp;
-    uint32_t         next_wide, next_block, next_vert;
+    uint32_t         next_wide, next_block, next_vert, next_prim;
+    ph_bvh_prim     *records;    /* the records of the primitives outside blocks */
     const ph_bvh_source *src;
     const uint32_t  *order;
 } collapse_ctx;
@@ -81,7 +82,8 @@ static void fill_block_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_
         for (uint32_t l = 0; l < PH_WIDE_LANES; l++) {
             const uint32_t p = first + (i + l < count ? i + l : count - 1);
             const ph_bvh_source *s = &src[order[p]];
-            blk->prim[l] = p;
+            blk->mesh_id[l] = bvh->prims[p].mesh_id;
+            blk->face_id[l] = bvh->prims[p].face_id;
             for (int c = 0; c < 3; c++) {
                 const float *v = s->pos + 3 * (size_t)s->idx[c];
                 for (int a = 0; a < 3; a++)
@@ -102,10 +104,11 @@ static uint32_t leaf_ref(collapse_ctx *cc, const ph_bvh_node *c)
         fill_block_leaf(bvh, cc->src, cc->order, cc->next_block, c->first, c->count);
         cc->next_block += (c->count + PH_WIDE_LANES - 1) / PH_WIDE_LANES;
     } else {
-        ref |= c->first;
+        ref |= cc->next_prim;
         for (uint32_t i = 0; i < c->count; i++) {
-            ph_bvh_prim *p = &bvh->prims[c->first + i];
+            ph_bvh_prim *p = &cc->records[cc->next_prim++];
             const ph_bvh_source *s = &cc->src[cc->order[c->first + i]];
+            *p = bvh->prims[c->first + i];
             p->vstart = cc->next_vert;
             for (uint32_t j = 0; j < p->degree; j++)
                 memcpy(bvh->verts + 3 * ((size_t)p->vstart + j), s->pos + 3 * (size_t)s->idx[j],
@@ -237,7 +240,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32
         return PH_OK;
     /* Sizes first: blocks of the all-triangle leaves, corners of the others,
      * and a bound on the wide nodes (each consumes a binary inner node). */
-    size_t blocks = 0, corners = 0;
+    size_t blocks = 0, corners = 0, records = 0;
     for (size_t i = 0; i < bvh->node_count; i++) {
         const ph_bvh_node *c = &bvh->nodes[i];
         if (!c->count)
@@ -245,10 +248,13 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32
         if (leaf_is_blocks(bvh, c)) {
             blocks += (c->count + PH_WIDE_LANES - 1) / PH_WIDE_LANES;
         } else {
+            records += c->count;
             for (uint32_t k = 0; k < c->count; k++)
                 corners += bvh->prims[c->first + k].degree;
         }
     }
+    void *records_mem = NULL;
+    size_t records_bytes = 0;
     const size_t inner = bvh->node_count - bvh->leaf_count;
     const size_t cap = inner > 0 ? inner : 1;
     if (cap > PH_WIDE_INDEX_MASK || blocks > PH_WIDE_INDEX_MASK)
@@ -266,7 +272,9 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32
     bvh->block_count = blocks;
     bvh->verts = corners ? ph__alloc_array(a, corners, 3 * sizeof(float)) : NULL;
     bvh->vert_count = corners;
-    if (!cc.wide || !cc.work || (blocks && !bvh->blocks) || (corners && !bvh->verts))
+    cc.records = records ? ph__bvh_alloc_aligned(a, records, sizeof *cc.records, &records_mem, &records_bytes)
+                         : NULL;
+    if (!cc.wide || !cc.work || (blocks && !bvh->blocks) || (corners && !bvh->verts) || (records && !cc.records))
         goto oom;
     if (bvh->nodes[0].count) {
         /* A root leaf: one wide node with one leaf child. */
@@ -292,9 +300,14 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32
     memcpy(bvh->wide, cc.wide, cc.next_wide * sizeof *cc.wide);
     bvh->wide_count = cc.next_wide;
     ph__free(a, cc.wide, cap * sizeof *cc.wide);
-    /* Every traversal runs on the wide tree from here on. */
+    /* Every traversal runs on the wide tree from here on, and only the
+     * primitives outside blocks keep a record. */
     ph__free(a, bvh->nodes, bvh->node_count * sizeof *bvh->nodes);
     bvh->nodes = NULL;
+    ph__free(a, bvh->prims_mem, bvh->prims_bytes);
+    bvh->prims = cc.records;
+    bvh->prims_mem = records_mem;
+    bvh->prims_bytes = records_bytes;
     bvh->wide_trace = ph__wide_trace_scalar;
     bvh->kernel_name = "scalar";
     if (!env_forces_scalar() && !ph__bvh_select_kernel(bvh, "avx512"))
@@ -305,6 +318,8 @@ oom:
         ph__free(a, cc.wide, cap * sizeof *cc.wide);
     if (cc.work)
         ph__free(a, cc.work, cap * sizeof *cc.work);
+    if (records_mem)
+        ph__free(a, records_mem, records_bytes);
     ph__bvh_free_wide(bvh, a);
     return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory building the wide BVH");
 }
@@ -348,7 +363,7 @@ static inline bool leaf_each(const ph_bvh *bvh, const ph_rs_ray *rs, uint32_t re
     for (uint32_t i = 0; i < count; i++) {
         ph_bvh_hit h;
         const bool hit = ref & PH_WIDE_BLOCKS
-            ? ph__bvh_lane_test(&bvh->blocks[index + i / PH_WIDE_LANES], i % PH_WIDE_LANES, rs, rule, &h)
+            ? ph__bvh_lane_test(bvh, index + i / PH_WIDE_LANES, i % PH_WIDE_LANES, rs, rule, &h)
             : ph__bvh_leaf_test(bvh, rs, index + i, rule, &h);
         if (hit && !fn(user, bvh, &h))
             return false;

@@ -119,7 +119,7 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
     bool found = false;
     ph_bvh_hit best;
     best.t = 0.0f;
-    best.prim = 0;
+    best.ref = 0;
     float tn0;
     if (!ph__bvh_slab_root(bvh, br, cull_tmin, cull_tmax, &tn0))
         goto done;
@@ -232,9 +232,6 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                             cull_tmax = h.t + fabsf(h.t) * PH_BVH_CULL_SLACK;
                             vtmax = _mm256_set1_ps(cull_tmax);
                             ttmax = _mm_set1_ps(h.t);
-                            /* The hit's record is read once traversal ends:
-                             * fetch it while traversal goes on. */
-                            _mm_prefetch((const char *)&bvh->prims[h.prim], _MM_HINT_T0);
                         }
                     }
                     goto pop;
@@ -259,8 +256,10 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                             h.u = lu[l];
                             h.v = lv[l];
                             h.winding = pos >> l & 1u ? PH__RS_FRONT_SIGN : -PH__RS_FRONT_SIGN;
-                            h.prim = blk->prim[l];
-                        } else if (!ph__bvh_lane_test(blk, l, &rs, rule, &h)) {
+                            h.mesh_id = blk->mesh_id[l];
+                            h.face_id = blk->face_id[l];
+                            h.ref = PH_BVH_HIT_LANE | (index + i / PH_WIDE_LANES) << 2 | l;
+                        } else if (!ph__bvh_lane_test(bvh, index + i / PH_WIDE_LANES, l, &rs, rule, &h)) {
                             continue;
                         }
                         if (any) {
@@ -275,9 +274,6 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                             cull_tmax = h.t + fabsf(h.t) * PH_BVH_CULL_SLACK;
                             vtmax = _mm256_set1_ps(cull_tmax);
                             ttmax = _mm_set1_ps(h.t);
-                            /* The hit's record is read once traversal ends:
-                             * fetch it while traversal goes on. */
-                            _mm_prefetch((const char *)&bvh->prims[h.prim], _MM_HINT_T0);
                         }
                     }
                 }

@@ -232,9 +232,7 @@ ph_status ph_scene_commit(ph_scene *scene, ph_error *err)
             s->degree = (uint32_t)degree;
             s->mesh_id = (uint32_t)mi;
             s->face_id = (uint32_t)f;
-            const double len = sqrt(nd[0] * nd[0] + nd[1] * nd[1] + nd[2] * nd[2]);
-            for (int k = 0; k < 3; k++)
-                s->ng[k] = (float)(nd[k] / len);
+            ph__bvh_unit_normal(nd, s->ng);
             if (degree == 3)
                 st.triangle_count++;
             else if (degree == 4)
