@@ -71,9 +71,12 @@ typedef struct bvh_bin {
     uint32_t   count;
 } bvh_bin;
 
+/* Floats of a primitive's build record: lo xyz 0, hi xyz 0, centre xyz 0. */
+#define PH_BVH_REC 12
+
 typedef struct build_ctx {
-    const float *box;   /* 8 floats per primitive: lo xyz 0, hi xyz 0 */
-    const float *cent;  /* 4 floats per primitive: box centre, 0 */
+    float       *rec;   /* PH_BVH_REC floats per primitive, partitioned in place with idx, so
+                         * that every pass over a node reads one contiguous run */
     uint32_t    *idx;   /* permutation of primitives, partitioned in place */
     ph_bvh_node *nodes; /* 2n - 1 slots */
     int          bins;
@@ -151,8 +154,8 @@ static bvh_bounds bounds_of(const build_ctx *c, uint32_t begin, uint32_t end)
     bvh_bounds b;
     bounds_empty(&b);
     for (uint32_t i = begin; i < end; i++) {
-        const uint32_t p = c->idx[i];
-        bounds_add(&b, c->box + 8 * (size_t)p, c->cent + 4 * (size_t)p);
+        const float *r = c->rec + PH_BVH_REC * (size_t)i;
+        bounds_add(&b, r, r + 8);
     }
     return b;
 }
@@ -220,9 +223,8 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bv
         const __m128 vscale = _mm_setr_ps(scale[0], scale[1], scale[2], 0.0f);
         const __m128i vk = _mm_set1_epi32(k - 1), vzero = _mm_setzero_si128();
         for (uint32_t i = begin; i < end; i++) {
-            const uint32_t p = c->idx[i];
-            const float *pb = c->box + 8 * (size_t)p;
-            const float *pc = c->cent + 4 * (size_t)p;
+            const float *pb = c->rec + PH_BVH_REC * (size_t)i;
+            const float *pc = pb + 8;
             __m128i bi = _mm_cvttps_epi32(_mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(pc), vlo), vscale));
             /* SSE2 has no 32-bit integer min/max: compare and select. */
             bi = _mm_and_si128(bi, _mm_cmpgt_epi32(bi, vzero));
@@ -239,9 +241,8 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bv
     } else
 #endif
     for (uint32_t i = begin; i < end; i++) {
-        const uint32_t p = c->idx[i];
-        const float *pb = c->box + 8 * (size_t)p;
-        const float *pc = c->cent + 4 * (size_t)p;
+        const float *pb = c->rec + PH_BVH_REC * (size_t)i;
+        const float *pc = pb + 8;
         for (int a = 0; a < 3; a++) {
             if (!use[a])
                 continue;
@@ -327,11 +328,15 @@ static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32
         const float scale = (float)c->bins / ext;
         uint32_t i = begin, j = end;
         while (i < j) {
-            const float *pc = c->cent + 4 * (size_t)c->idx[i];
-            if (bin_of(pc[axis], nb.clo[axis], scale, c->bins) <= bin) {
+            float *ri = c->rec + PH_BVH_REC * (size_t)i;
+            if (bin_of(ri[8 + axis], nb.clo[axis], scale, c->bins) <= bin) {
                 i++;
             } else {
                 j--;
+                float *rj = c->rec + PH_BVH_REC * (size_t)j, tmp_rec[PH_BVH_REC];
+                memcpy(tmp_rec, ri, sizeof tmp_rec);
+                memcpy(ri, rj, sizeof tmp_rec);
+                memcpy(rj, tmp_rec, sizeof tmp_rec);
                 const uint32_t t = c->idx[i];
                 c->idx[i] = c->idx[j];
                 c->idx[j] = t;
@@ -436,11 +441,10 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
                              (unsigned)PH_WIDE_INDEX_MASK);
 
     const size_t tmp_nodes = 2 * n - 1;
-    float *box = ph__alloc_array(a, n, 8 * sizeof(float));
-    float *cent = ph__alloc_array(a, n, 4 * sizeof(float));
+    float *rec = ph__alloc_array(a, n, PH_BVH_REC * sizeof(float));
     uint32_t *idx = ph__alloc_array(a, n, sizeof(uint32_t));
     ph_bvh_node *tmp = ph__alloc_array(a, tmp_nodes, sizeof(ph_bvh_node));
-    if (!box || !cent || !idx || !tmp)
+    if (!rec || !idx || !tmp)
         goto oom;
 
     for (size_t i = 0; i < n; i++) {
@@ -450,19 +454,19 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
             const float *p = src[i].pos + 3 * (size_t)src[i].idx[j];
             box_grow(lo, hi, p, p);
         }
-        memcpy(box + 8 * i, lo, sizeof lo);
-        box[8 * i + 3] = 0.0f;
-        memcpy(box + 8 * i + 4, hi, sizeof hi);
-        box[8 * i + 7] = 0.0f;
+        float *r = rec + PH_BVH_REC * i;
+        memcpy(r, lo, sizeof lo);
+        r[3] = 0.0f;
+        memcpy(r + 4, hi, sizeof hi);
+        r[7] = 0.0f;
         for (int k = 0; k < 3; k++)
-            cent[4 * i + k] = 0.5f * lo[k] + 0.5f * hi[k];
-        cent[4 * i + 3] = 0.0f;
+            r[8 + k] = 0.5f * lo[k] + 0.5f * hi[k];
+        r[11] = 0.0f;
         idx[i] = (uint32_t)i;
     }
 
     build_ctx ctx;
-    ctx.box = box;
-    ctx.cent = cent;
+    ctx.rec = rec;
     ctx.idx = idx;
     ctx.nodes = tmp;
     switch (params ? params->quality : PH_BUILD_QUALITY_DEFAULT) {
@@ -524,8 +528,7 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
         memcpy(p->ng, s->ng, sizeof p->ng);
         p->pad = 0;
     }
-    ph__free(a, box, n * 8 * sizeof(float));
-    ph__free(a, cent, n * 4 * sizeof(float));
+    ph__free(a, rec, n * PH_BVH_REC * sizeof(float));
     ph__free(a, tmp, tmp_nodes * sizeof(ph_bvh_node));
     {
         const ph_status st = ph__bvh_build_wide(out, src, idx, a, err);
@@ -536,8 +539,7 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
     }
 
 oom:
-    ph__free(a, box, n * 8 * sizeof(float));
-    ph__free(a, cent, n * 4 * sizeof(float));
+    ph__free(a, rec, n * PH_BVH_REC * sizeof(float));
     ph__free(a, idx, n * sizeof(uint32_t));
     ph__free(a, tmp, tmp_nodes * sizeof(ph_bvh_node));
     ph__bvh_free(out, a);
