@@ -8,7 +8,8 @@
  * hit (ph_scene_intersect / rtcIntersect1) and any hit (ph_scene_occluded /
  * rtcOccluded1) at each thread count, interleaving the two libraries within
  * every repeat, with the same OpenMP static schedule over the rays. Coherent
- * camera rays are also traced in packets of 8 with rtcIntersect8. Prints
+ * camera rays are also traced in groups of 8: ph_scene_intersect_batch
+ * against rtcIntersect8. Prints
  * medians as markdown rows and as `csv,` lines that bench/run.sh collects.
  *
  * Watertightness: from a point inside a closed mesh (found by crossing parity
@@ -211,7 +212,19 @@ static double run(const run_ctx *c, int engine, int query, int threads)
 {
     const ptrdiff_t n = (ptrdiff_t)c->n;
     const double t0 = now_ms();
-    if (query == QUERY_PACKET8) {
+    if (query == QUERY_PACKET8 && engine == ENGINE_POLYHIT) {
+        /* polyhit's batch query on groups of 8 (each ray traced on its own:
+         * polyhit has no packet path). */
+        const ptrdiff_t packets = (n + 7) / 8;
+#pragma omp parallel for schedule(static, CHUNK / 8) num_threads(threads)
+        for (ptrdiff_t p = 0; p < packets; p++) {
+            const size_t i = (size_t)p * 8, m = c->n - i < 8 ? c->n - i : 8;
+            ph_hit h[8];
+            ph_scene_intersect_batch(c->ph, c->rays + i, m, h, 1);
+            for (size_t k = 0; k < m; k++)
+                c->face[i + k] = h[k].face_id;
+        }
+    } else if (query == QUERY_PACKET8) {
         const ptrdiff_t packets = (n + 7) / 8;
 #pragma omp parallel for schedule(static, CHUNK / 8) num_threads(threads)
         for (ptrdiff_t p = 0; p < packets; p++) {
@@ -478,12 +491,23 @@ int main(int argc, char **argv)
             printf("csv,trace,%s,%d,%s,%.4f,%.4f,%.4f,%.4f,%zu,%zu\n", name, th, ph_ray_kind_name((ph_ray_kind)k),
                    rc[0], rc[1], ra[0], ra[1], dis_c, dis_a);
             if (k == PH_RAYS_PRIMARY) {
-                for (int r = 0; r < repeats; r++)
-                    tp[r] = run(&e, ENGINE_EMBREE, QUERY_PACKET8, th);
-                const double rp = nrays / median(tp, repeats) / 1e3;
-                printf("| primary, Embree rtcIntersect8 | %.2f (polyhit single rays) | %.2f | %.2f | | | | | |\n",
-                       rc[0], rp, rc[0] / rp);
-                printf("csv,packet8,%s,%d,%.4f,%.4f\n", name, th, rc[0], rp);
+                double tq[MAX_REPEATS];
+                for (int r = 0; r < repeats; r++) {
+                    const int first = r & 1;
+                    for (int o = 0; o < 2; o++) {
+                        if ((o ^ first) == ENGINE_EMBREE)
+                            tp[r] = run(&e, ENGINE_EMBREE, QUERY_PACKET8, th);
+                        else
+                            tq[r] = run(&c, ENGINE_POLYHIT, QUERY_PACKET8, th);
+                    }
+                }
+                size_t dis_p = 0;
+                for (size_t i = 0; i < nrays; i++)
+                    dis_p += face_ph[i] != face_emb[i];
+                const double rp = nrays / median(tp, repeats) / 1e3, rq = nrays / median(tq, repeats) / 1e3;
+                printf("| primary, packets of 8: polyhit batch / rtcIntersect8 | %.2f | %.2f | %.2f | | | | | %zu |\n",
+                       rq, rp, rq / rp, dis_p);
+                printf("csv,packet8,%s,%d,%.4f,%.4f\n", name, th, rq, rp);
             }
         }
         if (ti + 1 == nthreads && mesh.face_count <= tight_max) {

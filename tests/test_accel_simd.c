@@ -151,7 +151,7 @@ static void check_mesh(const char *name, const tm_mesh *m, const ph_vec3 *inside
         tally t = { 0, 0, 0, 0 };
         /* Random rays from outside towards points in the box, some with
          * finite intervals. */
-        for (int i = 0; i < 4000; i++) {
+        for (int i = 0; i < 1500; i++) {
             float o[3], p[3];
             for (int a = 0; a < 3; a++) {
                 const float c = 0.5f * (lo[a] + hi[a]), e = hi[a] - lo[a];

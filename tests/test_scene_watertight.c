@@ -52,10 +52,8 @@ static void shoot(const ph_scene *s, ph_vec3 org, ph_vec3 target, int convex, ti
         tc->bad_sign++;
     /* From inside a convex mesh the first hit is an exit; elsewhere an exit
      * and an entry may tie at a vertex where the ray grazes the surface. */
-    if ((convex && first.winding >= 0) || first.face_id != all[0].face_id || first.t != all[0].t) {
-        if (getenv("DBG")) fprintf(stderr, "first: w %d f %u t %.9g | all0 w %d f %u t %.9g n %zu\n", first.winding, first.face_id, first.t, all[0].winding, all[0].face_id, all[0].t, n);
+    if ((convex && first.winding >= 0) || first.face_id != all[0].face_id || first.t != all[0].t)
         tc->bad_first++;
-    }
 }
 
 static void check_closed(const char *name, const tm_mesh *m, const ph_vec3 *orgs, int norgs,
