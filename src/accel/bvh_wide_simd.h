@@ -104,6 +104,12 @@ SIMD_INLINE unsigned simd_block(const ph_tri_block *b, int kx, int ky, int kz, _
     return hits;
 }
 
+/* Row of a node at byte offset off. */
+SIMD_INLINE __m256 row_at(const ph_wide_node *wn, size_t off)
+{
+    return _mm256_load_ps((const float *)(const void *)((const char *)wn->b + off));
+}
+
 /* The kernel; `any` and `count` are constants at each call site. */
 SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br,
                             ph_fill_rule rule, const int any, ph_bvh_hit *hit, ph_trace_stats *stats,
@@ -120,18 +126,16 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
     ph_bvh_hit best;
     best.t = 0.0f;
     best.ref = 0;
-    float tn0;
-    if (!ph__bvh_slab_root(bvh, br, cull_tmin, cull_tmax, &tn0))
-        goto done;
+    /* No separate test of the root's box: the root node's 8-box test culls
+     * a missing ray as quickly. */
     {
         __m256 org[3], invn[3], invf[3];
-        int rn[3], rf[3];
+        size_t rn[3]; /* byte offsets of the entry rows in a node; exit rows are ^ 32 */
         for (int a = 0; a < 3; a++) {
             org[a] = _mm256_set1_ps(br->org[a]);
             invn[a] = _mm256_set1_ps(br->inv_near[a]);
             invf[a] = _mm256_set1_ps(br->inv_far[a]);
-            rn[a] = br->near_row[a];
-            rf[a] = rn[a] ^ 1;
+            rn[a] = (size_t)br->near_row[a] * sizeof(float[PH_WIDE]);
         }
         const int kx = rs.kx, ky = rs.ky, kz = rs.kz;
         const __m128 ox = _mm_set1_ps(rs.org[kx]), oy = _mm_set1_ps(rs.org[ky]), oz = _mm_set1_ps(rs.org[kz]);
@@ -153,12 +157,12 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                     visited++;
                     boxes += wn->n;
                 }
-                const __m256 tx0 = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(wn->b[rn[0]]), org[0]), invn[0]);
-                const __m256 ty0 = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(wn->b[rn[1]]), org[1]), invn[1]);
-                const __m256 tz0 = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(wn->b[rn[2]]), org[2]), invn[2]);
-                const __m256 tx1 = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(wn->b[rf[0]]), org[0]), invf[0]);
-                const __m256 ty1 = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(wn->b[rf[1]]), org[1]), invf[1]);
-                const __m256 tz1 = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(wn->b[rf[2]]), org[2]), invf[2]);
+                const __m256 tx0 = _mm256_mul_ps(_mm256_sub_ps(row_at(wn, rn[0]), org[0]), invn[0]);
+                const __m256 ty0 = _mm256_mul_ps(_mm256_sub_ps(row_at(wn, rn[1]), org[1]), invn[1]);
+                const __m256 tz0 = _mm256_mul_ps(_mm256_sub_ps(row_at(wn, rn[2]), org[2]), invn[2]);
+                const __m256 tx1 = _mm256_mul_ps(_mm256_sub_ps(row_at(wn, rn[0] ^ sizeof(float[PH_WIDE])), org[0]), invf[0]);
+                const __m256 ty1 = _mm256_mul_ps(_mm256_sub_ps(row_at(wn, rn[1] ^ sizeof(float[PH_WIDE])), org[1]), invf[1]);
+                const __m256 tz1 = _mm256_mul_ps(_mm256_sub_ps(row_at(wn, rn[2] ^ sizeof(float[PH_WIDE])), org[2]), invf[2]);
                 /* max/min return their second operand on NaN (0 * inf on a
                  * slab boundary of a ray parallel to it): that term is ignored. */
                 const __m256 tn = _mm256_max_ps(tx0, _mm256_max_ps(ty0, _mm256_max_ps(tz0, vtmin)));
