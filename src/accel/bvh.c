@@ -149,6 +149,40 @@ static inline void bounds_union(bvh_bounds *b, const bvh_bounds *o)
 }
 #endif
 
+/* The box rows only (lo, hi): what binning and the sweeps need; children's
+ * centroid bounds come from the partition. */
+static inline void box_add(bvh_bounds *b, const float *pb)
+{
+#if defined(__SSE2__)
+    _mm_store_ps(b->lo, _mm_min_ps(_mm_loadu_ps(pb), _mm_load_ps(b->lo)));
+    _mm_store_ps(b->hi, _mm_max_ps(_mm_loadu_ps(pb + 4), _mm_load_ps(b->hi)));
+#else
+    for (int a = 0; a < 4; a++) {
+        b->lo[a] = pb[a] < b->lo[a] ? pb[a] : b->lo[a];
+        b->hi[a] = pb[4 + a] > b->hi[a] ? pb[4 + a] : b->hi[a];
+    }
+#endif
+}
+
+static inline void point_add(bvh_bounds *b, const float *p)
+{
+#if defined(__SSE2__)
+    const __m128 v = _mm_loadu_ps(p);
+    _mm_store_ps(b->lo, _mm_min_ps(v, _mm_load_ps(b->lo)));
+    _mm_store_ps(b->hi, _mm_max_ps(v, _mm_load_ps(b->hi)));
+#else
+    for (int a = 0; a < 4; a++) {
+        b->lo[a] = p[a] < b->lo[a] ? p[a] : b->lo[a];
+        b->hi[a] = p[a] > b->hi[a] ? p[a] : b->hi[a];
+    }
+#endif
+}
+
+static inline void box_union(bvh_bounds *b, const bvh_bounds *o)
+{
+    box_add(b, o->lo);
+}
+
 static bvh_bounds bounds_of(const build_ctx *c, uint32_t begin, uint32_t end)
 {
     bvh_bounds b;
@@ -234,7 +268,7 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bv
             _mm_store_si128((__m128i *)(void *)b3, bi);
             for (int a = 0; a < 3; a++) {
                 bvh_bin *bn = &bins[a][b3[a]];
-                bounds_add(&bn->b, pb, pc);
+                box_add(&bn->b, pb);
                 bn->count++;
             }
         }
@@ -247,7 +281,7 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bv
             if (!use[a])
                 continue;
             bvh_bin *bn = &bins[a][bin_of(pc[a], nb->clo[a], scale[a], k)];
-            bounds_add(&bn->b, pb, pc);
+            box_add(&bn->b, pb);
             bn->count++;
         }
     }
@@ -264,21 +298,31 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bv
         bvh_bounds acc;
         bounds_empty(&acc);
         uint32_t n = 0;
+        /* An empty bin changes neither the box nor the count, so its cost is
+         * its neighbour's (small nodes leave most bins empty). */
+        double cost_here = 0.0;
         for (int b = k - 1; b > 0; b--) {
-            bounds_union(&acc, &bins[a][b].b);
-            n += bins[a][b].count;
+            if (bins[a][b].count) {
+                box_union(&acc, &bins[a][b].b);
+                n += bins[a][b].count;
+                cost_here = box_half_area(acc.lo, acc.hi) * leaf_blocks(n);
+            }
             right_b[b] = acc;
-            right_cost[b] = n ? box_half_area(acc.lo, acc.hi) * leaf_blocks(n) : 0.0;
+            right_cost[b] = cost_here;
             right_count[b] = n;
         }
         bounds_empty(&acc);
         n = 0;
+        double left_cost = 0.0;
         for (int b = 0; b < k - 1; b++) {
-            bounds_union(&acc, &bins[a][b].b);
-            n += bins[a][b].count;
+            if (bins[a][b].count) {
+                box_union(&acc, &bins[a][b].b);
+                n += bins[a][b].count;
+                left_cost = box_half_area(acc.lo, acc.hi) * leaf_blocks(n);
+            }
             if (n == 0 || right_count[b + 1] == 0)
                 continue;
-            const double cost = box_half_area(acc.lo, acc.hi) * leaf_blocks(n) + right_cost[b + 1];
+            const double cost = left_cost + right_cost[b + 1];
             if (cost < best) {
                 best = cost;
                 *axis_out = a;
@@ -327,12 +371,17 @@ static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32
         const float ext = nb.chi[axis] - nb.clo[axis];
         const float scale = (float)c->bins / ext;
         uint32_t i = begin, j = end;
+        bvh_bounds lc, rc; /* the sides' centroid bounds (their clo, chi rows) */
+        bounds_empty(&lc);
+        bounds_empty(&rc);
         while (i < j) {
             float *ri = c->rec + PH_BVH_REC * (size_t)i;
             if (bin_of(ri[8 + axis], nb.clo[axis], scale, c->bins) <= bin) {
+                point_add(&lc, ri + 8);
                 i++;
             } else {
                 j--;
+                point_add(&rc, ri + 8);
                 float *rj = c->rec + PH_BVH_REC * (size_t)j, tmp_rec[PH_BVH_REC];
                 memcpy(tmp_rec, ri, sizeof tmp_rec);
                 memcpy(ri, rj, sizeof tmp_rec);
@@ -343,6 +392,10 @@ static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32
             }
         }
         mid = i;
+        memcpy(lb.clo, lc.lo, sizeof lb.clo);
+        memcpy(lb.chi, lc.hi, sizeof lb.chi);
+        memcpy(rb.clo, rc.lo, sizeof rb.clo);
+        memcpy(rb.chi, rc.hi, sizeof rb.chi);
     } else {
         /* All centroids coincide (or the tree is pathologically deep): a leaf
          * if small enough, else halve the range, which bounds the depth. */
