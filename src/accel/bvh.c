@@ -607,7 +607,11 @@ void ph__bvh_ray_setup(const ph_ray *ray, ph_bvh_ray *br)
     br->org[0] = ray->org.x;
     br->org[1] = ray->org.y;
     br->org[2] = ray->org.z;
-    const float dmax = fmaxf(fabsf(d[0]), fmaxf(fabsf(d[1]), fabsf(d[2])));
+    /* The callers pass finite directions, so plain comparisons (inlined, where
+     * fmaxf is a library call) give fmaxf's value. */
+    const float ax = fabsf(d[0]), ay = fabsf(d[1]), az = fabsf(d[2]);
+    const float axy = ax > ay ? ax : ay;
+    const float dmax = axy > az ? axy : az;
     for (int a = 0; a < 3; a++) {
         br->inv[a] = 1.0f / d[a]; /* +-0 gives +-inf, which the slab test expects */
         /* A ray parallel to a slab projects that axis exactly up to the one
