@@ -1,5 +1,6 @@
 /*
- * bvh.c - a binary bounding volume hierarchy over polygon faces.
+ * bvh.c - the binary bounding volume hierarchy over polygon faces that the
+ * wide tree (bvh_wide.c) is collapsed from, and the queries' entry points.
  *
  * Build: the binned surface area heuristic of Wald, "On fast Construction of
  * SAH-based Bounding Volume Hierarchies" (IEEE Symposium on Interactive Ray
@@ -10,10 +11,14 @@
  * model). Subtrees are built in parallel with OpenMP tasks. Node slots are
  * assigned deterministically (a subtree of m primitives owns 2m - 2 slots for
  * its descendants), so the tree is the same for any number of threads; a final
- * pass compacts it in depth-first order.
+ * pass compacts it in depth-first order. Each primitive's build record (box and
+ * centroid, 48 bytes) is partitioned together with the index permutation, so
+ * a node's binning reads one contiguous run; the bins hold their boxes and the
+ * partition gathers the children's centroid bounds, so no node needs a pass
+ * of its own over its primitives to find its bounds.
  *
- * Traversal: iterative with an explicit stack, near child first for the closest
- * hit, early exit for any hit. The ray-box slab test is made conservative as in
+ * Traversal (bvh_wide.c, bvh_wide_simd.h) runs on the wide tree. The ray-box
+ * slab test is made conservative as in
  * Ize, "Robust BVH Ray Traversal" (JCGT 2(2), 2013): the exit distance is
  * scaled by 1 + 2 gamma(3), which bounds the rounding of the slab arithmetic,
  * so a box never culls a ray that really meets it. The leaf test decides on

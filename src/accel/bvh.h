@@ -1,20 +1,21 @@
 /*
- * accel/bvh.h - the binary BVH over polygon primitives: build (binned SAH) and
- * the scalar reference traversals. Internal; the public face is scene.h.
+ * accel/bvh.h - the BVH over polygon primitives: the binary binned-SAH build,
+ * its collapse into an 8-wide tree, the scalar reference traversal and the
+ * SIMD kernels. Internal; the public face is scene.h.
  *
- * Layout, chosen with a later wide-BVH / SIMD pass in mind:
- *   - nodes are 32 bytes, two per cache line; the two children of an inner
- *     node are adjacent (left at `first`, right at `first + 1`), so a 4- or
- *     8-wide node can be made by collapsing levels without chasing pointers;
- *   - primitives are stored in leaf order: a leaf is a contiguous range of
- *     `prims`, and each primitive's vertex positions are copied, in corner
- *     order, into one contiguous vertex stream `verts`. A leaf therefore reads
- *     one run of memory; triangles are 9 consecutive floats, ready to be
- *     transposed into SIMD lanes. Copies are bit-identical to the mesh's
- *     positions, so faces sharing a vertex still project it identically and the
- *     ray-space test stays watertight.
- *   - each primitive's record holds its ids and unit normal together, so the
- *     final hit reads one cache line.
+ * Layout:
+ *   - the binary tree's nodes are 32 bytes, the two children of an inner node
+ *     adjacent, so the wide tree is made by collapsing levels; the binary
+ *     nodes are freed once it exists;
+ *   - wide nodes are 256 bytes on cache lines: the 8 children's boxes as six
+ *     rows of 8 floats, then 8 child references;
+ *   - a leaf of triangles is a run of blocks of 4 transposed triangles that
+ *     also hold their lanes' (mesh, face) ids: the only copy of those
+ *     triangles. Other leaves (quads, n-gons, or mixed) keep a 32-byte record
+ *     per primitive (ids, normal, degree) and their corners copied, in order,
+ *     into the vertex stream `verts`. Copies are bit-identical to the mesh's
+ *     positions, so faces sharing a vertex still project it identically and
+ *     the ray-space test stays watertight.
  */
 #ifndef PH_ACCEL_BVH_H
 #define PH_ACCEL_BVH_H

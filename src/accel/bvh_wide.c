@@ -9,13 +9,14 @@
  * its own two children until it has PH_WIDE children or only leaves. The
  * children's boxes are the binary nodes' padded boxes, so every slab test of
  * the wide tree is the conservative test of bvh.c, lane by lane. Leaves are
- * the binary leaves, unchanged; a leaf of triangles also gets its triangles
- * transposed into blocks of PH_WIDE_LANES for the SIMD kernels, whose lane
- * test is only a filter: a lane that may be inside is confirmed by the shared
- * scalar kernel, so every answer is the scalar kernel's, bit for bit.
+ * the binary leaves, unchanged; a leaf of triangles has its triangles
+ * transposed into blocks of PH_WIDE_LANES (see bvh_wide_simd.h for the
+ * kernels' lane test, bit-identical to the shared scalar kernel).
  *
- * Closest hit visits children nearest first (a sort of the hit lanes by entry
- * distance, pushed far to near); any hit stops at the first confirmed hit.
+ * The scalar reference tests one child box and one primitive at a time with
+ * the shared kernels; closest hit visits children nearest first, any hit stops
+ * at the first hit. The visitor (every hit, for crossing counts and all-hit
+ * lists) walks the same tree without order or culling against a best hit.
  * Kernels are chosen once per scene, at build, from the CPU's features
  * (__builtin_cpu_supports), the scalar one when PH_FORCE_SCALAR=1 is in the
  * environment or the library was configured with PH_FORCE_SCALAR.

@@ -382,10 +382,17 @@ void ph_scene_intersect_batch(const ph_scene *scene, const ph_ray *rays, size_t 
     }
     const int threads = ph__scene_batch_threads(scene, thread_count);
     const ptrdiff_t n = (ptrdiff_t)count;
-    (void)threads;
+    /* A parallel region costs about a microsecond even when its if() clause
+     * keeps it on one thread: small batches (a renderer's packet of camera
+     * rays) skip it. */
+    if (n < PH_BATCH_MIN_PARALLEL || threads <= 1) {
+        for (ptrdiff_t i = 0; i < n; i++)
+            ph_scene_intersect(scene, &rays[i], &hits[i]);
+        return;
+    }
 #if defined(PH_HAVE_OPENMP)
 #  pragma omp parallel for schedule(static, PH_BATCH_CHUNK) num_threads(threads) \
-      if(n >= PH_BATCH_MIN_PARALLEL && threads > 1) default(none) shared(scene, rays, hits, n)
+      default(none) shared(scene, rays, hits, n)
 #endif
     for (ptrdiff_t i = 0; i < n; i++)
         ph_scene_intersect(scene, &rays[i], &hits[i]);
@@ -402,10 +409,14 @@ void ph_scene_occluded_batch(const ph_scene *scene, const ph_ray *rays, size_t c
     }
     const int threads = ph__scene_batch_threads(scene, thread_count);
     const ptrdiff_t n = (ptrdiff_t)count;
-    (void)threads;
+    if (n < PH_BATCH_MIN_PARALLEL || threads <= 1) {
+        for (ptrdiff_t i = 0; i < n; i++)
+            occluded[i] = ph_scene_occluded(scene, &rays[i]) ? 1u : 0u;
+        return;
+    }
 #if defined(PH_HAVE_OPENMP)
 #  pragma omp parallel for schedule(static, PH_BATCH_CHUNK) num_threads(threads) \
-      if(n >= PH_BATCH_MIN_PARALLEL && threads > 1) default(none) shared(scene, rays, occluded, n)
+      default(none) shared(scene, rays, occluded, n)
 #endif
     for (ptrdiff_t i = 0; i < n; i++)
         occluded[i] = ph_scene_occluded(scene, &rays[i]) ? 1u : 0u;
