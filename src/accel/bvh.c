@@ -225,34 +225,13 @@ static inline int bin_of(float c, float lo, float scale, int k)
     return b < k ? b : k - 1;
 }
 
-/* The cheapest binned SAH plane: axis and last bin of the left side, and the
- * bounds of both sides (the bins hold them, so the children need no pass of
- * their own over their primitives). Returns false when no plane separates
- * the centroids. *cost is sum(area * count). One pass over the primitives
- * fills the bins of all axes. */
-static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bvh_bounds *nb,
-                      int *axis_out, int *bin_out, double *cost_out, bvh_bounds *left, bvh_bounds *right)
+typedef bvh_bin bvh_bin_set[3][PH_BVH_BINS_MAX];
+
+/* Bins primitives [begin, end) into `bins` (already emptied). */
+static void bin_range(const build_ctx *c, uint32_t begin, uint32_t end, const bvh_bounds *nb,
+                      const float scale[3], const bool use[3], bvh_bin_set bins)
 {
     const int k = c->bins;
-    bvh_bin bins[3][PH_BVH_BINS_MAX];
-    float scale[3];
-    bool use[3];
-    int widest = 0;
-    for (int a = 0; a < 3; a++) {
-        const float ext = nb->chi[a] - nb->clo[a];
-        use[a] = ext > 0.0f && isfinite(ext);
-        scale[a] = use[a] ? (float)k / ext : 0.0f;
-        if (ext > nb->chi[widest] - nb->clo[widest])
-            widest = a;
-    }
-    if (!c->all_axes)
-        for (int a = 0; a < 3; a++)
-            use[a] = use[a] && a == widest;
-    for (int a = 0; a < 3; a++)
-        for (int b = 0; b < k; b++) {
-            bounds_empty(&bins[a][b].b);
-            bins[a][b].count = 0;
-        }
 #if defined(__SSE2__)
     if (use[0] && use[1] && use[2]) {
         /* The three bin indices at once: the operations of bin_of, lane by
@@ -277,7 +256,8 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bv
                 bn->count++;
             }
         }
-    } else
+        return;
+    }
 #endif
     for (uint32_t i = begin; i < end; i++) {
         const float *pb = c->rec + PH_BVH_REC * (size_t)i;
@@ -290,6 +270,68 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bv
             bn->count++;
         }
     }
+}
+
+static void bins_empty(bvh_bin_set bins, int k)
+{
+    for (int a = 0; a < 3; a++)
+        for (int b = 0; b < k; b++) {
+            bounds_empty(&bins[a][b].b);
+            bins[a][b].count = 0;
+        }
+}
+
+/* The cheapest binned SAH plane: axis and last bin of the left side, and the
+ * boxes of both sides (their centroid bounds come from the partition).
+ * Returns false when no plane separates the centroids. *cost is sum(area *
+ * count). One pass over the primitives fills the bins of all axes; near the
+ * root, where a node holds most of the primitives, the pass is split over
+ * PH_BVH_PAR_BIN_TASKS tasks whose bins are merged after (unions and sums do
+ * not depend on the order, so the bins are the same). */
+static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bvh_bounds *nb,
+                      int *axis_out, int *bin_out, double *cost_out, bvh_bounds *left, bvh_bounds *right)
+{
+    const int k = c->bins;
+    bvh_bin bins[3][PH_BVH_BINS_MAX];
+    float scale[3];
+    bool use[3];
+    int widest = 0;
+    for (int a = 0; a < 3; a++) {
+        const float ext = nb->chi[a] - nb->clo[a];
+        use[a] = ext > 0.0f && isfinite(ext);
+        scale[a] = use[a] ? (float)k / ext : 0.0f;
+        if (ext > nb->chi[widest] - nb->clo[widest])
+            widest = a;
+    }
+    if (!c->all_axes)
+        for (int a = 0; a < 3; a++)
+            use[a] = use[a] && a == widest;
+    bins_empty(bins, k);
+#if defined(PH_HAVE_OPENMP)
+    if (end - begin >= PH_BVH_PAR_BIN_MIN && omp_in_parallel() && omp_get_num_threads() > 1) {
+        bvh_bin_set part[PH_BVH_PAR_BIN_TASKS];
+        const uint32_t n = end - begin, step = (n + PH_BVH_PAR_BIN_TASKS - 1) / PH_BVH_PAR_BIN_TASKS;
+        for (int t = 0; t < PH_BVH_PAR_BIN_TASKS; t++) {
+            const uint32_t b0 = begin + (uint32_t)t * step;
+            const uint32_t b1 = b0 + step < end ? b0 + step : end;
+            bvh_bin (*pt)[PH_BVH_BINS_MAX] = part[t];
+            PH_OMP(omp task default(none) firstprivate(c, b0, b1, nb, pt, k) shared(scale, use))
+            {
+                bins_empty(pt, k);
+                if (b0 < b1)
+                    bin_range(c, b0, b1, nb, scale, use, pt);
+            }
+        }
+        PH_OMP(omp taskwait)
+        for (int t = 0; t < PH_BVH_PAR_BIN_TASKS; t++)
+            for (int a = 0; a < 3; a++)
+                for (int b = 0; b < k; b++) {
+                    box_union(&bins[a][b].b, &part[t][a][b].b);
+                    bins[a][b].count += part[t][a][b].count;
+                }
+    } else
+#endif
+        bin_range(c, begin, end, nb, scale, use, bins);
     bool found = false;
     double best = INFINITY;
     for (int a = 0; a < 3; a++) {

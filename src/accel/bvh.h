@@ -37,6 +37,8 @@
 #define PH_BVH_SAH_DEPTH_LIMIT 64    /* deeper than this, split at the object median */
 #define PH_BVH_STACK_SIZE 128        /* > SAH depth limit + log2(2^32) median levels */
 #define PH_BVH_TASK_MIN_PRIMS 4096   /* smaller subtrees are built by one task */
+#define PH_BVH_PAR_BIN_MIN 65536     /* larger nodes bin their primitives in parallel tasks */
+#define PH_BVH_PAR_BIN_TASKS 8       /* ... this many, over equal ranges */
 #define PH_BVH_BOX_PAD_REL 0x1p-20f  /* node boxes grow by this times their largest |coordinate| */
 #define PH_BVH_PROJ_SLACK 0x1p-20f   /* leaf projection error bound, relative to |p - org| */
 #define PH_BVH_CULL_SLACK 0x1p-16f   /* boxes are culled only beyond t (1 + this) of the best hit */
