@@ -255,10 +255,45 @@ static void test_soup(void)
     tm_free(&m);
 }
 
+/* A mesh large enough for the parallel binning of the top levels builds the
+ * same tree, byte for byte, on 1, 2 and 3 threads. */
+static void test_parallel_build_same_tree(void)
+{
+    tm_mesh m;
+    tm_octa_sphere(&m, 96); /* 73,728 triangles: above PH_BVH_PAR_BIN_MIN */
+    CHECK(m.nf >= PH_BVH_PAR_BIN_MIN);
+    ph_bvh_source *src = calloc(m.nf, sizeof *src);
+    for (size_t f = 0; f < m.nf; f++) {
+        src[f].pos = m.pos;
+        src[f].idx = m.idx + m.off[f];
+        src[f].degree = m.off[f + 1] - m.off[f];
+        src[f].face_id = (uint32_t)f;
+        src[f].ng[2] = 1.0f;
+    }
+    ph_bvh ref;
+    ph_bvh_params p1 = { PH_BUILD_QUALITY_DEFAULT, 1 };
+    CHECK_EQ_INT(ph__bvh_build(&ref, src, m.nf, &p1, NULL, NULL), PH_OK);
+    for (int t = 2; t <= 3; t++) {
+        ph_bvh b;
+        ph_bvh_params pt = { PH_BUILD_QUALITY_DEFAULT, t };
+        CHECK_EQ_INT(ph__bvh_build(&b, src, m.nf, &pt, NULL, NULL), PH_OK);
+        CHECK(b.wide_count == ref.wide_count && b.block_count == ref.block_count);
+        CHECK(b.wide_count == ref.wide_count &&
+              memcmp(b.wide, ref.wide, ref.wide_count * sizeof *ref.wide) == 0);
+        CHECK(b.block_count == ref.block_count &&
+              memcmp(b.blocks, ref.blocks, ref.block_count * sizeof *ref.blocks) == 0);
+        ph__bvh_free(&b, NULL);
+    }
+    ph__bvh_free(&ref, NULL);
+    free(src);
+    tm_free(&m);
+}
+
 int main(void)
 {
     RUN(test_triangles);
     RUN(test_polygons);
     RUN(test_soup);
+    RUN(test_parallel_build_same_tree);
     return test_report();
 }
