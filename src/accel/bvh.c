@@ -124,13 +124,6 @@ static inline void bounds_add(bvh_bounds *b, const float *pb, const float *pc)
     _mm_store_ps(b->chi, _mm_max_ps(c, _mm_load_ps(b->chi)));
 }
 
-static inline void bounds_union(bvh_bounds *b, const bvh_bounds *o)
-{
-    _mm_store_ps(b->lo, _mm_min_ps(_mm_load_ps(o->lo), _mm_load_ps(b->lo)));
-    _mm_store_ps(b->hi, _mm_max_ps(_mm_load_ps(o->hi), _mm_load_ps(b->hi)));
-    _mm_store_ps(b->clo, _mm_min_ps(_mm_load_ps(o->clo), _mm_load_ps(b->clo)));
-    _mm_store_ps(b->chi, _mm_max_ps(_mm_load_ps(o->chi), _mm_load_ps(b->chi)));
-}
 #else
 /* Grows b by one primitive (box pb, centroid pc). */
 static inline void bounds_add(bvh_bounds *b, const float *pb, const float *pc)
@@ -143,15 +136,6 @@ static inline void bounds_add(bvh_bounds *b, const float *pb, const float *pc)
     }
 }
 
-static inline void bounds_union(bvh_bounds *b, const bvh_bounds *o)
-{
-    for (int a = 0; a < 4; a++) {
-        b->lo[a] = o->lo[a] < b->lo[a] ? o->lo[a] : b->lo[a];
-        b->hi[a] = o->hi[a] > b->hi[a] ? o->hi[a] : b->hi[a];
-        b->clo[a] = o->clo[a] < b->clo[a] ? o->clo[a] : b->clo[a];
-        b->chi[a] = o->chi[a] > b->chi[a] ? o->chi[a] : b->chi[a];
-    }
-}
 #endif
 
 /* The box rows only (lo, hi): what binning and the sweeps need; children's
