@@ -21,7 +21,8 @@
  * with vcompress instead of a bit loop. Popped entries farther than the
  * current best hit are skipped.
  *
- * Triangles: the 4 lanes of a block are projected exactly as ph__rs_project
+ * Triangles: the 4 lanes of a block (or the 8 lanes of a leaf's two blocks,
+ * in one 256-bit register) are projected exactly as ph__rs_project
  * and their edge functions evaluated exactly as ph__rs_edge. A lane whose
  * three edge functions are non-zero has exact signs (rounding is monotonic):
  * all of one sign means the origin is strictly inside, where the crossing
@@ -100,6 +101,66 @@ SIMD_INLINE unsigned simd_block(const ph_tri_block *b, int kx, int ky, int kz, _
         _mm_storeu_ps(u, _mm_mul_ps(eb, inv));
         _mm_storeu_ps(v, _mm_mul_ps(ec, inv));
         *pos_out = (unsigned)_mm_movemask_ps(pos);
+    }
+    return hits;
+}
+
+/* Two consecutive blocks (a leaf of 5 to 8 triangles) in the 8 lanes of one
+ * 256-bit register: lanes 0-3 are the first block's, 4-7 the second's. The
+ * same operations as simd_block, lane by lane. */
+SIMD_INLINE __m256 load2(const ph_tri_block *b, int c, int k)
+{
+    return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(b[0].v[c][k])), _mm_loadu_ps(b[1].v[c][k]), 1);
+}
+
+SIMD_INLINE unsigned simd_block2(const ph_tri_block *b, int kx, int ky, int kz, __m256 ox, __m256 oy, __m256 oz,
+                                 __m256 sx, __m256 sy, __m256 sz, __m256 tmin, __m256 tmax, unsigned *unsure,
+                                 unsigned *pos_out, float t[8], float u[8], float v[8])
+{
+    __m256 px[3], py[3], az[3];
+    for (int c = 0; c < 3; c++) {
+        az[c] = _mm256_sub_ps(load2(b, c, kz), oz);
+        const __m256 ax = _mm256_sub_ps(load2(b, c, kx), ox);
+        const __m256 ay = _mm256_sub_ps(load2(b, c, ky), oy);
+        px[c] = _mm256_sub_ps(ax, _mm256_mul_ps(sx, az[c]));
+        py[c] = _mm256_sub_ps(ay, _mm256_mul_ps(sy, az[c]));
+    }
+    const __m256 zero = _mm256_setzero_ps();
+    const __m256 ea = _mm256_sub_ps(_mm256_mul_ps(px[1], py[2]), _mm256_mul_ps(py[1], px[2]));
+    const __m256 eb = _mm256_sub_ps(_mm256_mul_ps(px[2], py[0]), _mm256_mul_ps(py[2], px[0]));
+    const __m256 ec = _mm256_sub_ps(_mm256_mul_ps(px[0], py[1]), _mm256_mul_ps(py[0], px[1]));
+    const __m256 pos = _mm256_and_ps(
+        _mm256_and_ps(_mm256_cmp_ps(ea, zero, _CMP_GT_OQ), _mm256_cmp_ps(eb, zero, _CMP_GT_OQ)),
+        _mm256_cmp_ps(ec, zero, _CMP_GT_OQ));
+    const __m256 neg = _mm256_and_ps(
+        _mm256_and_ps(_mm256_cmp_ps(ea, zero, _CMP_LT_OQ), _mm256_cmp_ps(eb, zero, _CMP_LT_OQ)),
+        _mm256_cmp_ps(ec, zero, _CMP_LT_OQ));
+    const __m256 zer = _mm256_or_ps(
+        _mm256_or_ps(_mm256_cmp_ps(ea, zero, _CMP_EQ_UQ), _mm256_cmp_ps(eb, zero, _CMP_EQ_UQ)),
+        _mm256_cmp_ps(ec, zero, _CMP_EQ_UQ));
+    const unsigned m_in = (unsigned)_mm256_movemask_ps(_mm256_or_ps(pos, neg));
+    *unsure = (unsigned)_mm256_movemask_ps(zer);
+    if (!m_in)
+        return 0;
+    const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
+    const __m256 det = _mm256_add_ps(_mm256_add_ps(ea, eb), ec);
+    const __m256 fast = _mm256_and_ps(
+        _mm256_cmp_ps(_mm256_and_ps(det, abs_mask), _mm256_set1_ps(INFINITY), _CMP_LT_OQ),
+        _mm256_cmp_ps(det, zero, _CMP_NEQ_UQ));
+    const unsigned m_fast = (unsigned)_mm256_movemask_ps(fast);
+    *unsure |= m_in & ~m_fast;
+    const __m256 inv = _mm256_div_ps(_mm256_set1_ps(1.0f), det);
+    const __m256 tt = _mm256_mul_ps(
+        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(ea, _mm256_mul_ps(sz, az[0])), _mm256_mul_ps(eb, _mm256_mul_ps(sz, az[1]))),
+                      _mm256_mul_ps(ec, _mm256_mul_ps(sz, az[2]))),
+        inv);
+    const __m256 in_range = _mm256_and_ps(_mm256_cmp_ps(tt, tmin, _CMP_GE_OQ), _mm256_cmp_ps(tt, tmax, _CMP_LE_OQ));
+    const unsigned hits = m_in & m_fast & (unsigned)_mm256_movemask_ps(in_range);
+    if (hits) {
+        _mm256_storeu_ps(t, tt);
+        _mm256_storeu_ps(u, _mm256_mul_ps(eb, inv));
+        _mm256_storeu_ps(v, _mm256_mul_ps(ec, inv));
+        *pos_out = (unsigned)_mm256_movemask_ps(pos);
     }
     return hits;
 }
@@ -241,44 +302,49 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                     goto pop;
                 }
                 const ph_tri_block *blk = &bvh->blocks[index];
-                for (uint32_t i = 0; i < n; i += PH_WIDE_LANES, blk++) {
-                    const uint32_t lanes = n - i < PH_WIDE_LANES ? n - i : PH_WIDE_LANES;
-                    const unsigned valid = (1u << lanes) - 1u;
-                    unsigned unsure, pos = 0;
-                    float lt[4], lu[4], lv[4];
-                    unsigned hm = simd_block(blk, kx, ky, kz, ox, oy, oz, sx, sy, sz, ttmin, ttmax, &unsure,
-                                             &pos, lt, lu, lv);
-                    hm &= valid;
-                    unsure &= valid;
-                    unsigned m = hm | unsure;
-                    while (m) {
-                        const uint32_t l = (uint32_t)__builtin_ctz(m);
-                        m &= m - 1;
-                        ph_bvh_hit h;
-                        if (hm >> l & 1u) {
-                            h.t = lt[l];
-                            h.u = lu[l];
-                            h.v = lv[l];
-                            h.winding = pos >> l & 1u ? PH__RS_FRONT_SIGN : -PH__RS_FRONT_SIGN;
-                            h.mesh_id = blk->mesh_id[l];
-                            h.face_id = blk->face_id[l];
-                            h.ref = PH_BVH_HIT_LANE | (index + i / PH_WIDE_LANES) << 2 | l;
-                        } else if (!ph__bvh_lane_test(bvh, index + i / PH_WIDE_LANES, l, &rs, rule, &h)) {
-                            continue;
-                        }
-                        if (any) {
-                            best = h;
-                            found = true;
-                            goto done;
-                        }
-                        if (!found || ph__bvh_hit_before(bvh, &h, &best)) {
-                            best = h;
-                            found = true;
-                            rs.tmax = h.t;
-                            cull_tmax = h.t + fabsf(h.t) * PH_BVH_CULL_SLACK;
-                            vtmax = _mm256_set1_ps(cull_tmax);
-                            ttmax = _mm_set1_ps(h.t);
-                        }
+                unsigned unsure, pos = 0, hm;
+                float lt[8], lu[8], lv[8];
+                if (n > PH_WIDE_LANES) {
+                    /* Lanes l < 4 are the first block's, l >= 4 the second's. */
+                    hm = simd_block2(blk, kx, ky, kz, _mm256_set1_ps(rs.org[kx]), _mm256_set1_ps(rs.org[ky]),
+                                     _mm256_set1_ps(rs.org[kz]), _mm256_set1_ps(rs.sx), _mm256_set1_ps(rs.sy),
+                                     _mm256_set1_ps(rs.sz), _mm256_set1_ps(rs.tmin), _mm256_set1_ps(rs.tmax),
+                                     &unsure, &pos, lt, lu, lv);
+                } else {
+                    hm = simd_block(blk, kx, ky, kz, ox, oy, oz, sx, sy, sz, ttmin, ttmax, &unsure, &pos, lt, lu,
+                                    lv);
+                }
+                const unsigned valid = (1u << n) - 1u;
+                hm &= valid;
+                unsigned m = hm | (unsure & valid);
+                while (m) {
+                    const uint32_t l = (uint32_t)__builtin_ctz(m);
+                    m &= m - 1;
+                    const uint32_t bi = index + l / PH_WIDE_LANES, bl = l % PH_WIDE_LANES;
+                    ph_bvh_hit h;
+                    if (hm >> l & 1u) {
+                        h.t = lt[l];
+                        h.u = lu[l];
+                        h.v = lv[l];
+                        h.winding = pos >> l & 1u ? PH__RS_FRONT_SIGN : -PH__RS_FRONT_SIGN;
+                        h.mesh_id = bvh->blocks[bi].mesh_id[bl];
+                        h.face_id = bvh->blocks[bi].face_id[bl];
+                        h.ref = PH_BVH_HIT_LANE | bi << 2 | bl;
+                    } else if (!ph__bvh_lane_test(bvh, bi, bl, &rs, rule, &h)) {
+                        continue;
+                    }
+                    if (any) {
+                        best = h;
+                        found = true;
+                        goto done;
+                    }
+                    if (!found || ph__bvh_hit_before(bvh, &h, &best)) {
+                        best = h;
+                        found = true;
+                        rs.tmax = h.t;
+                        cull_tmax = h.t + fabsf(h.t) * PH_BVH_CULL_SLACK;
+                        vtmax = _mm256_set1_ps(cull_tmax);
+                        ttmax = _mm_set1_ps(h.t);
                     }
                 }
             }
