@@ -1,5 +1,6 @@
 /*
- * bvh.c - a binary bounding volume hierarchy over polygon faces.
+ * bvh.c - the binary bounding volume hierarchy over polygon faces that the
+ * wide tree (bvh_wide.c) is collapsed from, and the queries' entry points.
  *
  * Build: the binned surface area heuristic of Wald, "On fast Construction of
  * SAH-based Bounding Volume Hierarchies" (IEEE Symposium on Interactive Ray
@@ -10,10 +11,14 @@
  * model). Subtrees are built in parallel with OpenMP tasks. Node slots are
  * assigned deterministically (a subtree of m primitives owns 2m - 2 slots for
  * its descendants), so the tree is the same for any number of threads; a final
- * pass compacts it in depth-first order.
+ * pass compacts it in depth-first order. Each primitive's build record (box and
+ * centroid, 48 bytes) is partitioned together with the index permutation, so
+ * a node's binning reads one contiguous run; the bins hold their boxes and the
+ * partition gathers the children's centroid bounds, so no node needs a pass
+ * of its own over its primitives to find its bounds.
  *
- * Traversal: iterative with an explicit stack, near child first for the closest
- * hit, early exit for any hit. The ray-box slab test is made conservative as in
+ * Traversal (bvh_wide.c, bvh_wide_simd.h) runs on the wide tree. The ray-box
+ * slab test is made conservative as in
  * Ize, "Robust BVH Ray Traversal" (JCGT 2(2), 2013): the exit distance is
  * scaled by 1 + 2 gamma(3), which bounds the rounding of the slab arithmetic,
  * so a box never culls a ray that really meets it. The leaf test decides on
@@ -32,9 +37,13 @@
 #include "accel/bvh.h"
 
 #include "core/internal.h"
+#include "geom/internal.h"
 
 #include <math.h>
 #include <string.h>
+#if defined(__SSE2__)
+#  include <emmintrin.h>
+#endif
 
 /* The traversal loops inline the leaf kernel, whose size puts it just past
  * the compiler's own inlining limits. */
@@ -54,14 +63,25 @@
 
 /* ---------------------------------------------------------------- build */
 
+/* Bounds of a set of primitives: their boxes' union and their centroids'
+ * bounds, 4 floats a row (the 4th unused) so that the loops over them become
+ * vector min/max instructions. */
+typedef struct bvh_bounds {
+    _Alignas(16) float lo[4];
+    float hi[4], clo[4], chi[4];
+} bvh_bounds;
+
 typedef struct bvh_bin {
-    float    lo[3], hi[3];
-    uint32_t count;
+    bvh_bounds b;
+    uint32_t   count;
 } bvh_bin;
 
+/* Floats of a primitive's build record: lo xyz 0, hi xyz 0, centre xyz 0. */
+#define PH_BVH_REC 12
+
 typedef struct build_ctx {
-    const float *box;   /* 6 floats per primitive: lo xyz, hi xyz */
-    const float *cent;  /* 3 floats per primitive: box centre */
+    float       *rec;   /* PH_BVH_REC floats per primitive, partitioned in place with idx, so
+                         * that every pass over a node reads one contiguous run */
     uint32_t    *idx;   /* permutation of primitives, partitioned in place */
     ph_bvh_node *nodes; /* 2n - 1 slots */
     int          bins;
@@ -82,6 +102,85 @@ static void box_grow(float lo[3], float hi[3], const float *plo, const float *ph
         lo[a] = plo[a] < lo[a] ? plo[a] : lo[a];
         hi[a] = phi[a] > hi[a] ? phi[a] : hi[a];
     }
+}
+
+static void bounds_empty(bvh_bounds *b)
+{
+    for (int a = 0; a < 4; a++) {
+        b->lo[a] = b->clo[a] = INFINITY;
+        b->hi[a] = b->chi[a] = -INFINITY;
+    }
+}
+
+#if defined(__SSE2__)
+/* _mm_min_ps(x, y) is x < y ? x : y lane by lane, the scalar loops' own
+ * expression, so both give the same bounds. */
+static inline void bounds_add(bvh_bounds *b, const float *pb, const float *pc)
+{
+    const __m128 c = _mm_loadu_ps(pc);
+    _mm_store_ps(b->lo, _mm_min_ps(_mm_loadu_ps(pb), _mm_load_ps(b->lo)));
+    _mm_store_ps(b->hi, _mm_max_ps(_mm_loadu_ps(pb + 4), _mm_load_ps(b->hi)));
+    _mm_store_ps(b->clo, _mm_min_ps(c, _mm_load_ps(b->clo)));
+    _mm_store_ps(b->chi, _mm_max_ps(c, _mm_load_ps(b->chi)));
+}
+
+#else
+/* Grows b by one primitive (box pb, centroid pc). */
+static inline void bounds_add(bvh_bounds *b, const float *pb, const float *pc)
+{
+    for (int a = 0; a < 4; a++) {
+        b->lo[a] = pb[a] < b->lo[a] ? pb[a] : b->lo[a];
+        b->hi[a] = pb[4 + a] > b->hi[a] ? pb[4 + a] : b->hi[a];
+        b->clo[a] = pc[a] < b->clo[a] ? pc[a] : b->clo[a];
+        b->chi[a] = pc[a] > b->chi[a] ? pc[a] : b->chi[a];
+    }
+}
+
+#endif
+
+/* The box rows only (lo, hi): what binning and the sweeps need; children's
+ * centroid bounds come from the partition. */
+static inline void box_add(bvh_bounds *b, const float *pb)
+{
+#if defined(__SSE2__)
+    _mm_store_ps(b->lo, _mm_min_ps(_mm_loadu_ps(pb), _mm_load_ps(b->lo)));
+    _mm_store_ps(b->hi, _mm_max_ps(_mm_loadu_ps(pb + 4), _mm_load_ps(b->hi)));
+#else
+    for (int a = 0; a < 4; a++) {
+        b->lo[a] = pb[a] < b->lo[a] ? pb[a] : b->lo[a];
+        b->hi[a] = pb[4 + a] > b->hi[a] ? pb[4 + a] : b->hi[a];
+    }
+#endif
+}
+
+static inline void point_add(bvh_bounds *b, const float *p)
+{
+#if defined(__SSE2__)
+    const __m128 v = _mm_loadu_ps(p);
+    _mm_store_ps(b->lo, _mm_min_ps(v, _mm_load_ps(b->lo)));
+    _mm_store_ps(b->hi, _mm_max_ps(v, _mm_load_ps(b->hi)));
+#else
+    for (int a = 0; a < 4; a++) {
+        b->lo[a] = p[a] < b->lo[a] ? p[a] : b->lo[a];
+        b->hi[a] = p[a] > b->hi[a] ? p[a] : b->hi[a];
+    }
+#endif
+}
+
+static inline void box_union(bvh_bounds *b, const bvh_bounds *o)
+{
+    box_add(b, o->lo);
+}
+
+static bvh_bounds bounds_of(const build_ctx *c, uint32_t begin, uint32_t end)
+{
+    bvh_bounds b;
+    bounds_empty(&b);
+    for (uint32_t i = begin; i < end; i++) {
+        const float *r = c->rec + PH_BVH_REC * (size_t)i;
+        bounds_add(&b, r, r + 8);
+    }
+    return b;
 }
 
 /* Half the surface area (the SAH needs only ratios). */
@@ -111,10 +210,71 @@ static inline int bin_of(float c, float lo, float scale, int k)
     return f > 0.0f ? (f < (float)k ? (int)f : k - 1) : 0;
 }
 
-/* The cheapest binned SAH plane: axis and last bin of the left side. Returns
- * false when no plane separates the centroids. *cost is sum(area * count). */
-static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const float clo[3],
-                      const float chi[3], int *axis_out, int *bin_out, double *cost_out)
+typedef bvh_bin bvh_bin_set[3][PH_BVH_BINS_MAX];
+
+/* Bins primitives [begin, end) into `bins` (already emptied). */
+static void bin_range(const build_ctx *c, uint32_t begin, uint32_t end, const bvh_bounds *nb,
+                      const float scale[3], const bool use[3], bvh_bin_set bins)
+{
+    const int k = c->bins;
+#if defined(__SSE2__)
+    if (use[0] && use[1] && use[2]) {
+        /* The three bin indices at once: the operations of bin_of, lane by
+         * lane (a NaN or negative f truncates to a value that max clamps to
+         * 0, as bin_of's f > 0 test does). */
+        const __m128 vlo = _mm_loadu_ps(nb->clo);
+        const __m128 vscale = _mm_setr_ps(scale[0], scale[1], scale[2], 0.0f);
+        const __m128i vk = _mm_set1_epi32(k - 1), vzero = _mm_setzero_si128();
+        for (uint32_t i = begin; i < end; i++) {
+            const float *pb = c->rec + PH_BVH_REC * (size_t)i;
+            const float *pc = pb + 8;
+            __m128i bi = _mm_cvttps_epi32(_mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(pc), vlo), vscale));
+            /* SSE2 has no 32-bit integer min/max: compare and select. */
+            bi = _mm_and_si128(bi, _mm_cmpgt_epi32(bi, vzero));
+            const __m128i over = _mm_cmpgt_epi32(bi, vk);
+            bi = _mm_or_si128(_mm_andnot_si128(over, bi), _mm_and_si128(over, vk));
+            _Alignas(16) int32_t b3[4];
+            _mm_store_si128((__m128i *)(void *)b3, bi);
+            for (int a = 0; a < 3; a++) {
+                bvh_bin *bn = &bins[a][b3[a]];
+                box_add(&bn->b, pb);
+                bn->count++;
+            }
+        }
+        return;
+    }
+#endif
+    for (uint32_t i = begin; i < end; i++) {
+        const float *pb = c->rec + PH_BVH_REC * (size_t)i;
+        const float *pc = pb + 8;
+        for (int a = 0; a < 3; a++) {
+            if (!use[a])
+                continue;
+            bvh_bin *bn = &bins[a][bin_of(pc[a], nb->clo[a], scale[a], k)];
+            box_add(&bn->b, pb);
+            bn->count++;
+        }
+    }
+}
+
+static void bins_empty(bvh_bin_set bins, int k)
+{
+    for (int a = 0; a < 3; a++)
+        for (int b = 0; b < k; b++) {
+            bounds_empty(&bins[a][b].b);
+            bins[a][b].count = 0;
+        }
+}
+
+/* The cheapest binned SAH plane: axis and last bin of the left side, and the
+ * boxes of both sides (their centroid bounds come from the partition).
+ * Returns false when no plane separates the centroids. *cost is sum(area *
+ * count). One pass over the primitives fills the bins of all axes; near the
+ * root, where a node holds most of the primitives, the pass is split over
+ * PH_BVH_PAR_BIN_TASKS tasks whose bins are merged after (unions and sums do
+ * not depend on the order, so the bins are the same). */
+static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bvh_bounds *nb,
+                      int *axis_out, int *bin_out, double *cost_out, bvh_bounds *left, bvh_bounds *right)
 {
     const int k = c->bins;
     bvh_bin bins[3][PH_BVH_BINS_MAX];
@@ -122,61 +282,85 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const fl
     bool use[3];
     int widest = 0;
     for (int a = 0; a < 3; a++) {
-        const float ext = chi[a] - clo[a];
+        const float ext = nb->chi[a] - nb->clo[a];
         use[a] = ext > 0.0f && isfinite(ext);
         scale[a] = use[a] ? (float)k / ext : 0.0f;
-        if (ext > chi[widest] - clo[widest])
+        if (ext > nb->chi[widest] - nb->clo[widest])
             widest = a;
     }
     if (!c->all_axes)
         for (int a = 0; a < 3; a++)
             use[a] = use[a] && a == widest;
-    for (int a = 0; a < 3; a++)
-        for (int b = 0; b < k; b++) {
-            box_empty(bins[a][b].lo, bins[a][b].hi);
-            bins[a][b].count = 0;
+    bins_empty(bins, k);
+#if defined(PH_HAVE_OPENMP)
+    if (end - begin >= PH_BVH_PAR_BIN_MIN && omp_in_parallel() && omp_get_num_threads() > 1) {
+        bvh_bin_set part[PH_BVH_PAR_BIN_TASKS];
+        const uint32_t n = end - begin, step = (n + PH_BVH_PAR_BIN_TASKS - 1) / PH_BVH_PAR_BIN_TASKS;
+        for (int t = 0; t < PH_BVH_PAR_BIN_TASKS; t++) {
+            const uint32_t b0 = begin + (uint32_t)t * step;
+            const uint32_t b1 = b0 + step < end ? b0 + step : end;
+            bvh_bin (*pt)[PH_BVH_BINS_MAX] = part[t];
+            PH_OMP(omp task default(none) firstprivate(c, b0, b1, nb, pt, k) shared(scale, use))
+            {
+                bins_empty(pt, k);
+                if (b0 < b1)
+                    bin_range(c, b0, b1, nb, scale, use, pt);
+            }
         }
-    for (uint32_t i = begin; i < end; i++) {
-        const uint32_t p = c->idx[i];
-        const float *pb = c->box + 6 * (size_t)p;
-        const float *pc = c->cent + 3 * (size_t)p;
-        for (int a = 0; a < 3; a++) {
-            if (!use[a])
-                continue;
-            bvh_bin *bn = &bins[a][bin_of(pc[a], clo[a], scale[a], k)];
-            box_grow(bn->lo, bn->hi, pb, pb + 3);
-            bn->count++;
-        }
-    }
+        PH_OMP(omp taskwait)
+        for (int t = 0; t < PH_BVH_PAR_BIN_TASKS; t++)
+            for (int a = 0; a < 3; a++)
+                for (int b = 0; b < k; b++) {
+                    box_union(&bins[a][b].b, &part[t][a][b].b);
+                    bins[a][b].count += part[t][a][b].count;
+                }
+    } else
+#endif
+        bin_range(c, begin, end, nb, scale, use, bins);
     bool found = false;
     double best = INFINITY;
     for (int a = 0; a < 3; a++) {
         if (!use[a])
             continue;
-        /* Suffix sweep first, storing right-side costs; then the prefix sweep. */
+        /* Suffix sweep first, storing right-side bounds and costs; then the
+         * prefix sweep. */
+        bvh_bounds right_b[PH_BVH_BINS_MAX];
         double right_cost[PH_BVH_BINS_MAX];
         uint32_t right_count[PH_BVH_BINS_MAX];
-        float lo[3], hi[3];
-        box_empty(lo, hi);
+        bvh_bounds acc;
+        bounds_empty(&acc);
         uint32_t n = 0;
+        /* An empty bin changes neither the box nor the count, so its cost is
+         * its neighbour's (small nodes leave most bins empty). */
+        double cost_here = 0.0;
         for (int b = k - 1; b > 0; b--) {
-            box_grow(lo, hi, bins[a][b].lo, bins[a][b].hi);
-            n += bins[a][b].count;
-            right_cost[b] = n ? box_half_area(lo, hi) * leaf_blocks(n) : 0.0;
+            if (bins[a][b].count) {
+                box_union(&acc, &bins[a][b].b);
+                n += bins[a][b].count;
+                cost_here = box_half_area(acc.lo, acc.hi) * leaf_blocks(n);
+            }
+            right_b[b] = acc;
+            right_cost[b] = cost_here;
             right_count[b] = n;
         }
-        box_empty(lo, hi);
+        bounds_empty(&acc);
         n = 0;
+        double left_cost = 0.0;
         for (int b = 0; b < k - 1; b++) {
-            box_grow(lo, hi, bins[a][b].lo, bins[a][b].hi);
-            n += bins[a][b].count;
+            if (bins[a][b].count) {
+                box_union(&acc, &bins[a][b].b);
+                n += bins[a][b].count;
+                left_cost = box_half_area(acc.lo, acc.hi) * leaf_blocks(n);
+            }
             if (n == 0 || right_count[b + 1] == 0)
                 continue;
-            const double cost = box_half_area(lo, hi) * leaf_blocks(n) + right_cost[b + 1];
+            const double cost = left_cost + right_cost[b + 1];
             if (cost < best) {
                 best = cost;
                 *axis_out = a;
                 *bin_out = b;
+                *left = acc;
+                *right = right_b[b + 1];
                 found = true;
             }
         }
@@ -191,22 +375,13 @@ static void make_leaf(ph_bvh_node *nd, uint32_t begin, uint32_t end)
     nd->count = end - begin;
 }
 
+/* Builds the subtree of prims idx[begin .. end), whose bounds are *nb. */
 static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32_t end,
-                       uint32_t free_base, uint32_t depth)
+                       uint32_t free_base, uint32_t depth, bvh_bounds nb)
 {
     ph_bvh_node *nd = &c->nodes[node];
-    float lo[3], hi[3], clo[3], chi[3];
-    box_empty(lo, hi);
-    box_empty(clo, chi);
-    for (uint32_t i = begin; i < end; i++) {
-        const uint32_t p = c->idx[i];
-        const float *pb = c->box + 6 * (size_t)p;
-        const float *pc = c->cent + 3 * (size_t)p;
-        box_grow(lo, hi, pb, pb + 3);
-        box_grow(clo, chi, pc, pc);
-    }
-    memcpy(nd->lo, lo, sizeof lo);
-    memcpy(nd->hi, hi, sizeof hi);
+    memcpy(nd->lo, nb.lo, sizeof nd->lo);
+    memcpy(nd->hi, nb.hi, sizeof nd->hi);
     const uint32_t n = end - begin;
     if (n <= PH_BVH_MIN_LEAF_SIZE) {
         make_leaf(nd, begin, end);
@@ -215,8 +390,9 @@ static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32
     uint32_t mid;
     int axis = 0, bin = 0;
     double cost = 0.0;
-    if (depth < PH_BVH_SAH_DEPTH_LIMIT && sah_split(c, begin, end, clo, chi, &axis, &bin, &cost)) {
-        const double area = box_half_area(lo, hi);
+    bvh_bounds lb, rb;
+    if (depth < PH_BVH_SAH_DEPTH_LIMIT && sah_split(c, begin, end, &nb, &axis, &bin, &cost, &lb, &rb)) {
+        const double area = box_half_area(nb.lo, nb.hi);
         const double split_cost = area > 0.0
             ? PH_BVH_TRAVERSAL_COST + PH_BVH_INTERSECT_COST * cost / area
             : INFINITY;
@@ -224,21 +400,34 @@ static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32
             make_leaf(nd, begin, end);
             return;
         }
-        const float ext = chi[axis] - clo[axis];
+        const float ext = nb.chi[axis] - nb.clo[axis];
         const float scale = (float)c->bins / ext;
         uint32_t i = begin, j = end;
+        bvh_bounds lc, rc; /* the sides' centroid bounds (their clo, chi rows) */
+        bounds_empty(&lc);
+        bounds_empty(&rc);
         while (i < j) {
-            const float *pc = c->cent + 3 * (size_t)c->idx[i];
-            if (bin_of(pc[axis], clo[axis], scale, c->bins) <= bin) {
+            float *ri = c->rec + PH_BVH_REC * (size_t)i;
+            if (bin_of(ri[8 + axis], nb.clo[axis], scale, c->bins) <= bin) {
+                point_add(&lc, ri + 8);
                 i++;
             } else {
                 j--;
+                point_add(&rc, ri + 8);
+                float *rj = c->rec + PH_BVH_REC * (size_t)j, tmp_rec[PH_BVH_REC];
+                memcpy(tmp_rec, ri, sizeof tmp_rec);
+                memcpy(ri, rj, sizeof tmp_rec);
+                memcpy(rj, tmp_rec, sizeof tmp_rec);
                 const uint32_t t = c->idx[i];
                 c->idx[i] = c->idx[j];
                 c->idx[j] = t;
             }
         }
         mid = i;
+        memcpy(lb.clo, lc.lo, sizeof lb.clo);
+        memcpy(lb.chi, lc.hi, sizeof lb.chi);
+        memcpy(rb.clo, rc.lo, sizeof rb.clo);
+        memcpy(rb.chi, rc.hi, sizeof rb.chi);
     } else {
         /* All centroids coincide (or the tree is pathologically deep): a leaf
          * if small enough, else halve the range, which bounds the depth. */
@@ -247,6 +436,8 @@ static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32
             return;
         }
         mid = begin + n / 2;
+        lb = bounds_of(c, begin, mid);
+        rb = bounds_of(c, mid, end);
     }
     const uint32_t left = free_base, right = free_base + 1;
     const uint32_t nl = mid - begin;
@@ -255,13 +446,13 @@ static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32
     /* The left subtree's descendants take 2 nl - 2 slots after the pair. */
     const uint32_t left_base = free_base + 2, right_base = free_base + 2 * nl;
     if (n >= PH_BVH_TASK_MIN_PRIMS) {
-        PH_OMP(omp task default(none) firstprivate(c, left, begin, mid, left_base, depth))
-        build_node(c, left, begin, mid, left_base, depth + 1);
-        build_node(c, right, mid, end, right_base, depth + 1);
+        PH_OMP(omp task default(none) firstprivate(c, left, begin, mid, left_base, depth, lb))
+        build_node(c, left, begin, mid, left_base, depth + 1, lb);
+        build_node(c, right, mid, end, right_base, depth + 1, rb);
         PH_OMP(omp taskwait)
     } else {
-        build_node(c, left, begin, mid, left_base, depth + 1);
-        build_node(c, right, mid, end, right_base, depth + 1);
+        build_node(c, left, begin, mid, left_base, depth + 1, lb);
+        build_node(c, right, mid, end, right_base, depth + 1, rb);
     }
 }
 
@@ -308,10 +499,10 @@ void ph__bvh_free(ph_bvh *bvh, const ph_allocator *a)
 {
     if (!bvh)
         return;
-    ph__free(a, bvh->nodes, bvh->node_count * sizeof *bvh->nodes);
-    ph__free(a, bvh->prims, bvh->prim_count * sizeof *bvh->prims);
-    ph__free(a, bvh->verts, bvh->vert_count * 3 * sizeof(float));
-    ph__free(a, bvh->normals, bvh->prim_count * 3 * sizeof(float));
+    if (bvh->nodes)
+        ph__free(a, bvh->nodes, bvh->node_count * sizeof *bvh->nodes);
+    if (bvh->prims_mem)
+        ph__free(a, bvh->prims_mem, bvh->prims_bytes);
     ph__bvh_free_wide(bvh, a);
     memset(bvh, 0, sizeof *bvh);
 }
@@ -330,13 +521,15 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
         corners += src[i].degree;
     if (corners >= UINT32_MAX)
         return ph__error_set(err, PH_ERROR_LIMIT, "%zu corners exceed the BVH limit", corners);
+    if (n > PH_WIDE_INDEX_MASK)
+        return ph__error_set(err, PH_ERROR_LIMIT, "%zu primitives exceed the wide BVH limit of %u", n,
+                             (unsigned)PH_WIDE_INDEX_MASK);
 
     const size_t tmp_nodes = 2 * n - 1;
-    float *box = ph__alloc_array(a, n, 6 * sizeof(float));
-    float *cent = ph__alloc_array(a, n, 3 * sizeof(float));
+    float *rec = ph__alloc_array(a, n, PH_BVH_REC * sizeof(float));
     uint32_t *idx = ph__alloc_array(a, n, sizeof(uint32_t));
     ph_bvh_node *tmp = ph__alloc_array(a, tmp_nodes, sizeof(ph_bvh_node));
-    if (!box || !cent || !idx || !tmp)
+    if (!rec || !idx || !tmp)
         goto oom;
 
     for (size_t i = 0; i < n; i++) {
@@ -346,16 +539,19 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
             const float *p = src[i].pos + 3 * (size_t)src[i].idx[j];
             box_grow(lo, hi, p, p);
         }
-        memcpy(box + 6 * i, lo, sizeof lo);
-        memcpy(box + 6 * i + 3, hi, sizeof hi);
+        float *r = rec + PH_BVH_REC * i;
+        memcpy(r, lo, sizeof lo);
+        r[3] = 0.0f;
+        memcpy(r + 4, hi, sizeof hi);
+        r[7] = 0.0f;
         for (int k = 0; k < 3; k++)
-            cent[3 * i + k] = 0.5f * lo[k] + 0.5f * hi[k];
+            r[8 + k] = 0.5f * lo[k] + 0.5f * hi[k];
+        r[11] = 0.0f;
         idx[i] = (uint32_t)i;
     }
 
     build_ctx ctx;
-    ctx.box = box;
-    ctx.cent = cent;
+    ctx.rec = rec;
     ctx.idx = idx;
     ctx.nodes = tmp;
     switch (params ? params->quality : PH_BUILD_QUALITY_DEFAULT) {
@@ -363,33 +559,31 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
     case PH_BUILD_QUALITY_HIGH: ctx.bins = PH_BVH_BINS_HIGH; ctx.all_axes = true; break;
     default: ctx.bins = PH_BVH_BINS_DEFAULT; ctx.all_axes = true; break;
     }
+    const bvh_bounds root = bounds_of(&ctx, 0, (uint32_t)n);
 #if defined(PH_HAVE_OPENMP)
     {
         const int threads = params && params->thread_count > 0 ? params->thread_count
                                                                : omp_get_max_threads();
         const build_ctx *cp = &ctx;
         const uint32_t count = (uint32_t)n;
-        PH_OMP(omp parallel num_threads(threads) default(none) shared(cp, count) if(count >= PH_BVH_TASK_MIN_PRIMS))
+        PH_OMP(omp parallel num_threads(threads) default(none) shared(cp, count, root) if(count >= PH_BVH_TASK_MIN_PRIMS))
         {
             PH_OMP(omp single)
-            build_node(cp, 0, 0, count, 1, 0);
+            build_node(cp, 0, 0, count, 1, 0, root);
         }
     }
 #else
-    build_node(&ctx, 0, 0, (uint32_t)n, 1, 0);
+    build_node(&ctx, 0, 0, (uint32_t)n, 1, 0, root);
 #endif
 
     size_t leaves, depth;
     double sah;
     const size_t node_count = compact(tmp, NULL, &leaves, &depth, &sah);
     out->nodes = ph__alloc_array(a, node_count, sizeof(ph_bvh_node));
-    out->prims = ph__alloc_array(a, n, sizeof(ph_bvh_prim));
-    out->verts = ph__alloc_array(a, corners, 3 * sizeof(float));
-    out->normals = ph__alloc_array(a, n, 3 * sizeof(float));
+    out->prims = ph__bvh_alloc_aligned(a, n, sizeof(ph_bvh_prim), &out->prims_mem, &out->prims_bytes);
     out->node_count = node_count;
     out->prim_count = n;
-    out->vert_count = corners;
-    if (!out->nodes || !out->prims || !out->verts || !out->normals)
+    if (!out->nodes || !out->prims)
         goto oom;
     compact(tmp, out->nodes, &leaves, &depth, &sah);
     for (size_t i = 0; i < node_count; i++) {
@@ -403,37 +597,34 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
             nd->hi[k] += pad;
         }
     }
+    memcpy(out->root_lo, out->nodes[0].lo, sizeof out->root_lo);
+    memcpy(out->root_hi, out->nodes[0].hi, sizeof out->root_hi);
     out->leaf_count = leaves;
     out->max_depth = depth;
     out->sah_cost = sah;
 
-    uint32_t v = 0;
     for (size_t i = 0; i < n; i++) {
         const ph_bvh_source *s = &src[idx[i]];
         ph_bvh_prim *p = &out->prims[i];
-        p->vstart = v;
+        p->vstart = UINT32_MAX; /* set by the wide build for primitives outside blocks */
         p->degree = s->degree;
         p->mesh_id = s->mesh_id;
         p->face_id = s->face_id;
-        for (uint32_t j = 0; j < s->degree; j++)
-            memcpy(out->verts + 3 * (size_t)(v + j), s->pos + 3 * (size_t)s->idx[j], 3 * sizeof(float));
-        memcpy(out->normals + 3 * i, s->ng, 3 * sizeof(float));
-        v += s->degree;
+        memcpy(p->ng, s->ng, sizeof p->ng);
+        p->pad = 0;
     }
-    ph__free(a, box, n * 6 * sizeof(float));
-    ph__free(a, cent, n * 3 * sizeof(float));
-    ph__free(a, idx, n * sizeof(uint32_t));
+    ph__free(a, rec, n * PH_BVH_REC * sizeof(float));
     ph__free(a, tmp, tmp_nodes * sizeof(ph_bvh_node));
     {
-        const ph_status st = ph__bvh_build_wide(out, a, err);
+        const ph_status st = ph__bvh_build_wide(out, src, idx, a, err);
+        ph__free(a, idx, n * sizeof(uint32_t));
         if (st != PH_OK)
             ph__bvh_free(out, a);
         return st;
     }
 
 oom:
-    ph__free(a, box, n * 6 * sizeof(float));
-    ph__free(a, cent, n * 3 * sizeof(float));
+    ph__free(a, rec, n * PH_BVH_REC * sizeof(float));
     ph__free(a, idx, n * sizeof(uint32_t));
     ph__free(a, tmp, tmp_nodes * sizeof(ph_bvh_node));
     ph__bvh_free(out, a);
@@ -448,44 +639,35 @@ void ph__bvh_ray_setup(const ph_ray *ray, ph_bvh_ray *br)
     br->org[0] = ray->org.x;
     br->org[1] = ray->org.y;
     br->org[2] = ray->org.z;
-    const float dmax = fmaxf(fabsf(d[0]), fmaxf(fabsf(d[1]), fabsf(d[2])));
+    /* The callers pass finite directions, so plain comparisons (inlined, where
+     * fmaxf is a library call) give fmaxf's value. */
+    const float ax = fabsf(d[0]), ay = fabsf(d[1]), az = fabsf(d[2]);
+    const float axy = ax > ay ? ax : ay;
+    const float dmax = axy > az ? axy : az;
     for (int a = 0; a < 3; a++) {
         br->inv[a] = 1.0f / d[a]; /* +-0 gives +-inf, which the slab test expects */
         /* A ray parallel to a slab projects that axis exactly up to the one
          * subtraction that the box padding covers: no widening there. */
         br->slack[a] = d[a] != 0.0f ? PH_BVH_PROJ_SLACK * dmax * fabsf(br->inv[a]) : 0.0f;
     }
-}
-
-/* Conservative slab test against [tmin, tmax]. The near plane of each slab is
- * chosen by the sign of the direction (a -0 direction picks as -inf does), so
- * a ray parallel to a slab and lying in its boundary plane produces NaN only
- * in a term that the comparisons then ignore: the box is not culled. */
-static inline bool slab(const ph_bvh_ray *br, const ph_bvh_node *nd, float tmin, float tmax,
-                        float *tnear)
-{
-    float tn = tmin, tf = INFINITY;
+    /* The SIMD kernels' folded slab test. With tmin >= 0 only distances >= 0
+     * matter (a negative entry is clamped to tmin, a negative exit culls), and
+     * for t >= 0 the widened entry t - |t| s is t (1 - s), the widened exit
+     * t (1 + s) times the far-side rounding bound. (plane - org) * inv_near is
+     * below t (1 - s) as long as the extra factor 1 - PH_BVH_FOLD_MARGIN
+     * exceeds the 4 roundings of the product and the factor; negative
+     * distances stay negative as long as s < 1. So the fold is taken only for
+     * s <= PH_BVH_FOLD_MAX_SLACK; other rays (directions within 2^-21 of an
+     * axis plane, but not in it) take the unfolded test of the scalar kernel. */
+    br->folded = true;
     for (int a = 0; a < 3; a++) {
-        const bool neg = signbit(br->inv[a]);
-        float t0 = ((neg ? nd->hi[a] : nd->lo[a]) - br->org[a]) * br->inv[a];
-        float t1 = ((neg ? nd->lo[a] : nd->hi[a]) - br->org[a]) * br->inv[a];
-        /* t0 - |t0| slack and t1 + |t1| slack, written as products so that the
-         * +-inf of an axis the ray is parallel to (slack 0) stays +-inf instead
-         * of becoming inf * 0 = NaN, which the comparisons would ignore and the
-         * axis would then never cull. */
-        t0 *= 1.0f - copysignf(br->slack[a], t0);
-        t1 *= 1.0f + copysignf(br->slack[a], t1);
-        tn = t0 > tn ? t0 : tn;
-        tf = t1 < tf ? t1 : tf;
+        const float s = br->slack[a];
+        br->folded = br->folded && s <= PH_BVH_FOLD_MAX_SLACK;
+        br->inv_near[a] = br->inv[a] * ((1.0f - s) * (1.0f - PH_BVH_FOLD_MARGIN));
+        br->inv_far[a] = br->inv[a] * ((1.0f + s) * (1.0f + PH_BVH_FOLD_MARGIN) * PH_SLAB_FAR_SCALE);
+        br->near_row[a] = 2 * a + (signbit(br->inv[a]) ? 1 : 0);
     }
-    tf *= PH_SLAB_FAR_SCALE;
-    tf = tmax < tf ? tmax : tf;
-    *tnear = tn;
-    return tn <= tf;
 }
-
-#define hit_before ph__bvh_hit_before
-#define leaf_test ph__bvh_leaf_test
 
 static inline bool public_hit_before(const ph_hit *a, const ph_hit *b)
 {
@@ -496,16 +678,36 @@ static inline bool public_hit_before(const ph_hit *a, const ph_hit *b)
 
 void ph__bvh_hit_fill(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_hit *bh, ph_hit *out)
 {
-    const ph_bvh_prim *p = &bvh->prims[bh->prim];
-    const float *ng = bvh->normals + 3 * (size_t)bh->prim;
     out->t = bh->t;
-    out->mesh_id = p->mesh_id;
-    out->face_id = p->face_id;
-    out->ng.x = ng[0];
-    out->ng.y = ng[1];
-    out->ng.z = ng[2];
+    out->mesh_id = bh->mesh_id;
+    out->face_id = bh->face_id;
     out->winding = (int8_t)(bh->winding > 127 ? 127 : bh->winding < -127 ? -127 : bh->winding);
     out->reserved = 0;
+    if (bh->ref & PH_BVH_HIT_LANE) {
+        /* A blocked triangle: its normal from its corners, as the scene's
+         * commit computed it from the same floats. */
+        const ph_tri_block *blk = &bvh->blocks[(bh->ref & ~PH_BVH_HIT_LANE) >> 2];
+        const uint32_t l = bh->ref & 3u;
+        float v[9];
+        for (int c = 0; c < 3; c++)
+            for (int a = 0; a < 3; a++)
+                v[3 * c + a] = blk->v[c][a][l];
+        double nd[3];
+        float ng[3];
+        ph__newell_normal_indexed_d(v, NULL, 3, nd);
+        ph__bvh_unit_normal(nd, ng);
+        out->ng.x = ng[0];
+        out->ng.y = ng[1];
+        out->ng.z = ng[2];
+        out->u = bh->u;
+        out->v = bh->v;
+        out->fan = 0;
+        return;
+    }
+    const ph_bvh_prim *p = &bvh->prims[bh->ref];
+    out->ng.x = p->ng[0];
+    out->ng.y = p->ng[1];
+    out->ng.z = p->ng[2];
     if (p->degree == 3) {
         out->u = bh->u;
         out->v = bh->v;
@@ -516,153 +718,61 @@ void ph__bvh_hit_fill(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_hit *
     }
 }
 
-typedef struct stack_item {
-    uint32_t node;
-    float    tnear;
-} stack_item;
-
-enum { MODE_CLOSEST, MODE_ANY, MODE_ALL, MODE_VISIT };
-
-/* One traversal loop for the three queries; `mode` is a constant at each call
- * site, so the compiler specialises it. */
-static inline size_t traverse(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br,
-                              ph_fill_rule rule, int mode, ph_bvh_hit *hits, ph_hit *all,
-                              size_t capacity, ph_trace_stats *stats, ph_bvh_visit_fn visit,
-                              void *user)
-{
-    if (bvh->node_count == 0)
-        return 0;
-    ph_rs_ray rs = *rs0;
-    const ph_bvh_node *nodes = bvh->nodes;
-    uint64_t visited = 0, boxes = 1, tested = 0;
-    size_t found = 0;
-    stack_item stack[PH_BVH_STACK_SIZE];
-    size_t sp = 0;
-    uint32_t cur = 0;
-    float tn;
-    const float cull_tmin = rs.tmin - fabsf(rs.tmin) * PH_BVH_CULL_SLACK;
-    float cull_tmax = rs.tmax + fabsf(rs.tmax) * PH_BVH_CULL_SLACK;
-    if (!slab(br, &nodes[0], cull_tmin, cull_tmax, &tn))
-        goto done;
-    for (;;) {
-        const ph_bvh_node *nd = &nodes[cur];
-        visited++;
-        if (nd->count) {
-            const uint32_t end = nd->first + nd->count;
-            for (uint32_t k = nd->first; k < end; k++) {
-                ph_bvh_hit h;
-                tested++;
-                if (!leaf_test(bvh, &rs, k, rule, &h))
-                    continue;
-                if (mode == MODE_ANY) {
-                    if (hits)
-                        hits[0] = h;
-                    found = 1;
-                    goto done;
-                } else if (mode == MODE_CLOSEST) {
-                    if (!found || hit_before(bvh, &h, &hits[0])) {
-                        hits[0] = h;
-                        found = 1;
-                        rs.tmax = h.t; /* closed interval: ties still reach the leaves */
-                        cull_tmax = h.t + fabsf(h.t) * PH_BVH_CULL_SLACK;
-                    }
-                } else if (mode == MODE_VISIT) {
-                    found++;
-                    if (!visit(user, bvh, &h))
-                        goto done;
-                } else {
-                    /* Keep the `capacity` nearest in order; count them all. */
-                    found++;
-                    if (capacity == 0)
-                        continue;
-                    ph_hit full;
-                    ph__bvh_hit_fill(bvh, &rs, &h, &full);
-                    size_t m = found - 1 < capacity ? found - 1 : capacity;
-                    if (m == capacity && !public_hit_before(&full, &all[m - 1]))
-                        continue;
-                    size_t pos = m < capacity ? m : capacity - 1;
-                    while (pos > 0 && public_hit_before(&full, &all[pos - 1])) {
-                        all[pos] = all[pos - 1];
-                        pos--;
-                    }
-                    all[pos] = full;
-                }
-            }
-        } else {
-            const uint32_t l = nd->first;
-            float tl, tr;
-            const bool hl = slab(br, &nodes[l], cull_tmin, cull_tmax, &tl);
-            const bool hr = slab(br, &nodes[l + 1], cull_tmin, cull_tmax, &tr);
-            boxes += 2;
-            if (hl && hr) {
-                if (tr < tl) {
-                    stack[sp].node = l;
-                    stack[sp].tnear = tl;
-                    cur = l + 1;
-                } else {
-                    stack[sp].node = l + 1;
-                    stack[sp].tnear = tr;
-                    cur = l;
-                }
-                sp++;
-                continue;
-            }
-            if (hl) {
-                cur = l;
-                continue;
-            }
-            if (hr) {
-                cur = l + 1;
-                continue;
-            }
-        }
-        /* Pop, skipping boxes that a closer hit has since put out of reach. */
-        for (;;) {
-            if (sp == 0)
-                goto done;
-            sp--;
-            if (stack[sp].tnear <= cull_tmax) {
-                cur = stack[sp].node;
-                break;
-            }
-        }
-    }
-done:
-    if (stats) {
-        stats->rays++;
-        stats->nodes_visited += visited;
-        stats->boxes_tested += boxes;
-        stats->primitives_tested += tested;
-    }
-    return found;
-}
-
 PH_FLATTEN bool ph__bvh_closest(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
-                     ph_fill_rule rule, ph_bvh_hit *hit, ph_trace_stats *stats)
+                                ph_fill_rule rule, ph_bvh_hit *hit, ph_trace_stats *stats)
 {
-    if (bvh->wide_trace)
-        return bvh->wide_trace(bvh, rs, br, rule, 0, hit, stats);
-    return traverse(bvh, rs, br, rule, MODE_CLOSEST, hit, NULL, 0, stats, NULL, NULL) != 0;
+    if (!bvh->wide_trace) {
+        if (stats)
+            stats->rays++;
+        return false;
+    }
+    return bvh->wide_trace(bvh, rs, br, rule, 0, hit, stats);
 }
 
 PH_FLATTEN bool ph__bvh_any(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
-                 ph_fill_rule rule, ph_bvh_hit *hit, ph_trace_stats *stats)
+                            ph_fill_rule rule, ph_bvh_hit *hit, ph_trace_stats *stats)
 {
-    if (bvh->wide_trace)
-        return bvh->wide_trace(bvh, rs, br, rule, 1, hit, stats);
-    return traverse(bvh, rs, br, rule, MODE_ANY, hit, NULL, 0, stats, NULL, NULL) != 0;
+    if (!bvh->wide_trace) {
+        if (stats)
+            stats->rays++;
+        return false;
+    }
+    return bvh->wide_trace(bvh, rs, br, rule, 1, hit, stats);
 }
 
-PH_FLATTEN size_t ph__bvh_all(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
+typedef struct all_ctx {
+    const ph_rs_ray *rs;
+    ph_hit          *all;
+    size_t           capacity, found;
+} all_ctx;
+
+/* Keeps the `capacity` nearest in (t, mesh, face) order; counts them all. */
+static bool all_visit(void *user, const ph_bvh *bvh, const ph_bvh_hit *h)
+{
+    all_ctx *c = user;
+    c->found++;
+    if (c->capacity == 0)
+        return true;
+    ph_hit full;
+    ph__bvh_hit_fill(bvh, c->rs, h, &full);
+    const size_t m = c->found - 1 < c->capacity ? c->found - 1 : c->capacity;
+    if (m == c->capacity && !public_hit_before(&full, &c->all[m - 1]))
+        return true;
+    size_t pos = m < c->capacity ? m : c->capacity - 1;
+    while (pos > 0 && public_hit_before(&full, &c->all[pos - 1])) {
+        c->all[pos] = c->all[pos - 1];
+        pos--;
+    }
+    c->all[pos] = full;
+    return true;
+}
+
+size_t ph__bvh_all(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
                    ph_fill_rule rule, ph_hit *hits, size_t capacity)
 {
-    return traverse(bvh, rs, br, rule, MODE_ALL, NULL, hits, capacity, NULL, NULL, NULL);
-}
-
-PH_FLATTEN size_t ph__bvh_visit(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
-                                ph_fill_rule rule, ph_bvh_visit_fn visit, void *user)
-{
-    return traverse(bvh, rs, br, rule, MODE_VISIT, NULL, NULL, 0, NULL, visit, user);
+    all_ctx c = { rs, hits, capacity, 0 };
+    ph__bvh_visit(bvh, rs, br, rule, all_visit, &c);
+    return c.found;
 }
 
 void ph__bvh_fan_weights(const ph_rs_ray *rs, const float *verts, size_t n, int winding,

@@ -232,9 +232,7 @@ ph_status ph_scene_commit(ph_scene *scene, ph_error *err)
             s->degree = (uint32_t)degree;
             s->mesh_id = (uint32_t)mi;
             s->face_id = (uint32_t)f;
-            const double len = sqrt(nd[0] * nd[0] + nd[1] * nd[1] + nd[2] * nd[2]);
-            for (int k = 0; k < 3; k++)
-                s->ng[k] = (float)(nd[k] / len);
+            ph__bvh_unit_normal(nd, s->ng);
             if (degree == 3)
                 st.triangle_count++;
             else if (degree == 4)
@@ -260,10 +258,9 @@ ph_status ph_scene_commit(ph_scene *scene, ph_error *err)
         const scene_mesh *m = &scene->meshes[mi];
         bytes += m->vertex_count * 3 * sizeof(float) + (m->face_count + 1 + m->corner_count) * sizeof(uint32_t);
     }
-    bytes += scene->bvh.node_count * sizeof(ph_bvh_node) + n * sizeof(ph_bvh_prim) +
-             scene->bvh.vert_count * 3 * sizeof(float) + n * 3 * sizeof(float) +
-             scene->bvh.wide_capacity * sizeof(ph_wide_node) +
-             scene->bvh.block_count * sizeof(ph_tri_block);
+    /* The binary nodes are gone by now: only the wide tree is counted. */
+    bytes += scene->bvh.prims_bytes + scene->bvh.vert_count * 3 * sizeof(float) + scene->bvh.wide_bytes +
+             scene->bvh.blocks_bytes;
     st.memory_bytes = bytes;
     scene->stats = st;
     scene->committed = true;
@@ -385,10 +382,17 @@ void ph_scene_intersect_batch(const ph_scene *scene, const ph_ray *rays, size_t 
     }
     const int threads = ph__scene_batch_threads(scene, thread_count);
     const ptrdiff_t n = (ptrdiff_t)count;
-    (void)threads;
+    /* A parallel region costs about a microsecond even when its if() clause
+     * keeps it on one thread: small batches (a renderer's packet of camera
+     * rays) skip it. */
+    if (n < PH_BATCH_MIN_PARALLEL || threads <= 1) {
+        for (ptrdiff_t i = 0; i < n; i++)
+            ph_scene_intersect(scene, &rays[i], &hits[i]);
+        return;
+    }
 #if defined(PH_HAVE_OPENMP)
 #  pragma omp parallel for schedule(static, PH_BATCH_CHUNK) num_threads(threads) \
-      if(n >= PH_BATCH_MIN_PARALLEL && threads > 1) default(none) shared(scene, rays, hits, n)
+      default(none) shared(scene, rays, hits, n)
 #endif
     for (ptrdiff_t i = 0; i < n; i++)
         ph_scene_intersect(scene, &rays[i], &hits[i]);
@@ -405,10 +409,14 @@ void ph_scene_occluded_batch(const ph_scene *scene, const ph_ray *rays, size_t c
     }
     const int threads = ph__scene_batch_threads(scene, thread_count);
     const ptrdiff_t n = (ptrdiff_t)count;
-    (void)threads;
+    if (n < PH_BATCH_MIN_PARALLEL || threads <= 1) {
+        for (ptrdiff_t i = 0; i < n; i++)
+            occluded[i] = ph_scene_occluded(scene, &rays[i]) ? 1u : 0u;
+        return;
+    }
 #if defined(PH_HAVE_OPENMP)
 #  pragma omp parallel for schedule(static, PH_BATCH_CHUNK) num_threads(threads) \
-      if(n >= PH_BATCH_MIN_PARALLEL && threads > 1) default(none) shared(scene, rays, occluded, n)
+      default(none) shared(scene, rays, occluded, n)
 #endif
     for (ptrdiff_t i = 0; i < n; i++)
         occluded[i] = ph_scene_occluded(scene, &rays[i]) ? 1u : 0u;
