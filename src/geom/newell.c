@@ -59,9 +59,9 @@ bool ph__polygon_has_zero_area_indexed(const float *pos, const uint32_t *idx, si
     for (size_t i = 0; i < n && !zero; i++) {
         const float *p = pos + 3 * (idx ? (size_t)idx[i] : i);
         zero = !ph__coord_ok(p[0]) || !ph__coord_ok(p[1]) || !ph__coord_ok(p[2]);
-        for (int k = 0; k < 3 && !zero; k++) {
-            lo[k] = fmin(lo[k], p[k]);
-            hi[k] = fmax(hi[k], p[k]);
+        for (int k = 0; k < 3 && !zero; k++) { /* finite here: plain compares */
+            lo[k] = p[k] < lo[k] ? p[k] : lo[k];
+            hi[k] = p[k] > hi[k] ? p[k] : hi[k];
         }
     }
     if (!zero) {

@@ -195,6 +195,8 @@ ph_status ph_scene_add_mesh(ph_scene *scene, const ph_mesh *mesh, uint32_t *mesh
     return PH_OK;
 }
 
+#define PH_COMMIT_MIN_PARALLEL 16384 /* fewer faces are precomputed on one thread */
+
 ph_status ph_scene_commit(ph_scene *scene, ph_error *err)
 {
     if (!scene)
@@ -212,34 +214,55 @@ ph_status ph_scene_commit(ph_scene *scene, ph_error *err)
     if (!src)
         return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory committing %zu faces",
                              scene->total_faces);
-    size_t n = 0;
+    /* Per-face precompute, in parallel: each face's degeneracy and unit normal
+     * go to its own slot (degree 0 marks a skipped face); then one ordered pass
+     * compacts the slots, so the result does not depend on the thread count. */
+    const int threads = ph__scene_batch_threads(scene, scene->thread_count);
+    (void)threads;
+    size_t base = 0;
     for (size_t mi = 0; mi < scene->mesh_count; mi++) {
         const scene_mesh *m = &scene->meshes[mi];
-        for (size_t f = 0; f < m->face_count; f++) {
+        ph_bvh_source *ms = src + base;
+        const ptrdiff_t nf = (ptrdiff_t)m->face_count;
+#if defined(PH_HAVE_OPENMP)
+#  pragma omp parallel for schedule(static) num_threads(threads) \
+      if(nf >= PH_COMMIT_MIN_PARALLEL && threads > 1) default(none) shared(m, ms, nf, mi)
+#endif
+        for (ptrdiff_t f = 0; f < nf; f++) {
             const uint32_t b = m->face_offsets[f];
             const size_t degree = m->face_offsets[f + 1] - b;
+            ph_bvh_source *s = &ms[f];
             double nd[3];
-            if (ph__polygon_has_zero_area_indexed(m->positions, m->corner_vertex + b, degree, nd)) {
-                if (st.degenerate_count++ == 0) {
-                    st.first_degenerate_mesh = (uint32_t)mi;
-                    st.first_degenerate_face = (uint32_t)f;
-                }
-                continue;
-            }
-            ph_bvh_source *s = &src[n++];
             s->pos = m->positions;
             s->idx = m->corner_vertex + b;
-            s->degree = (uint32_t)degree;
             s->mesh_id = (uint32_t)mi;
             s->face_id = (uint32_t)f;
+            if (ph__polygon_has_zero_area_indexed(m->positions, m->corner_vertex + b, degree, nd)) {
+                s->degree = 0;
+                continue;
+            }
+            s->degree = (uint32_t)degree;
             ph__bvh_unit_normal(nd, s->ng);
-            if (degree == 3)
-                st.triangle_count++;
-            else if (degree == 4)
-                st.quad_count++;
-            else
-                st.polygon_count++;
         }
+        base += m->face_count;
+    }
+    size_t n = 0;
+    for (size_t i = 0; i < scene->total_faces; i++) {
+        const ph_bvh_source *s = &src[i];
+        if (s->degree == 0) {
+            if (st.degenerate_count++ == 0) {
+                st.first_degenerate_mesh = s->mesh_id;
+                st.first_degenerate_face = s->face_id;
+            }
+            continue;
+        }
+        if (s->degree == 3)
+            st.triangle_count++;
+        else if (s->degree == 4)
+            st.quad_count++;
+        else
+            st.polygon_count++;
+        src[n++] = *s;
     }
     ph_bvh_params params;
     params.quality = scene->quality;
