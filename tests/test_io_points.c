@@ -4,7 +4,7 @@
  * allocation failure during a text parse.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "test.h"
+#include "io_common.h"
 
 #include <polyhit/polyhit.h>
 
@@ -95,29 +95,6 @@ static void test_errors(void)
     CHECK_EQ_INT(ph_points_write_file(tmp("x.pts"), NULL, 2, &err), PH_ERROR_INVALID_ARGUMENT);
 }
 
-typedef struct counting { long fail_at, calls, live; } counting;
-static void *c_alloc(void *u, size_t s)
-{
-    counting *c = u;
-    if (c->calls++ == c->fail_at) return NULL;
-    c->live++;
-    return malloc(s);
-}
-static void *c_realloc(void *u, void *p, size_t os, size_t ns)
-{
-    counting *c = u;
-    (void)os;
-    if (c->calls++ == c->fail_at) return NULL;
-    if (!p) c->live++;
-    return realloc(p, ns);
-}
-static void c_free(void *u, void *p, size_t s)
-{
-    counting *c = u;
-    (void)s;
-    if (p) c->live--;
-    free(p);
-}
 
 /* Allocation failure at every allocation of a parse: a clean
  * PH_ERROR_OUT_OF_MEMORY, nothing left allocated, success once memory is back. */
@@ -128,10 +105,10 @@ static void test_alloc_failure(void)
     for (int i = 0; i < 700; i++)
         len += (size_t)snprintf(txt + len, sizeof txt - len, "%d 0.5 -1\n", i);
     int ok_after = 0, bad = 0;
-    for (long k = 0; k < 40; k++) {
+    for (long k = 1; k <= 40; k++) { /* fail the k-th allocation */
         for (int form = 0; form < 2; form++) {
-            counting c = { k, 0, 0 };
-            ph_allocator a = { c_alloc, c_realloc, c_free, &c };
+            counting_alloc c = { 0, k, 0, 0, 0 };
+            ph_allocator a = ca_hooks(&c, 1);
             ph_vec3 *p = NULL;
             size_t n = 0;
             ph_error err = { 0 };
@@ -144,7 +121,7 @@ static void test_alloc_failure(void)
             } else {
                 bad += st != PH_ERROR_OUT_OF_MEMORY || p != NULL;
             }
-            bad += c.live != 0;
+            bad += c.live != 0 || c.bad_sizes != 0;
         }
     }
     CHECK_EQ_INT(bad, 0);
