@@ -165,6 +165,23 @@ SIMD_INLINE unsigned simd_block2(const ph_tri_block *b, int kx, int ky, int kz, 
     return hits;
 }
 
+/* Sorts 8 unsigned keys into descending order: Batcher's bitonic network
+ * (Batcher, "Sorting networks and their applications", AFIPS 1968), six
+ * layers of compare-exchange between lanes i and i ^ j; the blend mask of a
+ * layer names the lanes that keep the larger key. */
+#define SORT_CX(v, p, imm) _mm256_blend_epi32(_mm256_min_epu32(v, p), _mm256_max_epu32(v, p), imm)
+SIMD_INLINE __m256i sort8_desc(__m256i v)
+{
+    v = SORT_CX(v, _mm256_shuffle_epi32(v, _MM_SHUFFLE(2, 3, 0, 1)), 0x99);
+    v = SORT_CX(v, _mm256_shuffle_epi32(v, _MM_SHUFFLE(1, 0, 3, 2)), 0xC3);
+    v = SORT_CX(v, _mm256_shuffle_epi32(v, _MM_SHUFFLE(2, 3, 0, 1)), 0xA5);
+    v = SORT_CX(v, _mm256_permute2x128_si256(v, v, 1), 0x0F);
+    v = SORT_CX(v, _mm256_shuffle_epi32(v, _MM_SHUFFLE(1, 0, 3, 2)), 0x33);
+    v = SORT_CX(v, _mm256_shuffle_epi32(v, _MM_SHUFFLE(2, 3, 0, 1)), 0x55);
+    return v;
+}
+#undef SORT_CX
+
 /* Row of a node at byte offset off. */
 SIMD_INLINE __m256 row_at(const ph_wide_node *wn, size_t off)
 {
@@ -228,7 +245,8 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                  * slab boundary of a ray parallel to it): that term is ignored. */
                 const __m256 tn = _mm256_max_ps(tx0, _mm256_max_ps(ty0, _mm256_max_ps(tz0, vtmin)));
                 const __m256 tf = _mm256_min_ps(tx1, _mm256_min_ps(ty1, _mm256_min_ps(tz1, vtmax)));
-                unsigned m = (unsigned)_mm256_movemask_ps(_mm256_cmp_ps(tn, tf, _CMP_LE_OQ));
+                const __m256 hitv = _mm256_cmp_ps(tn, tf, _CMP_LE_OQ);
+                unsigned m = (unsigned)_mm256_movemask_ps(hitv);
                 if (!m)
                     goto pop;
                 if ((m & (m - 1)) == 0) {
@@ -237,38 +255,51 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                 }
                 /* Two or more: all go on the stack, nearest on top, which is
                  * then taken. */
-                const size_t base = sp;
-#if defined(__AVX512VL__)
-                const __mmask8 km = (__mmask8)m;
-                _mm256_storeu_ps(&st[sp], _mm256_maskz_compress_ps(km, tn));
-                _mm256_storeu_si256((__m256i *)(void *)&sref[sp],
-                                    _mm256_maskz_compress_epi32(km, _mm256_load_si256((const __m256i *)(const void *)wn->ref)));
-                sp += (size_t)__builtin_popcount(m);
-#else
-                float tns[PH_WIDE];
-                _mm256_storeu_ps(tns, tn);
-                while (m) {
-                    const unsigned k = (unsigned)__builtin_ctz(m);
-                    m &= m - 1;
-                    st[sp] = tns[k];
-                    sref[sp] = wn->ref[k];
-                    sp++;
-                }
-#endif
                 if (!any) {
-                    /* Insertion sort of the run, farthest first. */
-                    for (size_t i = base + 1; i < sp; i++) {
-                        const float t = st[i];
-                        const uint32_t r = sref[i];
-                        size_t j = i;
-                        while (j > base && st[j - 1] < t) {
-                            st[j] = st[j - 1];
-                            sref[j] = sref[j - 1];
-                            j--;
-                        }
-                        st[j] = t;
-                        sref[j] = r;
+                    /* Sorted without branches (their outcome is the data's):
+                     * each hit lane's key is its entry distance's bits (all
+                     * >= 0, so ordered as integers) with the lane in the low
+                     * three bits, misses 0; the network puts the hits first,
+                     * farthest first, and the keys' lanes permute the exact
+                     * distances and the references alike. */
+                    const __m256i key = _mm256_and_si256(
+                        _mm256_or_si256(_mm256_and_si256(_mm256_castps_si256(tn), _mm256_set1_epi32(0x7FFFFFF8)),
+                                        _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)),
+                        _mm256_castps_si256(hitv));
+                    const __m256i idx = _mm256_and_si256(sort8_desc(key), _mm256_set1_epi32(7));
+                    _mm256_storeu_ps(&st[sp], _mm256_permutevar8x32_ps(tn, idx));
+                    _mm256_storeu_si256((__m256i *)(void *)&sref[sp],
+                                        _mm256_permutevar8x32_epi32(
+                                            _mm256_load_si256((const __m256i *)(const void *)wn->ref), idx));
+                    /* The nearest, the last hit of the sorted run, is taken
+                     * at once; its lane comes from a shorter minimum of the
+                     * keys (misses as the largest key), off the sort's path. */
+                    __m256i kmin = _mm256_or_si256(key, _mm256_castps_si256(_mm256_cmp_ps(tn, tf, _CMP_NLE_UQ)));
+                    kmin = _mm256_min_epu32(kmin, _mm256_shuffle_epi32(kmin, _MM_SHUFFLE(2, 3, 0, 1)));
+                    kmin = _mm256_min_epu32(kmin, _mm256_shuffle_epi32(kmin, _MM_SHUFFLE(1, 0, 3, 2)));
+                    kmin = _mm256_min_epu32(kmin, _mm256_permute2x128_si256(kmin, kmin, 1));
+                    sp += (size_t)__builtin_popcount(m) - 1u;
+                    cur = wn->ref[(uint32_t)_mm256_cvtsi256_si32(kmin) & 7u];
+                    continue;
+                } else {
+#if defined(__AVX512VL__)
+                    const __mmask8 km = (__mmask8)m;
+                    _mm256_storeu_ps(&st[sp], _mm256_maskz_compress_ps(km, tn));
+                    _mm256_storeu_si256(
+                        (__m256i *)(void *)&sref[sp],
+                        _mm256_maskz_compress_epi32(km, _mm256_load_si256((const __m256i *)(const void *)wn->ref)));
+                    sp += (size_t)__builtin_popcount(m);
+#else
+                    float tns[PH_WIDE];
+                    _mm256_storeu_ps(tns, tn);
+                    while (m) {
+                        const unsigned k = (unsigned)__builtin_ctz(m);
+                        m &= m - 1;
+                        st[sp] = tns[k];
+                        sref[sp] = wn->ref[k];
+                        sp++;
                     }
+#endif
                 }
                 cur = sref[--sp];
                 continue;
