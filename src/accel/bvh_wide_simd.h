@@ -15,11 +15,11 @@
  * leaves are visited, never an answer: closest hit is the exact minimum over
  * the faces whose boxes are conservatively met, whatever the order.
  *
- * Order: the node's hit children are pushed on a stack of (node, entry
- * distance), sorted so that the nearest is on top, and the nearest is taken
- * at once without a round trip through memory; AVX-512 packs the hit lanes
- * with vcompress instead of a bit loop. Popped entries farther than the
- * current best hit are skipped.
+ * Order: of a node's hit children the nearest is taken at once and the
+ * others go on a stack of (node, entry distance), nearest on top, sorted by
+ * a bitonic network on (distance, lane) keys, so that no branch depends on
+ * the order of the distances (closest and any hit alike). Popped entries
+ * farther than the current best hit are skipped.
  *
  * Triangles: the 4 lanes of a block (or the 8 lanes of a leaf's two blocks,
  * in one 256-bit register) are projected exactly as ph__rs_project
@@ -253,55 +253,33 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                     cur = wn->ref[__builtin_ctz(m)];
                     continue;
                 }
-                /* Two or more: all go on the stack, nearest on top, which is
-                 * then taken. */
-                if (!any) {
-                    /* Sorted without branches (their outcome is the data's):
-                     * each hit lane's key is its entry distance's bits (all
-                     * >= 0, so ordered as integers) with the lane in the low
-                     * three bits, misses 0; the network puts the hits first,
-                     * farthest first, and the keys' lanes permute the exact
-                     * distances and the references alike. */
-                    const __m256i key = _mm256_and_si256(
-                        _mm256_or_si256(_mm256_and_si256(_mm256_castps_si256(tn), _mm256_set1_epi32(0x7FFFFFF8)),
-                                        _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)),
-                        _mm256_castps_si256(hitv));
-                    const __m256i idx = _mm256_and_si256(sort8_desc(key), _mm256_set1_epi32(7));
-                    _mm256_storeu_ps(&st[sp], _mm256_permutevar8x32_ps(tn, idx));
-                    _mm256_storeu_si256((__m256i *)(void *)&sref[sp],
-                                        _mm256_permutevar8x32_epi32(
-                                            _mm256_load_si256((const __m256i *)(const void *)wn->ref), idx));
-                    /* The nearest, the last hit of the sorted run, is taken
-                     * at once; its lane comes from a shorter minimum of the
-                     * keys (misses as the largest key), off the sort's path. */
-                    __m256i kmin = _mm256_or_si256(key, _mm256_castps_si256(_mm256_cmp_ps(tn, tf, _CMP_NLE_UQ)));
-                    kmin = _mm256_min_epu32(kmin, _mm256_shuffle_epi32(kmin, _MM_SHUFFLE(2, 3, 0, 1)));
-                    kmin = _mm256_min_epu32(kmin, _mm256_shuffle_epi32(kmin, _MM_SHUFFLE(1, 0, 3, 2)));
-                    kmin = _mm256_min_epu32(kmin, _mm256_permute2x128_si256(kmin, kmin, 1));
-                    sp += (size_t)__builtin_popcount(m) - 1u;
-                    cur = wn->ref[(uint32_t)_mm256_cvtsi256_si32(kmin) & 7u];
-                    continue;
-                } else {
-#if defined(__AVX512VL__)
-                    const __mmask8 km = (__mmask8)m;
-                    _mm256_storeu_ps(&st[sp], _mm256_maskz_compress_ps(km, tn));
-                    _mm256_storeu_si256(
-                        (__m256i *)(void *)&sref[sp],
-                        _mm256_maskz_compress_epi32(km, _mm256_load_si256((const __m256i *)(const void *)wn->ref)));
-                    sp += (size_t)__builtin_popcount(m);
-#else
-                    float tns[PH_WIDE];
-                    _mm256_storeu_ps(tns, tn);
-                    while (m) {
-                        const unsigned k = (unsigned)__builtin_ctz(m);
-                        m &= m - 1;
-                        st[sp] = tns[k];
-                        sref[sp] = wn->ref[k];
-                        sp++;
-                    }
-#endif
-                }
-                cur = sref[--sp];
+                /* Two or more: the nearest is taken, the others pushed so
+                 * that the nearer are popped first (any hit too: a near
+                 * child is likelier to end the search), sorted without
+                 * branches, whose outcome only the data decide. A hit lane's
+                 * key is its entry distance's bits (>= 0, so ordered as
+                 * integers) with the lane in the low three bits, a miss's 0;
+                 * the network puts the hits first, farthest first, and the
+                 * keys' lanes permute the exact distances and the references
+                 * alike. */
+                const __m256i key = _mm256_and_si256(
+                    _mm256_or_si256(_mm256_and_si256(_mm256_castps_si256(tn), _mm256_set1_epi32(0x7FFFFFF8)),
+                                    _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)),
+                    _mm256_castps_si256(hitv));
+                const __m256i idx = _mm256_and_si256(sort8_desc(key), _mm256_set1_epi32(7));
+                _mm256_storeu_ps(&st[sp], _mm256_permutevar8x32_ps(tn, idx));
+                _mm256_storeu_si256((__m256i *)(void *)&sref[sp],
+                                    _mm256_permutevar8x32_epi32(
+                                        _mm256_load_si256((const __m256i *)(const void *)wn->ref), idx));
+                /* The nearest (the sorted run's last hit, not pushed) comes
+                 * from a shorter minimum of the keys, misses as the largest,
+                 * so the next node's load does not wait for the network. */
+                __m256i kmin = _mm256_or_si256(key, _mm256_castps_si256(_mm256_cmp_ps(tn, tf, _CMP_NLE_UQ)));
+                kmin = _mm256_min_epu32(kmin, _mm256_shuffle_epi32(kmin, _MM_SHUFFLE(2, 3, 0, 1)));
+                kmin = _mm256_min_epu32(kmin, _mm256_shuffle_epi32(kmin, _MM_SHUFFLE(1, 0, 3, 2)));
+                kmin = _mm256_min_epu32(kmin, _mm256_permute2x128_si256(kmin, kmin, 1));
+                sp += (size_t)__builtin_popcount(m) - 1u;
+                cur = wn->ref[(uint32_t)_mm256_cvtsi256_si32(kmin) & 7u];
                 continue;
             }
             /* A leaf. */
