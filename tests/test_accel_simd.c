@@ -289,8 +289,62 @@ static void test_parallel_build_same_tree(void)
     tm_free(&m);
 }
 
+/* ph__bvh_ray_prepare (the vector setup every scene query uses) accepts
+ * exactly the rays that the reference (the interval check, ph__rs_setup and
+ * ph__bvh_ray_setup) accepts and produces the same floats, bit for bit, on
+ * random rays mixed with zeros of both signs, denormals, values at and beyond
+ * the supported range, infinities and NaNs in every component. */
+static void test_ray_prepare_matches_reference(void)
+{
+    const float special[] = { 0.0f, -0.0f, 1e-45f, -1e-45f, 1e-38f, 0x1p-62f, -0x1p-62f, 0x1p-63f,
+                              0x1p62f, -0x1p62f, 0x1p63f, INFINITY, -INFINITY, NAN, 1.0f, -1.0f,
+                              0.5f, 3.0f, -7.25f, 1e30f };
+    const size_t ns = sizeof special / sizeof special[0];
+    unsigned long long seed = 99;
+    size_t accepted = 0, checked = 0;
+    for (int i = 0; i < 200000; i++) {
+        float f[8];
+        for (int k = 0; k < 8; k++) {
+            const unsigned long long r = test_rng_next(&seed);
+            f[k] = r % 4 == 0 ? special[(r >> 8) % ns] : (float)test_rng_uniform(&seed, -10.0, 10.0);
+        }
+        ph_ray ray = { { f[0], f[1], f[2] }, f[6], { f[3], f[4], f[5] }, f[7] };
+        if (i % 3 == 0) { /* the usual interval */
+            ray.tmin = 0.0f;
+            ray.tmax = INFINITY;
+        }
+        ph_rs_ray rs_a, rs_b;
+        ph_bvh_ray br_a, br_b;
+        const bool a = ph__bvh_ray_prepare(&ray, &rs_a, &br_a);
+        const bool b = ph__bvh_ray_prepare_ref(&ray, &rs_b, &br_b);
+        checked++;
+        CHECK(a == b);
+        if (!a || !b)
+            continue;
+        accepted++;
+        bool same_rs = rs_a.kx == rs_b.kx && rs_a.ky == rs_b.ky && rs_a.kz == rs_b.kz &&
+                       bits(rs_a.sx) == bits(rs_b.sx) && bits(rs_a.sy) == bits(rs_b.sy) &&
+                       bits(rs_a.sz) == bits(rs_b.sz) && bits(rs_a.tmin) == bits(rs_b.tmin) &&
+                       bits(rs_a.tmax) == bits(rs_b.tmax);
+        bool same_br = br_a.folded == br_b.folded;
+        for (int k = 0; k < 3; k++) {
+            same_rs = same_rs && bits(rs_a.org[k]) == bits(rs_b.org[k]) && bits(rs_a.dir[k]) == bits(rs_b.dir[k]);
+            same_br = same_br && bits(br_a.org[k]) == bits(br_b.org[k]) && bits(br_a.inv[k]) == bits(br_b.inv[k]) &&
+                      bits(br_a.slack[k]) == bits(br_b.slack[k]) &&
+                      bits(br_a.inv_near[k]) == bits(br_b.inv_near[k]) &&
+                      bits(br_a.inv_far[k]) == bits(br_b.inv_far[k]) && br_a.near_row[k] == br_b.near_row[k];
+        }
+        CHECK(same_rs);
+        CHECK(same_br);
+    }
+    /* Both outcomes were exercised. */
+    CHECK(accepted > 10000);
+    CHECK(checked - accepted > 10000);
+}
+
 int main(void)
 {
+    RUN(test_ray_prepare_matches_reference);
     RUN(test_triangles);
     RUN(test_polygons);
     RUN(test_soup);

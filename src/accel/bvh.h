@@ -173,20 +173,31 @@ void *ph__bvh_alloc_aligned(const ph_allocator *a, size_t count, size_t size, vo
 /* Frees what ph__bvh_build allocated and zeroes *bvh. */
 void ph__bvh_free(ph_bvh *bvh, const ph_allocator *a);
 
-/* A ray prepared for the slab test. */
+/* A ray prepared for the slab test. The arrays have a fourth, unused lane,
+ * so that they are written as whole SSE registers. */
 typedef struct ph_bvh_ray {
-    float org[3];
-    float inv[3];  /* 1 / dir per axis (+-inf for a zero component) */
-    float slack[3];/* relative widening of the slab distances per axis, see bvh.c */
+    float org[4];
+    float inv[4];  /* 1 / dir per axis (+-inf for a zero component) */
+    float slack[4];/* relative widening of the slab distances per axis, see bvh.c */
     /* The SIMD kernels' slab test: entry and exit distances are (plane - org)
      * times these, which fold the widening by slack (and the far side's
      * rounding bound) into one multiply; see ph__bvh_ray_setup. */
-    float inv_near[3], inv_far[3];
+    float inv_near[4], inv_far[4];
     int   near_row[3];  /* row of ph_wide_node.b holding each axis's entry plane */
     bool  folded;       /* the folded test is conservative for this ray (tmin >= 0 aside) */
 } ph_bvh_ray;
 
+/* The slab test's preparation of a ray that ph__rs_setup accepted. */
 void ph__bvh_ray_setup(const ph_ray *ray, ph_bvh_ray *br);
+
+/* Prepares a ray for every traversal: false for a ray that can hit nothing
+ * (a NaN bound, tmin > tmax, or what ph__rs_setup refuses), else *rs as
+ * ph__rs_setup and *br as ph__bvh_ray_setup make them, bit for bit (with SSE2
+ * in a few vector operations, which a ray's setup is a measurable share of;
+ * ph__bvh_ray_prepare_ref is the two calls). On false, *rs and *br are
+ * unspecified. */
+bool ph__bvh_ray_prepare(const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br);
+bool ph__bvh_ray_prepare_ref(const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br);
 
 /* Collapses the binary tree of *bvh into its wide tree, fills the triangle
  * blocks and the corner copies of the other primitives from the sources

@@ -317,13 +317,7 @@ bool ph__scene_ray_prepare(const ph_scene *scene, const ph_ray *ray, ph_rs_ray *
 {
     if (!scene || !ray || !scene->committed || scene->bvh.node_count == 0)
         return false;
-    if (!isfinite(ray->org.x) || !isfinite(ray->org.y) || !isfinite(ray->org.z) ||
-        isnan(ray->tmin) || isnan(ray->tmax) || !(ray->tmin <= ray->tmax))
-        return false;
-    if (!ph__rs_setup(ray, rs))
-        return false;
-    ph__bvh_ray_setup(ray, br);
-    return true;
+    return ph__bvh_ray_prepare(ray, rs, br);
 }
 
 bool ph_scene_intersect_ex(const ph_scene *scene, const ph_ray *ray, unsigned flags, ph_hit *hit,
