@@ -13,6 +13,7 @@
 #include "scene_meshes.h"
 
 #include "accel/bvh.h"
+#include "geom/internal.h"
 
 #include <math.h>
 
@@ -342,9 +343,29 @@ static void test_ray_prepare_matches_reference(void)
     CHECK(checked - accepted > 10000);
 }
 
+/* The inlined triangle normal that a blocked triangle's hit recomputes equals
+ * the commit's Newell normal (ph__newell_normal_indexed_d) bit for bit,
+ * signs of zero included, on lattice triangles (exact zeros and -0.0 terms,
+ * axis-aligned and degenerate ones) and on random ones. */
+static void test_triangle_normal_matches_newell(void)
+{
+    unsigned long long seed = 7;
+    for (int i = 0; i < 100000; i++) {
+        float v[9];
+        for (int k = 0; k < 9; k++)
+            v[k] = i % 2 ? (float)(int)test_rng_uniform(&seed, -2.0, 3.0)
+                         : (float)test_rng_uniform(&seed, -1e3, 1e3);
+        double a[3], b[3];
+        ph__newell_normal_indexed_d(v, NULL, 3, a);
+        ph__newell_normal_tri_d(v, v + 3, v + 6, b);
+        CHECK(memcmp(a, b, sizeof a) == 0);
+    }
+}
+
 int main(void)
 {
     RUN(test_ray_prepare_matches_reference);
+    RUN(test_triangle_normal_matches_newell);
     RUN(test_triangles);
     RUN(test_polygons);
     RUN(test_soup);

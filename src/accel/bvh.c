@@ -774,7 +774,7 @@ void ph__bvh_hit_fill(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_hit *
                 v[3 * c + a] = blk->v[c][a][l];
         double nd[3];
         float ng[3];
-        ph__newell_normal_indexed_d(v, NULL, 3, nd);
+        ph__newell_normal_tri_d(v, v + 3, v + 6, nd);
         ph__bvh_unit_normal(nd, ng);
         out->ng.x = ng[0];
         out->ng.y = ng[1];

@@ -14,6 +14,18 @@ void ph__newell_normal_d(const ph_vec3 *v, size_t n, double out[3]);
 /* Same, for vertices given as pos + 3 * idx[i] (idx may be NULL: identity). */
 void ph__newell_normal_indexed_d(const float *pos, const uint32_t *idx, size_t n, double out[3]);
 
+/* ph__newell_normal_indexed_d of one triangle, bit for bit (the sum starts at
+ * +0.0, so a -0.0 term becomes +0.0 there too), inlined for a scene hit's
+ * normal, which is recomputed from the triangle's corners on every hit. */
+static inline void ph__newell_normal_tri_d(const float *p0, const float *p1, const float *p2, double out[3])
+{
+    const double ax = (double)p1[0] - p0[0], ay = (double)p1[1] - p0[1], az = (double)p1[2] - p0[2];
+    const double bx = (double)p2[0] - p0[0], by = (double)p2[1] - p0[1], bz = (double)p2[2] - p0[2];
+    out[0] = 0.0 + (ay * bz - az * by);
+    out[1] = 0.0 + (az * bx - ax * bz);
+    out[2] = 0.0 + (ax * by - ay * bx);
+}
+
 /* polyhit's one zero-area rule, used by analysis, intersection and scenes
  * alike: the Newell normal is zero or not finite, or the area |N|/2 is at most
  * PH_ZERO_AREA_TOLERANCE * diagonal^2 (diagonal: of the bounding box). */
