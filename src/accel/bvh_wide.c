@@ -42,6 +42,7 @@ void *ph__bvh_alloc_aligned(const ph_allocator *a, size_t count, size_t size, vo
     *mem = ph__alloc(a, n);
     if (!*mem)
         return NULL;
+    ph__advise_huge_pages(*mem, n);
     *bytes = n;
     const uintptr_t at = ((uintptr_t)*mem + PH_WIDE_ALIGN - 1) & ~(uintptr_t)(PH_WIDE_ALIGN - 1);
     return (void *)at;

@@ -55,4 +55,9 @@ void *ph__realloc_array(const ph_allocator *a, void *ptr, size_t old_count, size
                         size_t size);
 void  ph__free(const ph_allocator *a, void *ptr, size_t size);
 
+/* Asks that bytes at p (memory the caller allocated and has not yet written)
+ * be backed by huge pages where the system offers them (huge_pages.c); a
+ * hint that never fails. */
+void ph__advise_huge_pages(void *p, size_t bytes);
+
 #endif /* PH_CORE_INTERNAL_H */
