@@ -216,10 +216,12 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
             rn[a] = (size_t)br->near_row[a] * sizeof(float[PH_WIDE]);
         }
         const int kx = rs.kx, ky = rs.ky, kz = rs.kz;
-        const __m128 ox = _mm_set1_ps(rs.org[kx]), oy = _mm_set1_ps(rs.org[ky]), oz = _mm_set1_ps(rs.org[kz]);
-        const __m128 sx = _mm_set1_ps(rs.sx), sy = _mm_set1_ps(rs.sy), sz = _mm_set1_ps(rs.sz);
-        const __m128 ttmin = _mm_set1_ps(rs.tmin);
-        __m128 ttmax = _mm_set1_ps(rs.tmax);
+        /* The leaf test's ray, broadcast once; a 4-lane block uses the
+         * registers' lower halves. */
+        const __m256 ox = _mm256_set1_ps(rs.org[kx]), oy = _mm256_set1_ps(rs.org[ky]), oz = _mm256_set1_ps(rs.org[kz]);
+        const __m256 sx = _mm256_set1_ps(rs.sx), sy = _mm256_set1_ps(rs.sy), sz = _mm256_set1_ps(rs.sz);
+        const __m256 ttmin = _mm256_set1_ps(rs.tmin);
+        __m256 ttmax = _mm256_set1_ps(rs.tmax);
         const __m256 vtmin = _mm256_set1_ps(cull_tmin);
         __m256 vtmax = _mm256_set1_ps(cull_tmax);
         /* PH_WIDE more than the bound: a node's children are written before
@@ -305,7 +307,7 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                             rs.tmax = h.t;
                             cull_tmax = h.t + fabsf(h.t) * PH_BVH_CULL_SLACK;
                             vtmax = _mm256_set1_ps(cull_tmax);
-                            ttmax = _mm_set1_ps(h.t);
+                            ttmax = _mm256_set1_ps(h.t);
                         }
                     }
                     goto pop;
@@ -315,12 +317,13 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                 float lt[8], lu[8], lv[8];
                 if (n > PH_WIDE_LANES) {
                     /* Lanes l < 4 are the first block's, l >= 4 the second's. */
-                    hm = simd_block2(blk, kx, ky, kz, _mm256_set1_ps(rs.org[kx]), _mm256_set1_ps(rs.org[ky]),
-                                     _mm256_set1_ps(rs.org[kz]), _mm256_set1_ps(rs.sx), _mm256_set1_ps(rs.sy),
-                                     _mm256_set1_ps(rs.sz), _mm256_set1_ps(rs.tmin), _mm256_set1_ps(rs.tmax),
+                    hm = simd_block2(blk, kx, ky, kz, ox, oy, oz, sx, sy, sz, ttmin, ttmax,
                                      &unsure, &pos, lt, lu, lv);
                 } else {
-                    hm = simd_block(blk, kx, ky, kz, ox, oy, oz, sx, sy, sz, ttmin, ttmax, &unsure, &pos, lt, lu,
+                    hm = simd_block(blk, kx, ky, kz, _mm256_castps256_ps128(ox), _mm256_castps256_ps128(oy),
+                                    _mm256_castps256_ps128(oz), _mm256_castps256_ps128(sx), _mm256_castps256_ps128(sy),
+                                    _mm256_castps256_ps128(sz), _mm256_castps256_ps128(ttmin),
+                                    _mm256_castps256_ps128(ttmax), &unsure, &pos, lt, lu,
                                     lv);
                 }
                 const unsigned valid = (1u << n) - 1u;
@@ -353,7 +356,7 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                         rs.tmax = h.t;
                         cull_tmax = h.t + fabsf(h.t) * PH_BVH_CULL_SLACK;
                         vtmax = _mm256_set1_ps(cull_tmax);
-                        ttmax = _mm_set1_ps(h.t);
+                        ttmax = _mm256_set1_ps(h.t);
                     }
                 }
             }
