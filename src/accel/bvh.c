@@ -71,18 +71,22 @@ typedef struct bvh_bounds {
     float hi[4], clo[4], chi[4];
 } bvh_bounds;
 
-typedef struct bvh_bin {
-    bvh_bounds b;
-    uint32_t   count;
-} bvh_bin;
+/* A box alone: what a bin and the sweeps carry. */
+typedef struct bvh_box {
+    _Alignas(16) float lo[4];
+    float hi[4];
+} bvh_box;
 
-/* Floats of a primitive's build record: lo xyz 0, hi xyz 0, centre xyz 0. */
-#define PH_BVH_REC 12
+/* Floats of a primitive's build record: lo xyz, the primitive's index (its
+ * bits), hi xyz, 0. The centroid is not stored: 0.5 lo + 0.5 hi is recomputed
+ * where it is needed (two exact halvings and one rounded sum, the same float
+ * every time), which keeps a record to 32 bytes, and the index travels with
+ * the record, so the partition moves one array. */
+#define PH_BVH_REC 8
 
 typedef struct build_ctx {
-    float       *rec;   /* PH_BVH_REC floats per primitive, partitioned in place with idx, so
-                         * that every pass over a node reads one contiguous run */
-    uint32_t    *idx;   /* permutation of primitives, partitioned in place */
+    float       *rec;   /* PH_BVH_REC floats per primitive, partitioned in place, so that
+                         * every pass over a node reads one contiguous run */
     ph_bvh_node *nodes; /* 2n - 1 slots */
     int          bins;
     bool         all_axes;
@@ -112,74 +116,69 @@ static void bounds_empty(bvh_bounds *b)
     }
 }
 
-#if defined(__SSE2__)
-/* _mm_min_ps(x, y) is x < y ? x : y lane by lane, the scalar loops' own
- * expression, so both give the same bounds. */
-static inline void bounds_add(bvh_bounds *b, const float *pb, const float *pc)
+static inline void bbox_empty(bvh_box *b)
 {
-    const __m128 c = _mm_loadu_ps(pc);
-    _mm_store_ps(b->lo, _mm_min_ps(_mm_loadu_ps(pb), _mm_load_ps(b->lo)));
-    _mm_store_ps(b->hi, _mm_max_ps(_mm_loadu_ps(pb + 4), _mm_load_ps(b->hi)));
+    for (int a = 0; a < 4; a++) {
+        b->lo[a] = INFINITY;
+        b->hi[a] = -INFINITY;
+    }
+}
+
+#if defined(__SSE2__)
+/* The record's lane 3 holds an index, not a coordinate: masked off before
+ * any arithmetic (its bits may be a denormal). */
+static inline __m128 rec_centroid(const float *r)
+{
+    const __m128 xyz = _mm_castsi128_ps(_mm_setr_epi32(-1, -1, -1, 0));
+    const __m128 half = _mm_set1_ps(0.5f);
+    return _mm_add_ps(_mm_mul_ps(_mm_and_ps(_mm_loadu_ps(r), xyz), half),
+                      _mm_mul_ps(_mm_and_ps(_mm_loadu_ps(r + 4), xyz), half));
+}
+#endif
+
+/* _mm_min_ps(x, y) is x < y ? x : y lane by lane, the scalar loops' own
+ * expression, so both give the same bounds. Grows b by record r's box and
+ * centroid. */
+static inline void bounds_add_rec(bvh_bounds *b, const float *r)
+{
+#if defined(__SSE2__)
+    const __m128 c = rec_centroid(r);
+    _mm_store_ps(b->lo, _mm_min_ps(_mm_loadu_ps(r), _mm_load_ps(b->lo)));
+    _mm_store_ps(b->hi, _mm_max_ps(_mm_loadu_ps(r + 4), _mm_load_ps(b->hi)));
     _mm_store_ps(b->clo, _mm_min_ps(c, _mm_load_ps(b->clo)));
     _mm_store_ps(b->chi, _mm_max_ps(c, _mm_load_ps(b->chi)));
-}
-
 #else
-/* Grows b by one primitive (box pb, centroid pc). */
-static inline void bounds_add(bvh_bounds *b, const float *pb, const float *pc)
-{
-    for (int a = 0; a < 4; a++) {
-        b->lo[a] = pb[a] < b->lo[a] ? pb[a] : b->lo[a];
-        b->hi[a] = pb[4 + a] > b->hi[a] ? pb[4 + a] : b->hi[a];
-        b->clo[a] = pc[a] < b->clo[a] ? pc[a] : b->clo[a];
-        b->chi[a] = pc[a] > b->chi[a] ? pc[a] : b->chi[a];
+    for (int a = 0; a < 3; a++) {
+        const float c = 0.5f * r[a] + 0.5f * r[4 + a];
+        b->lo[a] = r[a] < b->lo[a] ? r[a] : b->lo[a];
+        b->hi[a] = r[4 + a] > b->hi[a] ? r[4 + a] : b->hi[a];
+        b->clo[a] = c < b->clo[a] ? c : b->clo[a];
+        b->chi[a] = c > b->chi[a] ? c : b->chi[a];
     }
+#endif
 }
 
-#endif
-
-/* The box rows only (lo, hi): what binning and the sweeps need; children's
- * centroid bounds come from the partition. */
-static inline void box_add(bvh_bounds *b, const float *pb)
+/* Grows box b by box o (4 floats lo, 4 floats hi; lane 3 is carried along
+ * unused). */
+static inline void box_add(bvh_box *b, const float *o)
 {
 #if defined(__SSE2__)
-    _mm_store_ps(b->lo, _mm_min_ps(_mm_loadu_ps(pb), _mm_load_ps(b->lo)));
-    _mm_store_ps(b->hi, _mm_max_ps(_mm_loadu_ps(pb + 4), _mm_load_ps(b->hi)));
+    _mm_store_ps(b->lo, _mm_min_ps(_mm_loadu_ps(o), _mm_load_ps(b->lo)));
+    _mm_store_ps(b->hi, _mm_max_ps(_mm_loadu_ps(o + 4), _mm_load_ps(b->hi)));
 #else
-    for (int a = 0; a < 4; a++) {
-        b->lo[a] = pb[a] < b->lo[a] ? pb[a] : b->lo[a];
-        b->hi[a] = pb[4 + a] > b->hi[a] ? pb[4 + a] : b->hi[a];
+    for (int a = 0; a < 3; a++) {
+        b->lo[a] = o[a] < b->lo[a] ? o[a] : b->lo[a];
+        b->hi[a] = o[4 + a] > b->hi[a] ? o[4 + a] : b->hi[a];
     }
 #endif
-}
-
-static inline void point_add(bvh_bounds *b, const float *p)
-{
-#if defined(__SSE2__)
-    const __m128 v = _mm_loadu_ps(p);
-    _mm_store_ps(b->lo, _mm_min_ps(v, _mm_load_ps(b->lo)));
-    _mm_store_ps(b->hi, _mm_max_ps(v, _mm_load_ps(b->hi)));
-#else
-    for (int a = 0; a < 4; a++) {
-        b->lo[a] = p[a] < b->lo[a] ? p[a] : b->lo[a];
-        b->hi[a] = p[a] > b->hi[a] ? p[a] : b->hi[a];
-    }
-#endif
-}
-
-static inline void box_union(bvh_bounds *b, const bvh_bounds *o)
-{
-    box_add(b, o->lo);
 }
 
 static bvh_bounds bounds_of(const build_ctx *c, uint32_t begin, uint32_t end)
 {
     bvh_bounds b;
     bounds_empty(&b);
-    for (uint32_t i = begin; i < end; i++) {
-        const float *r = c->rec + PH_BVH_REC * (size_t)i;
-        bounds_add(&b, r, r + 8);
-    }
+    for (uint32_t i = begin; i < end; i++)
+        bounds_add_rec(&b, c->rec + PH_BVH_REC * (size_t)i);
     return b;
 }
 
@@ -210,11 +209,15 @@ static inline int bin_of(float c, float lo, float scale, int k)
     return f > 0.0f ? (f < (float)k ? (int)f : k - 1) : 0;
 }
 
-typedef bvh_bin bvh_bin_set[3][PH_BVH_BINS_MAX];
+/* The bins of all three axes: boxes and primitive counts. */
+typedef struct bvh_bin_set {
+    bvh_box  box[3][PH_BVH_BINS_MAX];
+    uint32_t count[3][PH_BVH_BINS_MAX];
+} bvh_bin_set;
 
 /* Bins primitives [begin, end) into `bins` (already emptied). */
 static void bin_range(const build_ctx *c, uint32_t begin, uint32_t end, const bvh_bounds *nb,
-                      const float scale[3], const bool use[3], bvh_bin_set bins)
+                      const float scale[3], const bool use[3], bvh_bin_set *bins)
 {
     const int k = c->bins;
 #if defined(__SSE2__)
@@ -227,42 +230,42 @@ static void bin_range(const build_ctx *c, uint32_t begin, uint32_t end, const bv
         const __m128i vk = _mm_set1_epi32(k - 1), vzero = _mm_setzero_si128();
         for (uint32_t i = begin; i < end; i++) {
             const float *pb = c->rec + PH_BVH_REC * (size_t)i;
-            const float *pc = pb + 8;
-            __m128i bi = _mm_cvttps_epi32(_mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(pc), vlo), vscale));
+            __m128i bi = _mm_cvttps_epi32(_mm_mul_ps(_mm_sub_ps(rec_centroid(pb), vlo), vscale));
             /* SSE2 has no 32-bit integer min/max: compare and select. */
             bi = _mm_and_si128(bi, _mm_cmpgt_epi32(bi, vzero));
             const __m128i over = _mm_cmpgt_epi32(bi, vk);
             bi = _mm_or_si128(_mm_andnot_si128(over, bi), _mm_and_si128(over, vk));
-            _Alignas(16) int32_t b3[4];
-            _mm_store_si128((__m128i *)(void *)b3, bi);
-            for (int a = 0; a < 3; a++) {
-                bvh_bin *bn = &bins[a][b3[a]];
-                box_add(&bn->b, pb);
-                bn->count++;
-            }
+            const int b0 = _mm_cvtsi128_si32(bi);
+            const int b1 = _mm_cvtsi128_si32(_mm_shuffle_epi32(bi, 0x55));
+            const int b2 = _mm_cvtsi128_si32(_mm_shuffle_epi32(bi, 0xAA));
+            box_add(&bins->box[0][b0], pb);
+            bins->count[0][b0]++;
+            box_add(&bins->box[1][b1], pb);
+            bins->count[1][b1]++;
+            box_add(&bins->box[2][b2], pb);
+            bins->count[2][b2]++;
         }
         return;
     }
 #endif
     for (uint32_t i = begin; i < end; i++) {
         const float *pb = c->rec + PH_BVH_REC * (size_t)i;
-        const float *pc = pb + 8;
         for (int a = 0; a < 3; a++) {
             if (!use[a])
                 continue;
-            bvh_bin *bn = &bins[a][bin_of(pc[a], nb->clo[a], scale[a], k)];
-            box_add(&bn->b, pb);
-            bn->count++;
+            const int b = bin_of(0.5f * pb[a] + 0.5f * pb[4 + a], nb->clo[a], scale[a], k);
+            box_add(&bins->box[a][b], pb);
+            bins->count[a][b]++;
         }
     }
 }
 
-static void bins_empty(bvh_bin_set bins, int k)
+static void bins_empty(bvh_bin_set *bins, int k)
 {
     for (int a = 0; a < 3; a++)
         for (int b = 0; b < k; b++) {
-            bounds_empty(&bins[a][b].b);
-            bins[a][b].count = 0;
+            bbox_empty(&bins->box[a][b]);
+            bins->count[a][b] = 0;
         }
 }
 
@@ -277,7 +280,7 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bv
                       int *axis_out, int *bin_out, double *cost_out, bvh_bounds *left, bvh_bounds *right)
 {
     const int k = c->bins;
-    bvh_bin bins[3][PH_BVH_BINS_MAX];
+    bvh_bin_set bins;
     float scale[3];
     bool use[3];
     int widest = 0;
@@ -291,7 +294,7 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bv
     if (!c->all_axes)
         for (int a = 0; a < 3; a++)
             use[a] = use[a] && a == widest;
-    bins_empty(bins, k);
+    bins_empty(&bins, k);
 #if defined(PH_HAVE_OPENMP)
     if (end - begin >= PH_BVH_PAR_BIN_MIN && omp_in_parallel() && omp_get_num_threads() > 1) {
         bvh_bin_set part[PH_BVH_PAR_BIN_TASKS];
@@ -299,7 +302,7 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bv
         for (int t = 0; t < PH_BVH_PAR_BIN_TASKS; t++) {
             const uint32_t b0 = begin + (uint32_t)t * step;
             const uint32_t b1 = b0 + step < end ? b0 + step : end;
-            bvh_bin (*pt)[PH_BVH_BINS_MAX] = part[t];
+            bvh_bin_set *pt = &part[t];
             PH_OMP(omp task default(none) firstprivate(c, b0, b1, nb, pt, k) shared(scale, use))
             {
                 bins_empty(pt, k);
@@ -311,56 +314,58 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bv
         for (int t = 0; t < PH_BVH_PAR_BIN_TASKS; t++)
             for (int a = 0; a < 3; a++)
                 for (int b = 0; b < k; b++) {
-                    box_union(&bins[a][b].b, &part[t][a][b].b);
-                    bins[a][b].count += part[t][a][b].count;
+                    box_add(&bins.box[a][b], part[t].box[a][b].lo);
+                    bins.count[a][b] += part[t].count[a][b];
                 }
     } else
 #endif
-        bin_range(c, begin, end, nb, scale, use, bins);
+        bin_range(c, begin, end, nb, scale, use, &bins);
     bool found = false;
     double best = INFINITY;
     for (int a = 0; a < 3; a++) {
         if (!use[a])
             continue;
-        /* Suffix sweep first, storing right-side bounds and costs; then the
+        /* Only the non-empty bins: an empty bin changes neither box nor count,
+         * so the planes between two non-empty bins all cost the same, and the
+         * first of them (right after the left one, which a sweep over all
+         * bins with a strict < would keep) partitions exactly like the
+         * others. Small nodes leave most bins empty. */
+        int full[PH_BVH_BINS_MAX];
+        int m = 0;
+        for (int b = 0; b < k; b++)
+            if (bins.count[a][b])
+                full[m++] = b;
+        if (m < 2)
+            continue;
+        /* Suffix sweep first, storing right-side boxes and costs; then the
          * prefix sweep. */
-        bvh_bounds right_b[PH_BVH_BINS_MAX];
+        bvh_box right_b[PH_BVH_BINS_MAX];
         double right_cost[PH_BVH_BINS_MAX];
-        uint32_t right_count[PH_BVH_BINS_MAX];
-        bvh_bounds acc;
-        bounds_empty(&acc);
+        bvh_box acc;
+        bbox_empty(&acc);
         uint32_t n = 0;
-        /* An empty bin changes neither the box nor the count, so its cost is
-         * its neighbour's (small nodes leave most bins empty). */
-        double cost_here = 0.0;
-        for (int b = k - 1; b > 0; b--) {
-            if (bins[a][b].count) {
-                box_union(&acc, &bins[a][b].b);
-                n += bins[a][b].count;
-                cost_here = box_half_area(acc.lo, acc.hi) * leaf_blocks(n);
-            }
-            right_b[b] = acc;
-            right_cost[b] = cost_here;
-            right_count[b] = n;
+        for (int p = m - 1; p > 0; p--) {
+            const int b = full[p];
+            box_add(&acc, bins.box[a][b].lo);
+            n += bins.count[a][b];
+            right_b[p] = acc;
+            right_cost[p] = box_half_area(acc.lo, acc.hi) * leaf_blocks(n);
         }
-        bounds_empty(&acc);
+        bbox_empty(&acc);
         n = 0;
-        double left_cost = 0.0;
-        for (int b = 0; b < k - 1; b++) {
-            if (bins[a][b].count) {
-                box_union(&acc, &bins[a][b].b);
-                n += bins[a][b].count;
-                left_cost = box_half_area(acc.lo, acc.hi) * leaf_blocks(n);
-            }
-            if (n == 0 || right_count[b + 1] == 0)
-                continue;
-            const double cost = left_cost + right_cost[b + 1];
+        for (int p = 0; p < m - 1; p++) {
+            const int b = full[p];
+            box_add(&acc, bins.box[a][b].lo);
+            n += bins.count[a][b];
+            const double cost = box_half_area(acc.lo, acc.hi) * leaf_blocks(n) + right_cost[p + 1];
             if (cost < best) {
                 best = cost;
                 *axis_out = a;
                 *bin_out = b;
-                *left = acc;
-                *right = right_b[b + 1];
+                memcpy(left->lo, acc.lo, sizeof left->lo);
+                memcpy(left->hi, acc.hi, sizeof left->hi);
+                memcpy(right->lo, right_b[p + 1].lo, sizeof right->lo);
+                memcpy(right->hi, right_b[p + 1].hi, sizeof right->hi);
                 found = true;
             }
         }
@@ -369,13 +374,29 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bv
     return found;
 }
 
+/* Grows the lo, hi rows of b by record r's centroid. */
+static inline void point_add_centroid(bvh_bounds *b, const float *r)
+{
+#if defined(__SSE2__)
+    const __m128 v = rec_centroid(r);
+    _mm_store_ps(b->lo, _mm_min_ps(v, _mm_load_ps(b->lo)));
+    _mm_store_ps(b->hi, _mm_max_ps(v, _mm_load_ps(b->hi)));
+#else
+    for (int a = 0; a < 3; a++) {
+        const float v = 0.5f * r[a] + 0.5f * r[4 + a];
+        b->lo[a] = v < b->lo[a] ? v : b->lo[a];
+        b->hi[a] = v > b->hi[a] ? v : b->hi[a];
+    }
+#endif
+}
+
 static void make_leaf(ph_bvh_node *nd, uint32_t begin, uint32_t end)
 {
     nd->first = begin;
     nd->count = end - begin;
 }
 
-/* Builds the subtree of prims idx[begin .. end), whose bounds are *nb. */
+/* Builds the subtree of records [begin .. end), whose bounds are *nb. */
 static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32_t end,
                        uint32_t free_base, uint32_t depth, bvh_bounds nb)
 {
@@ -383,7 +404,11 @@ static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32
     memcpy(nd->lo, nb.lo, sizeof nd->lo);
     memcpy(nd->hi, nb.hi, sizeof nd->hi);
     const uint32_t n = end - begin;
-    if (n <= PH_BVH_MIN_LEAF_SIZE) {
+    /* A node of at most one block is a leaf whatever the SAH says, as long as
+     * visiting a node costs at least one block test: its leaf costs one
+     * block, any split the traversal step plus a positive sum. */
+    if (n <= PH_BVH_MIN_LEAF_SIZE ||
+        (n <= PH_WIDE_LANES && PH_BVH_TRAVERSAL_COST >= PH_BVH_INTERSECT_COST)) {
         make_leaf(nd, begin, end);
         return;
     }
@@ -403,24 +428,21 @@ static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32
         const float ext = nb.chi[axis] - nb.clo[axis];
         const float scale = (float)c->bins / ext;
         uint32_t i = begin, j = end;
-        bvh_bounds lc, rc; /* the sides' centroid bounds (their clo, chi rows) */
+        bvh_bounds lc, rc; /* the sides' centroid bounds (their lo, hi rows) */
         bounds_empty(&lc);
         bounds_empty(&rc);
         while (i < j) {
             float *ri = c->rec + PH_BVH_REC * (size_t)i;
-            if (bin_of(ri[8 + axis], nb.clo[axis], scale, c->bins) <= bin) {
-                point_add(&lc, ri + 8);
+            if (bin_of(0.5f * ri[axis] + 0.5f * ri[4 + axis], nb.clo[axis], scale, c->bins) <= bin) {
+                point_add_centroid(&lc, ri);
                 i++;
             } else {
                 j--;
-                point_add(&rc, ri + 8);
+                point_add_centroid(&rc, ri);
                 float *rj = c->rec + PH_BVH_REC * (size_t)j, tmp_rec[PH_BVH_REC];
                 memcpy(tmp_rec, ri, sizeof tmp_rec);
                 memcpy(ri, rj, sizeof tmp_rec);
                 memcpy(rj, tmp_rec, sizeof tmp_rec);
-                const uint32_t t = c->idx[i];
-                c->idx[i] = c->idx[j];
-                c->idx[j] = t;
             }
         }
         mid = i;
@@ -540,19 +562,15 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
             box_grow(lo, hi, p, p);
         }
         float *r = rec + PH_BVH_REC * i;
+        const uint32_t id = (uint32_t)i;
         memcpy(r, lo, sizeof lo);
-        r[3] = 0.0f;
+        memcpy(r + 3, &id, sizeof id);
         memcpy(r + 4, hi, sizeof hi);
         r[7] = 0.0f;
-        for (int k = 0; k < 3; k++)
-            r[8 + k] = 0.5f * lo[k] + 0.5f * hi[k];
-        r[11] = 0.0f;
-        idx[i] = (uint32_t)i;
     }
 
     build_ctx ctx;
     ctx.rec = rec;
-    ctx.idx = idx;
     ctx.nodes = tmp;
     switch (params ? params->quality : PH_BUILD_QUALITY_DEFAULT) {
     case PH_BUILD_QUALITY_FAST: ctx.bins = PH_BVH_BINS_FAST; ctx.all_axes = false; break;
@@ -604,6 +622,7 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
     out->sah_cost = sah;
 
     for (size_t i = 0; i < n; i++) {
+        memcpy(&idx[i], rec + PH_BVH_REC * i + 3, sizeof idx[i]);
         const ph_bvh_source *s = &src[idx[i]];
         ph_bvh_prim *p = &out->prims[i];
         p->vstart = UINT32_MAX; /* set by the wide build for primitives outside blocks */
