@@ -77,11 +77,15 @@ typedef struct bvh_box {
     float hi[4];
 } bvh_box;
 
-/* Floats of a primitive's build record: lo xyz, the primitive's index (its
- * bits), hi xyz, 0. The centroid is not stored: 0.5 lo + 0.5 hi is recomputed
- * where it is needed (two exact halvings and one rounded sum, the same float
- * every time), which keeps a record to 32 bytes, and the index travels with
- * the record, so the partition moves one array. */
+/* Floats of a primitive's build record: lo xyz, the primitive's index, hi
+ * xyz, 0. The centroid is not stored: 0.5 lo + 0.5 hi is recomputed where it
+ * is needed (two exact halvings and one rounded sum, the same float every
+ * time), which keeps a record to 32 bytes, and the index travels with the
+ * record, so the partition moves one array. The index is kept as the bits
+ * PH_BVH_REC_TAG | index (index < 2^27): a normal float between 2 and 512, so
+ * the 4th lane of the vector arithmetic on a record never meets a denormal
+ * (slow on some CPUs) or a NaN. */
+#define PH_BVH_REC_TAG 0x40000000u
 #define PH_BVH_REC 8
 
 typedef struct build_ctx {
@@ -125,14 +129,10 @@ static inline void bbox_empty(bvh_box *b)
 }
 
 #if defined(__SSE2__)
-/* The record's lane 3 holds an index, not a coordinate: masked off before
- * any arithmetic (its bits may be a denormal). */
 static inline __m128 rec_centroid(const float *r)
 {
-    const __m128 xyz = _mm_castsi128_ps(_mm_setr_epi32(-1, -1, -1, 0));
     const __m128 half = _mm_set1_ps(0.5f);
-    return _mm_add_ps(_mm_mul_ps(_mm_and_ps(_mm_loadu_ps(r), xyz), half),
-                      _mm_mul_ps(_mm_and_ps(_mm_loadu_ps(r + 4), xyz), half));
+    return _mm_add_ps(_mm_mul_ps(_mm_loadu_ps(r), half), _mm_mul_ps(_mm_loadu_ps(r + 4), half));
 }
 #endif
 
@@ -191,6 +191,25 @@ static double box_half_area(const float lo[3], const float hi[3])
     return dx * dy + dy * dz + dz * dx;
 }
 
+/* box_half_area of a 16-byte aligned box (lo and hi rows of 4 floats), with
+ * the same double operations in the same order, two axes per instruction. */
+static inline double box4_half_area(const float *lo, const float *hi)
+{
+#if defined(__SSE2__)
+    const __m128 l = _mm_load_ps(lo), h = _mm_load_ps(hi);
+    const __m128d d01 = _mm_sub_pd(_mm_cvtps_pd(h), _mm_cvtps_pd(l));                       /* dx dy */
+    const __m128d d23 = _mm_sub_pd(_mm_cvtps_pd(_mm_movehl_ps(h, h)), _mm_cvtps_pd(_mm_movehl_ps(l, l))); /* dz . */
+    const __m128d zero = _mm_setzero_pd();
+    if (_mm_movemask_pd(_mm_cmpge_pd(d01, zero)) != 3 || !(_mm_movemask_pd(_mm_cmpge_sd(d23, zero)) & 1))
+        return 0.0;
+    const __m128d p = _mm_mul_pd(d01, _mm_shuffle_pd(d01, d23, 1)); /* dx dy, dy dz */
+    const __m128d s2 = _mm_add_sd(p, _mm_unpackhi_pd(p, p));
+    return _mm_cvtsd_f64(_mm_add_sd(s2, _mm_mul_sd(d23, d01)));
+#else
+    return box_half_area(lo, hi);
+#endif
+}
+
 /* The SAH's intersection cost of n primitives: leaves are tested a block of
  * PH_WIDE_LANES primitives at a time, so 1..4 primitives cost one test (the
  * cost model of triangle blocks, as in Embree's BVH builders). */
@@ -227,23 +246,23 @@ static void bin_range(const build_ctx *c, uint32_t begin, uint32_t end, const bv
          * 0, as bin_of's f > 0 test does). */
         const __m128 vlo = _mm_loadu_ps(nb->clo);
         const __m128 vscale = _mm_setr_ps(scale[0], scale[1], scale[2], 0.0f);
-        const __m128i vk = _mm_set1_epi32(k - 1), vzero = _mm_setzero_si128();
+        const __m128 vmax = _mm_set1_ps((float)(k - 1)), vzero = _mm_setzero_ps(), half = _mm_set1_ps(0.5f);
         for (uint32_t i = begin; i < end; i++) {
             const float *pb = c->rec + PH_BVH_REC * (size_t)i;
-            __m128i bi = _mm_cvttps_epi32(_mm_mul_ps(_mm_sub_ps(rec_centroid(pb), vlo), vscale));
-            /* SSE2 has no 32-bit integer min/max: compare and select. */
-            bi = _mm_and_si128(bi, _mm_cmpgt_epi32(bi, vzero));
-            const __m128i over = _mm_cmpgt_epi32(bi, vk);
-            bi = _mm_or_si128(_mm_andnot_si128(over, bi), _mm_and_si128(over, vk));
-            const int b0 = _mm_cvtsi128_si32(bi);
-            const int b1 = _mm_cvtsi128_si32(_mm_shuffle_epi32(bi, 0x55));
-            const int b2 = _mm_cvtsi128_si32(_mm_shuffle_epi32(bi, 0xAA));
-            box_add(&bins->box[0][b0], pb);
-            bins->count[0][b0]++;
-            box_add(&bins->box[1][b1], pb);
-            bins->count[1][b1]++;
-            box_add(&bins->box[2][b2], pb);
-            bins->count[2][b2]++;
+            const __m128 lo = _mm_loadu_ps(pb), hi = _mm_loadu_ps(pb + 4);
+            const __m128 f = _mm_mul_ps(_mm_sub_ps(_mm_add_ps(_mm_mul_ps(lo, half), _mm_mul_ps(hi, half)), vlo), vscale);
+            /* bin_of's clamp in float: max(f, 0) is 0 for f <= 0 and for NaN
+             * (maxps returns its second operand then), and min(., k - 1)
+             * truncates to k - 1 exactly when f >= k - 1. */
+            const __m128i bi = _mm_cvttps_epi32(_mm_min_ps(_mm_max_ps(f, vzero), vmax));
+            const int b3[3] = { _mm_cvtsi128_si32(bi), _mm_cvtsi128_si32(_mm_shuffle_epi32(bi, 0x55)),
+                                _mm_cvtsi128_si32(_mm_shuffle_epi32(bi, 0xAA)) };
+            for (int a = 0; a < 3; a++) {
+                bvh_box *bx = &bins->box[a][b3[a]];
+                _mm_store_ps(bx->lo, _mm_min_ps(lo, _mm_load_ps(bx->lo)));
+                _mm_store_ps(bx->hi, _mm_max_ps(hi, _mm_load_ps(bx->hi)));
+                bins->count[a][b3[a]]++;
+            }
         }
         return;
     }
@@ -349,7 +368,7 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bv
             box_add(&acc, bins.box[a][b].lo);
             n += bins.count[a][b];
             right_b[p] = acc;
-            right_cost[p] = box_half_area(acc.lo, acc.hi) * leaf_blocks(n);
+            right_cost[p] = box4_half_area(acc.lo, acc.hi) * leaf_blocks(n);
         }
         bbox_empty(&acc);
         n = 0;
@@ -357,7 +376,7 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bv
             const int b = full[p];
             box_add(&acc, bins.box[a][b].lo);
             n += bins.count[a][b];
-            const double cost = box_half_area(acc.lo, acc.hi) * leaf_blocks(n) + right_cost[p + 1];
+            const double cost = box4_half_area(acc.lo, acc.hi) * leaf_blocks(n) + right_cost[p + 1];
             if (cost < best) {
                 best = cost;
                 *axis_out = a;
@@ -374,18 +393,28 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bv
     return found;
 }
 
-/* Grows the lo, hi rows of b by record r's centroid. */
-static inline void point_add_centroid(bvh_bounds *b, const float *r)
+/* Record r's centroid, 0.5 lo + 0.5 hi (lane 3 unused). */
+static inline void rec_centroid_to(const float *r, float cen[4])
 {
 #if defined(__SSE2__)
-    const __m128 v = rec_centroid(r);
+    _mm_store_ps(cen, rec_centroid(r));
+#else
+    for (int a = 0; a < 4; a++)
+        cen[a] = 0.5f * r[a] + 0.5f * r[4 + a];
+#endif
+}
+
+/* Grows the lo, hi rows of b by point p (16-byte aligned). */
+static inline void point_add(bvh_bounds *b, const float *p)
+{
+#if defined(__SSE2__)
+    const __m128 v = _mm_load_ps(p);
     _mm_store_ps(b->lo, _mm_min_ps(v, _mm_load_ps(b->lo)));
     _mm_store_ps(b->hi, _mm_max_ps(v, _mm_load_ps(b->hi)));
 #else
     for (int a = 0; a < 3; a++) {
-        const float v = 0.5f * r[a] + 0.5f * r[4 + a];
-        b->lo[a] = v < b->lo[a] ? v : b->lo[a];
-        b->hi[a] = v > b->hi[a] ? v : b->hi[a];
+        b->lo[a] = p[a] < b->lo[a] ? p[a] : b->lo[a];
+        b->hi[a] = p[a] > b->hi[a] ? p[a] : b->hi[a];
     }
 #endif
 }
@@ -417,7 +446,7 @@ static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32
     double cost = 0.0;
     bvh_bounds lb, rb;
     if (depth < PH_BVH_SAH_DEPTH_LIMIT && sah_split(c, begin, end, &nb, &axis, &bin, &cost, &lb, &rb)) {
-        const double area = box_half_area(nb.lo, nb.hi);
+        const double area = box4_half_area(nb.lo, nb.hi);
         const double split_cost = area > 0.0
             ? PH_BVH_TRAVERSAL_COST + PH_BVH_INTERSECT_COST * cost / area
             : INFINITY;
@@ -433,12 +462,14 @@ static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32
         bounds_empty(&rc);
         while (i < j) {
             float *ri = c->rec + PH_BVH_REC * (size_t)i;
-            if (bin_of(0.5f * ri[axis] + 0.5f * ri[4 + axis], nb.clo[axis], scale, c->bins) <= bin) {
-                point_add_centroid(&lc, ri);
+            _Alignas(16) float cen[4];
+            rec_centroid_to(ri, cen);
+            if (bin_of(cen[axis], nb.clo[axis], scale, c->bins) <= bin) {
+                point_add(&lc, cen);
                 i++;
             } else {
                 j--;
-                point_add_centroid(&rc, ri);
+                point_add(&rc, cen);
                 float *rj = c->rec + PH_BVH_REC * (size_t)j, tmp_rec[PH_BVH_REC];
                 memcpy(tmp_rec, ri, sizeof tmp_rec);
                 memcpy(ri, rj, sizeof tmp_rec);
@@ -562,7 +593,7 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
             box_grow(lo, hi, p, p);
         }
         float *r = rec + PH_BVH_REC * i;
-        const uint32_t id = (uint32_t)i;
+        const uint32_t id = PH_BVH_REC_TAG | (uint32_t)i;
         memcpy(r, lo, sizeof lo);
         memcpy(r + 3, &id, sizeof id);
         memcpy(r + 4, hi, sizeof hi);
@@ -623,6 +654,7 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
 
     for (size_t i = 0; i < n; i++) {
         memcpy(&idx[i], rec + PH_BVH_REC * i + 3, sizeof idx[i]);
+        idx[i] &= ~PH_BVH_REC_TAG;
         const ph_bvh_source *s = &src[idx[i]];
         ph_bvh_prim *p = &out->prims[i];
         p->vstart = UINT32_MAX; /* set by the wide build for primitives outside blocks */
