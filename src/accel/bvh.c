@@ -182,6 +182,17 @@ static bvh_bounds bounds_of(const build_ctx *c, uint32_t begin, uint32_t end)
     return b;
 }
 
+/* Grows b by the bounds o (boxes and centroid bounds). */
+static void bounds_merge(bvh_bounds *b, const bvh_bounds *o)
+{
+    for (int a = 0; a < 3; a++) {
+        b->lo[a] = o->lo[a] < b->lo[a] ? o->lo[a] : b->lo[a];
+        b->hi[a] = o->hi[a] > b->hi[a] ? o->hi[a] : b->hi[a];
+        b->clo[a] = o->clo[a] < b->clo[a] ? o->clo[a] : b->clo[a];
+        b->chi[a] = o->chi[a] > b->chi[a] ? o->chi[a] : b->chi[a];
+    }
+}
+
 /* Half the surface area (the SAH needs only ratios). */
 static double box_half_area(const float lo[3], const float hi[3])
 {
@@ -314,15 +325,20 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bv
         for (int a = 0; a < 3; a++)
             use[a] = use[a] && a == widest;
     bins_empty(&bins, k);
-#if defined(PH_HAVE_OPENMP)
-    if (end - begin >= PH_BVH_PAR_BIN_MIN && omp_in_parallel() && omp_get_num_threads() > 1) {
+    if (end - begin >= PH_BVH_PAR_BIN_MIN) {
+        /* Always the same ranges, merged in the same order, whether or not
+         * they run as tasks: the bins are the same floats (signed zeros
+         * included) for any number of threads. */
         bvh_bin_set part[PH_BVH_PAR_BIN_TASKS];
         const uint32_t n = end - begin, step = (n + PH_BVH_PAR_BIN_TASKS - 1) / PH_BVH_PAR_BIN_TASKS;
+#if defined(PH_HAVE_OPENMP)
+        const bool tasks = omp_in_parallel() && omp_get_num_threads() > 1;
+#endif
         for (int t = 0; t < PH_BVH_PAR_BIN_TASKS; t++) {
-            const uint32_t b0 = begin + (uint32_t)t * step;
+            const uint32_t b0 = begin + (uint32_t)t * step < end ? begin + (uint32_t)t * step : end;
             const uint32_t b1 = b0 + step < end ? b0 + step : end;
             bvh_bin_set *pt = &part[t];
-            PH_OMP(omp task default(none) firstprivate(c, b0, b1, nb, pt, k) shared(scale, use))
+            PH_OMP(omp task default(none) firstprivate(c, b0, b1, nb, pt, k) shared(scale, use) if(tasks))
             {
                 bins_empty(pt, k);
                 if (b0 < b1)
@@ -336,9 +352,9 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bv
                     box_add(&bins.box[a][b], part[t].box[a][b].lo);
                     bins.count[a][b] += part[t].count[a][b];
                 }
-    } else
-#endif
+    } else {
         bin_range(c, begin, end, nb, scale, use, &bins);
+    }
     bool found = false;
     double best = INFINITY;
     for (int a = 0; a < 3; a++) {
@@ -584,21 +600,7 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
     ph_bvh_node *tmp = ph__alloc_array(a, tmp_nodes, sizeof(ph_bvh_node));
     if (!rec || !idx || !tmp)
         goto oom;
-
-    for (size_t i = 0; i < n; i++) {
-        float lo[3], hi[3];
-        box_empty(lo, hi);
-        for (uint32_t j = 0; j < src[i].degree; j++) {
-            const float *p = src[i].pos + 3 * (size_t)src[i].idx[j];
-            box_grow(lo, hi, p, p);
-        }
-        float *r = rec + PH_BVH_REC * i;
-        const uint32_t id = PH_BVH_REC_TAG | (uint32_t)i;
-        memcpy(r, lo, sizeof lo);
-        memcpy(r + 3, &id, sizeof id);
-        memcpy(r + 4, hi, sizeof hi);
-        r[7] = 0.0f;
-    }
+    bvh_bounds root;
 
     build_ctx ctx;
     ctx.rec = rec;
@@ -608,14 +610,48 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
     case PH_BUILD_QUALITY_HIGH: ctx.bins = PH_BVH_BINS_HIGH; ctx.all_axes = true; break;
     default: ctx.bins = PH_BVH_BINS_DEFAULT; ctx.all_axes = true; break;
     }
-    const bvh_bounds root = bounds_of(&ctx, 0, (uint32_t)n);
+#if defined(PH_HAVE_OPENMP)
+    const int threads = params && params->thread_count > 0 ? params->thread_count : omp_get_max_threads();
+#else
+    const int threads = 1;
+#endif
+    {
+        /* Records and the root's bounds in PH_BVH_INIT_CHUNKS fixed ranges,
+         * their bounds merged in range order: the same floats (signed zeros
+         * included) for any number of threads. */
+        bvh_bounds part[PH_BVH_INIT_CHUNKS];
+        const build_ctx *cp = &ctx;
+        const size_t step = (n + PH_BVH_INIT_CHUNKS - 1) / PH_BVH_INIT_CHUNKS;
+        PH_OMP(omp parallel for schedule(static) num_threads(threads) if(n >= PH_BVH_TASK_MIN_PRIMS && threads > 1) \
+               default(none) shared(part, cp, src, rec, n, step))
+        for (int t = 0; t < PH_BVH_INIT_CHUNKS; t++) {
+            const size_t b0 = (size_t)t * step < n ? (size_t)t * step : n;
+            const size_t b1 = b0 + step < n ? b0 + step : n;
+            for (size_t i = b0; i < b1; i++) {
+                float lo[3], hi[3];
+                box_empty(lo, hi);
+                for (uint32_t j = 0; j < src[i].degree; j++) {
+                    const float *p = src[i].pos + 3 * (size_t)src[i].idx[j];
+                    box_grow(lo, hi, p, p);
+                }
+                float *r = rec + PH_BVH_REC * i;
+                const uint32_t id = PH_BVH_REC_TAG | (uint32_t)i;
+                memcpy(r, lo, sizeof lo);
+                memcpy(r + 3, &id, sizeof id);
+                memcpy(r + 4, hi, sizeof hi);
+                r[7] = 0.0f;
+            }
+            part[t] = bounds_of(cp, (uint32_t)b0, (uint32_t)b1);
+        }
+        bounds_empty(&root);
+        for (int t = 0; t < PH_BVH_INIT_CHUNKS; t++)
+            bounds_merge(&root, &part[t]);
+    }
 #if defined(PH_HAVE_OPENMP)
     {
-        const int threads = params && params->thread_count > 0 ? params->thread_count
-                                                               : omp_get_max_threads();
         const build_ctx *cp = &ctx;
         const uint32_t count = (uint32_t)n;
-        PH_OMP(omp parallel num_threads(threads) default(none) shared(cp, count, root) if(count >= PH_BVH_TASK_MIN_PRIMS))
+        PH_OMP(omp parallel num_threads(threads) default(none) shared(cp, count, root) if(count >= PH_BVH_TASK_MIN_PRIMS && threads > 1))
         {
             PH_OMP(omp single)
             build_node(cp, 0, 0, count, 1, 0, root);
@@ -635,15 +671,38 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
     if (!out->nodes || !out->prims)
         goto oom;
     compact(tmp, out->nodes, &leaves, &depth, &sah);
-    for (size_t i = 0; i < node_count; i++) {
-        ph_bvh_node *nd = &out->nodes[i];
-        float m = 0.0f;
-        for (int k = 0; k < 3; k++)
-            m = fmaxf(m, fmaxf(fabsf(nd->lo[k]), fabsf(nd->hi[k])));
-        const float pad = m * PH_BVH_BOX_PAD_REL;
-        for (int k = 0; k < 3; k++) {
-            nd->lo[k] -= pad;
-            nd->hi[k] += pad;
+    {
+        ph_bvh_node *nodes = out->nodes;
+        ph_bvh_prim *prims = out->prims;
+        const ptrdiff_t nn = (ptrdiff_t)node_count, np = (ptrdiff_t)n;
+        PH_OMP(omp parallel num_threads(threads) if(n >= PH_BVH_TASK_MIN_PRIMS && threads > 1) \
+               default(none) shared(nodes, prims, nn, np, rec, idx, src))
+        {
+            PH_OMP(omp for schedule(static) nowait)
+            for (ptrdiff_t i = 0; i < nn; i++) {
+                ph_bvh_node *nd = &nodes[i];
+                float m = 0.0f;
+                for (int k = 0; k < 3; k++)
+                    m = fmaxf(m, fmaxf(fabsf(nd->lo[k]), fabsf(nd->hi[k])));
+                const float pad = m * PH_BVH_BOX_PAD_REL;
+                for (int k = 0; k < 3; k++) {
+                    nd->lo[k] -= pad;
+                    nd->hi[k] += pad;
+                }
+            }
+            PH_OMP(omp for schedule(static))
+            for (ptrdiff_t i = 0; i < np; i++) {
+                memcpy(&idx[i], rec + PH_BVH_REC * i + 3, sizeof idx[i]);
+                idx[i] &= ~PH_BVH_REC_TAG;
+                const ph_bvh_source *s = &src[idx[i]];
+                ph_bvh_prim *p = &prims[i];
+                p->vstart = UINT32_MAX; /* set by the wide build for primitives outside blocks */
+                p->degree = s->degree;
+                p->mesh_id = s->mesh_id;
+                p->face_id = s->face_id;
+                memcpy(p->ng, s->ng, sizeof p->ng);
+                p->pad = 0;
+            }
         }
     }
     memcpy(out->root_lo, out->nodes[0].lo, sizeof out->root_lo);
@@ -651,23 +710,10 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
     out->leaf_count = leaves;
     out->max_depth = depth;
     out->sah_cost = sah;
-
-    for (size_t i = 0; i < n; i++) {
-        memcpy(&idx[i], rec + PH_BVH_REC * i + 3, sizeof idx[i]);
-        idx[i] &= ~PH_BVH_REC_TAG;
-        const ph_bvh_source *s = &src[idx[i]];
-        ph_bvh_prim *p = &out->prims[i];
-        p->vstart = UINT32_MAX; /* set by the wide build for primitives outside blocks */
-        p->degree = s->degree;
-        p->mesh_id = s->mesh_id;
-        p->face_id = s->face_id;
-        memcpy(p->ng, s->ng, sizeof p->ng);
-        p->pad = 0;
-    }
     ph__free(a, rec, n * PH_BVH_REC * sizeof(float));
     ph__free(a, tmp, tmp_nodes * sizeof(ph_bvh_node));
     {
-        const ph_status st = ph__bvh_build_wide(out, src, idx, a, err);
+        const ph_status st = ph__bvh_build_wide(out, src, idx, threads, a, err);
         ph__free(a, idx, n * sizeof(uint32_t));
         if (st != PH_OK)
             ph__bvh_free(out, a);

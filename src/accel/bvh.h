@@ -39,6 +39,7 @@
 #define PH_BVH_TASK_MIN_PRIMS 4096   /* smaller subtrees are built by one task */
 #define PH_BVH_PAR_BIN_MIN 65536     /* larger nodes bin their primitives in parallel tasks */
 #define PH_BVH_PAR_BIN_TASKS 8       /* ... this many, over equal ranges */
+#define PH_BVH_INIT_CHUNKS 64        /* ranges of the record pass, bounds merged in order */
 #define PH_BVH_BOX_PAD_REL 0x1p-20f  /* node boxes grow by this times their largest |coordinate| */
 #define PH_BVH_PROJ_SLACK 0x1p-20f   /* leaf projection error bound, relative to |p - org| */
 #define PH_BVH_CULL_SLACK 0x1p-16f   /* boxes are culled only beyond t (1 + this) of the best hit */
@@ -83,6 +84,8 @@ typedef struct ph_bvh_source {
 #define PH_WIDE_LANES 4             /* triangles in one leaf block */
 #define PH_WIDE_STACK_SIZE 1024     /* > (PH_WIDE - 1) * the deepest binary leaf + 1 */
 #define PH_WIDE_ALIGN 64            /* nodes start on cache lines: one node is 4 lines */
+#define PH_WIDE_FILL_PARALLEL_MIN 1024 /* fewer leaves are filled on one thread */
+#define PH_WIDE_FILL_CHUNK 256      /* leaves per scheduling chunk of the parallel fill */
 
 /* A child reference. Inner child: the index of its wide node (top bit clear).
  * Leaf: PH_WIDE_LEAF | (PH_WIDE_BLOCKS when its primitives are triangles held
@@ -190,11 +193,12 @@ void ph__bvh_ray_setup(const ph_ray *ray, ph_bvh_ray *br);
 
 /* Collapses the binary tree of *bvh into its wide tree, fills the triangle
  * blocks and the corner copies of the other primitives from the sources
- * (order[i]: the source of leaf-order primitive i), frees the binary nodes and
+ * (order[i]: the source of leaf-order primitive i) on up to `threads` threads
+ * (the same bytes for any number), frees the binary nodes and
  * picks the traversal kernel (PH_FORCE_SCALAR in the environment or at build
  * time forces the scalar one). Called by ph__bvh_build. */
 ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *order,
-                             const ph_allocator *a, ph_error *err);
+                             int threads, const ph_allocator *a, ph_error *err);
 void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a);
 
 /* The kernels: the scalar reference and the SIMD ones (NULL when not built). */

@@ -30,6 +30,12 @@
 #include <stdlib.h>
 #include <string.h>
 
+#if defined(PH_HAVE_OPENMP)
+#  define PH_OMP(x) _Pragma(#x)
+#else
+#  define PH_OMP(x)
+#endif
+
 /* ---------------------------------------------------------------- build */
 
 void *ph__bvh_alloc_aligned(const ph_allocator *a, size_t count, size_t size, void **mem, size_t *bytes)
@@ -63,7 +69,18 @@ typedef struct collapse_ctx {
     ph_bvh_prim     *records;    /* the records of the primitives outside blocks */
     const ph_bvh_source *src;
     const uint32_t  *order;
+    struct wide_leaf *leaves;    /* every leaf with the slots it fills, in collapse order */
+    size_t           leaf_count;
 } collapse_ctx;
+
+/* A leaf whose blocks (or records and corners) are filled after the
+ * collapse: the collapse only hands out the slots, in its own fixed order, so
+ * the fill can run over threads and still write the same bytes. */
+typedef struct wide_leaf {
+    uint32_t first, count; /* its primitives, prims[first .. first + count) */
+    uint32_t dst;          /* its first block, or first record when not blocks */
+    uint32_t vstart;       /* first corner in verts (records only); UINT32_MAX for blocks */
+} wide_leaf;
 
 static bool leaf_is_blocks(const ph_bvh *bvh, const ph_bvh_node *c)
 {
@@ -95,29 +112,49 @@ static void fill_block_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_
 }
 
 /* The reference of binary leaf c: its triangles go to blocks when it has
- * only triangles; otherwise its corners get copied to the vertex stream. */
+ * only triangles; otherwise its corners get copied to the vertex stream. The
+ * copies are made later by fill_leaf; this hands out the slots. */
 static uint32_t leaf_ref(collapse_ctx *cc, const ph_bvh_node *c)
 {
     ph_bvh *bvh = cc->bvh;
     uint32_t ref = PH_WIDE_LEAF | (c->count - 1u) << PH_WIDE_COUNT_SHIFT;
+    wide_leaf *l = &cc->leaves[cc->leaf_count++];
+    l->first = c->first;
+    l->count = c->count;
     if (leaf_is_blocks(bvh, c)) {
         ref |= PH_WIDE_BLOCKS | cc->next_block;
-        fill_block_leaf(bvh, cc->src, cc->order, cc->next_block, c->first, c->count);
+        l->dst = cc->next_block;
+        l->vstart = UINT32_MAX;
         cc->next_block += (c->count + PH_WIDE_LANES - 1) / PH_WIDE_LANES;
     } else {
         ref |= cc->next_prim;
-        for (uint32_t i = 0; i < c->count; i++) {
-            ph_bvh_prim *p = &cc->records[cc->next_prim++];
-            const ph_bvh_source *s = &cc->src[cc->order[c->first + i]];
-            *p = bvh->prims[c->first + i];
-            p->vstart = cc->next_vert;
-            for (uint32_t j = 0; j < p->degree; j++)
-                memcpy(bvh->verts + 3 * ((size_t)p->vstart + j), s->pos + 3 * (size_t)s->idx[j],
-                       3 * sizeof(float));
-            cc->next_vert += p->degree;
-        }
+        l->dst = cc->next_prim;
+        l->vstart = cc->next_vert;
+        cc->next_prim += c->count;
+        for (uint32_t i = 0; i < c->count; i++)
+            cc->next_vert += bvh->prims[c->first + i].degree;
     }
     return ref;
+}
+
+/* Copies leaf l's triangles into its blocks, or its records and corners. */
+static void fill_leaf(ph_bvh *bvh, ph_bvh_prim *records, const ph_bvh_source *src, const uint32_t *order,
+                      const wide_leaf *l)
+{
+    if (l->vstart == UINT32_MAX) {
+        fill_block_leaf(bvh, src, order, l->dst, l->first, l->count);
+        return;
+    }
+    uint32_t v = l->vstart;
+    for (uint32_t i = 0; i < l->count; i++) {
+        ph_bvh_prim *p = &records[l->dst + i];
+        const ph_bvh_source *s = &src[order[l->first + i]];
+        *p = bvh->prims[l->first + i];
+        p->vstart = v;
+        for (uint32_t j = 0; j < p->degree; j++)
+            memcpy(bvh->verts + 3 * ((size_t)v + j), s->pos + 3 * (size_t)s->idx[j], 3 * sizeof(float));
+        v += p->degree;
+    }
 }
 
 static void node_clear(ph_wide_node *wn)
@@ -235,7 +272,7 @@ bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name)
 }
 
 ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *order,
-                             const ph_allocator *a, ph_error *err)
+                             int threads, const ph_allocator *a, ph_error *err)
 {
     if (bvh->node_count == 0)
         return PH_OK;
@@ -268,6 +305,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32
     cc.next_wide = 1;
     cc.wide = ph__alloc_array(a, cap, sizeof *cc.wide);
     cc.work = ph__alloc_array(a, cap, sizeof *cc.work);
+    cc.leaves = ph__alloc_array(a, bvh->leaf_count, sizeof *cc.leaves);
     bvh->blocks = blocks ? ph__bvh_alloc_aligned(a, blocks, sizeof *bvh->blocks, &bvh->blocks_mem, &bvh->blocks_bytes)
                          : NULL;
     bvh->block_count = blocks;
@@ -275,7 +313,8 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32
     bvh->vert_count = corners;
     cc.records = records ? ph__bvh_alloc_aligned(a, records, sizeof *cc.records, &records_mem, &records_bytes)
                          : NULL;
-    if (!cc.wide || !cc.work || (blocks && !bvh->blocks) || (corners && !bvh->verts) || (records && !cc.records))
+    if (!cc.wide || !cc.work || !cc.leaves || (blocks && !bvh->blocks) || (corners && !bvh->verts) ||
+        (records && !cc.records))
         goto oom;
     if (bvh->nodes[0].count) {
         /* A root leaf: one wide node with one leaf child. */
@@ -294,6 +333,21 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32
     }
     ph__free(a, cc.work, cap * sizeof *cc.work);
     cc.work = NULL;
+    {
+        /* The fill gathers every corner through the permutation (cache
+         * misses on large meshes); each leaf writes only its own slots. */
+        ph_bvh *bv = bvh;
+        ph_bvh_prim *recs = cc.records;
+        const wide_leaf *leaves = cc.leaves;
+        const ptrdiff_t nl = (ptrdiff_t)cc.leaf_count;
+        (void)threads;
+        PH_OMP(omp parallel for schedule(dynamic, PH_WIDE_FILL_CHUNK) num_threads(threads) \
+               if(nl >= PH_WIDE_FILL_PARALLEL_MIN && threads > 1) default(none) shared(bv, recs, leaves, nl, src, order))
+        for (ptrdiff_t i = 0; i < nl; i++)
+            fill_leaf(bv, recs, src, order, &leaves[i]);
+    }
+    ph__free(a, cc.leaves, bvh->leaf_count * sizeof *cc.leaves);
+    cc.leaves = NULL;
     /* The exact number of nodes, on cache-line boundaries. */
     bvh->wide = ph__bvh_alloc_aligned(a, cc.next_wide, sizeof(ph_wide_node), &bvh->wide_mem, &bvh->wide_bytes);
     if (!bvh->wide)
@@ -315,6 +369,8 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32
         ph__bvh_select_kernel(bvh, "avx2");
     return PH_OK;
 oom:
+    if (cc.leaves)
+        ph__free(a, cc.leaves, bvh->leaf_count * sizeof *cc.leaves);
     if (cc.wide)
         ph__free(a, cc.wide, cap * sizeof *cc.wide);
     if (cc.work)
