@@ -10,12 +10,15 @@
  * plane splits the node unless a leaf is cheaper (MacDonald & Booth 1990's cost
  * model). Subtrees are built in parallel with OpenMP tasks. Node slots are
  * assigned deterministically (a subtree of m primitives owns 2m - 2 slots for
- * its descendants), so the tree is the same for any number of threads; a final
- * pass compacts it in depth-first order. Each primitive's build record (box and
- * centroid, 48 bytes) is partitioned together with the index permutation, so
- * a node's binning reads one contiguous run; the bins hold their boxes and the
+ * its descendants), so the tree is the same for any number of threads; the
+ * wide tree is collapsed from this sparse tree directly. Each primitive's
+ * build record (box and index, 32 bytes) is partitioned in place, so a node's
+ * binning reads one contiguous run; the bins hold their boxes and the
  * partition gathers the children's centroid bounds, so no node needs a pass
- * of its own over its primitives to find its bounds.
+ * of its own over its primitives to find its bounds. The SAH sweep visits the
+ * non-empty bins only, and nodes of at most one block become leaves without
+ * binning (no split can be cheaper), which leaves the tree as a full sweep
+ * builds it.
  *
  * Traversal (bvh_wide.c, bvh_wide_simd.h) runs on the wide tree. The ray-box
  * slab test is made conservative as in
@@ -525,43 +528,48 @@ static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32
     }
 }
 
-/* Walks the sparse tree: counts nodes, leaves, depth and SAH cost, and when
- * `out` is set writes the compact depth-first copy (children stay adjacent). */
-static size_t compact(const ph_bvh_node *tmp, ph_bvh_node *out, size_t *leaves, size_t *max_depth,
-                      double *sah)
+/* Walks the sparse tree depth first: counts nodes, leaves, depth and SAH
+ * cost (on the exact boxes), then pads each box in place by a few ulps of its
+ * largest coordinate (see the top of this file). The wide tree is collapsed
+ * from the sparse tree itself: its children are adjacent too. */
+static size_t finish_tree(ph_bvh_node *tmp, size_t *leaves, size_t *max_depth, double *sah)
 {
-    typedef struct { uint32_t src, dst, depth; } item;
+    typedef struct { uint32_t src, depth; } item;
     item stack[PH_BVH_STACK_SIZE * 2];
-    size_t sp = 0, next = 1, leaf_count = 0, depth_max = 0;
+    size_t sp = 0, count = 0, leaf_count = 0, depth_max = 0;
     double cost = 0.0;
     const double root_area = box_half_area(tmp[0].lo, tmp[0].hi);
-    stack[sp++] = (item){ 0, 0, 0 };
+    stack[sp++] = (item){ 0, 0 };
     while (sp) {
         const item it = stack[--sp];
-        const ph_bvh_node *s = &tmp[it.src];
-        const double area = box_half_area(s->lo, s->hi);
+        ph_bvh_node *nd = &tmp[it.src];
+        const double area = box_half_area(nd->lo, nd->hi);
+        count++;
         if (it.depth > depth_max)
             depth_max = it.depth;
-        if (out)
-            out[it.dst] = *s;
-        if (s->count) {
+        float m = 0.0f;
+        for (int k = 0; k < 3; k++)
+            m = fmaxf(m, fmaxf(fabsf(nd->lo[k]), fabsf(nd->hi[k])));
+        const float pad = m * PH_BVH_BOX_PAD_REL;
+        for (int k = 0; k < 3; k++) {
+            nd->lo[k] -= pad;
+            nd->hi[k] += pad;
+        }
+        if (nd->count) {
             leaf_count++;
-            cost += PH_BVH_INTERSECT_COST * leaf_blocks(s->count) * area;
+            cost += PH_BVH_INTERSECT_COST * leaf_blocks(nd->count) * area;
             continue;
         }
         cost += PH_BVH_TRAVERSAL_COST * area;
-        const uint32_t pair = (uint32_t)next;
-        next += 2;
-        if (out)
-            out[it.dst].first = pair;
-        /* Right pushed first so the left subtree is laid out next. */
-        stack[sp++] = (item){ s->first + 1, pair + 1, it.depth + 1 };
-        stack[sp++] = (item){ s->first, pair, it.depth + 1 };
+        /* Right pushed first: the sums run in the order of the former
+         * depth-first copy, so the statistics keep their last bits. */
+        stack[sp++] = (item){ nd->first + 1, it.depth + 1 };
+        stack[sp++] = (item){ nd->first, it.depth + 1 };
     }
     *leaves = leaf_count;
     *max_depth = depth_max;
     *sah = root_area > 0.0 ? cost / root_area : 0.0;
-    return next;
+    return count;
 }
 
 void ph__bvh_free(ph_bvh *bvh, const ph_allocator *a)
@@ -597,8 +605,9 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
     const size_t tmp_nodes = 2 * n - 1;
     float *rec = ph__alloc_array(a, n, PH_BVH_REC * sizeof(float));
     uint32_t *idx = ph__alloc_array(a, n, sizeof(uint32_t));
+    uint32_t *deg = ph__alloc_array(a, n, sizeof(uint32_t));
     ph_bvh_node *tmp = ph__alloc_array(a, tmp_nodes, sizeof(ph_bvh_node));
-    if (!rec || !idx || !tmp)
+    if (!rec || !idx || !deg || !tmp)
         goto oom;
     bvh_bounds root;
 
@@ -663,58 +672,30 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
 
     size_t leaves, depth;
     double sah;
-    const size_t node_count = compact(tmp, NULL, &leaves, &depth, &sah);
-    out->nodes = ph__alloc_array(a, node_count, sizeof(ph_bvh_node));
-    out->prims = ph__bvh_alloc_aligned(a, n, sizeof(ph_bvh_prim), &out->prims_mem, &out->prims_bytes);
-    out->node_count = node_count;
+    out->node_count = finish_tree(tmp, &leaves, &depth, &sah);
     out->prim_count = n;
-    if (!out->nodes || !out->prims)
-        goto oom;
-    compact(tmp, out->nodes, &leaves, &depth, &sah);
-    {
-        ph_bvh_node *nodes = out->nodes;
-        ph_bvh_prim *prims = out->prims;
-        const ptrdiff_t nn = (ptrdiff_t)node_count, np = (ptrdiff_t)n;
-        PH_OMP(omp parallel num_threads(threads) if(n >= PH_BVH_TASK_MIN_PRIMS && threads > 1) \
-               default(none) shared(nodes, prims, nn, np, rec, idx, src))
-        {
-            PH_OMP(omp for schedule(static) nowait)
-            for (ptrdiff_t i = 0; i < nn; i++) {
-                ph_bvh_node *nd = &nodes[i];
-                float m = 0.0f;
-                for (int k = 0; k < 3; k++)
-                    m = fmaxf(m, fmaxf(fabsf(nd->lo[k]), fabsf(nd->hi[k])));
-                const float pad = m * PH_BVH_BOX_PAD_REL;
-                for (int k = 0; k < 3; k++) {
-                    nd->lo[k] -= pad;
-                    nd->hi[k] += pad;
-                }
-            }
-            PH_OMP(omp for schedule(static))
-            for (ptrdiff_t i = 0; i < np; i++) {
-                memcpy(&idx[i], rec + PH_BVH_REC * i + 3, sizeof idx[i]);
-                idx[i] &= ~PH_BVH_REC_TAG;
-                const ph_bvh_source *s = &src[idx[i]];
-                ph_bvh_prim *p = &prims[i];
-                p->vstart = UINT32_MAX; /* set by the wide build for primitives outside blocks */
-                p->degree = s->degree;
-                p->mesh_id = s->mesh_id;
-                p->face_id = s->face_id;
-                memcpy(p->ng, s->ng, sizeof p->ng);
-                p->pad = 0;
-            }
-        }
-    }
-    memcpy(out->root_lo, out->nodes[0].lo, sizeof out->root_lo);
-    memcpy(out->root_hi, out->nodes[0].hi, sizeof out->root_hi);
+    memcpy(out->root_lo, tmp[0].lo, sizeof out->root_lo);
+    memcpy(out->root_hi, tmp[0].hi, sizeof out->root_hi);
     out->leaf_count = leaves;
     out->max_depth = depth;
     out->sah_cost = sah;
-    ph__free(a, rec, n * PH_BVH_REC * sizeof(float));
-    ph__free(a, tmp, tmp_nodes * sizeof(ph_bvh_node));
     {
-        const ph_status st = ph__bvh_build_wide(out, src, idx, threads, a, err);
+        /* The permutation and the degrees in leaf order, out of the records. */
+        const ptrdiff_t np = (ptrdiff_t)n;
+        PH_OMP(omp parallel for schedule(static) num_threads(threads) if(n >= PH_BVH_TASK_MIN_PRIMS && threads > 1) \
+               default(none) shared(np, rec, idx, deg, src))
+        for (ptrdiff_t i = 0; i < np; i++) {
+            memcpy(&idx[i], rec + PH_BVH_REC * i + 3, sizeof idx[i]);
+            idx[i] &= ~PH_BVH_REC_TAG;
+            deg[i] = src[idx[i]].degree;
+        }
+    }
+    ph__free(a, rec, n * PH_BVH_REC * sizeof(float));
+    {
+        const ph_status st = ph__bvh_build_wide(out, tmp, src, idx, deg, threads, a, err);
         ph__free(a, idx, n * sizeof(uint32_t));
+        ph__free(a, deg, n * sizeof(uint32_t));
+        ph__free(a, tmp, tmp_nodes * sizeof(ph_bvh_node));
         if (st != PH_OK)
             ph__bvh_free(out, a);
         return st;
@@ -723,6 +704,7 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
 oom:
     ph__free(a, rec, n * PH_BVH_REC * sizeof(float));
     ph__free(a, idx, n * sizeof(uint32_t));
+    ph__free(a, deg, n * sizeof(uint32_t));
     ph__free(a, tmp, tmp_nodes * sizeof(ph_bvh_node));
     ph__bvh_free(out, a);
     return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory building the BVH (%zu faces)", n);

@@ -133,7 +133,7 @@ typedef bool (*ph_wide_trace_fn)(const struct ph_bvh *bvh, const ph_rs_ray *rs,
                                  struct ph_bvh_hit *hit, ph_trace_stats *stats);
 
 typedef struct ph_bvh {
-    ph_bvh_node *nodes;      /* the binary tree; freed (NULL) once the wide tree is built */
+    ph_bvh_node *nodes;      /* NULL once built: the wide tree is collapsed from the build's own nodes */
     size_t       node_count; /* binary nodes (kept for the statistics) */
     ph_bvh_prim *prims;      /* prim_count records of the primitives outside blocks (PH_WIDE_ALIGN aligned) */
     void        *prims_mem;  /* the allocation holding `prims`, of prims_bytes */
@@ -191,14 +191,17 @@ typedef struct ph_bvh_ray {
 
 void ph__bvh_ray_setup(const ph_ray *ray, ph_bvh_ray *br);
 
-/* Collapses the binary tree of *bvh into its wide tree, fills the triangle
- * blocks and the corner copies of the other primitives from the sources
- * (order[i]: the source of leaf-order primitive i) on up to `threads` threads
- * (the same bytes for any number), frees the binary nodes and
- * picks the traversal kernel (PH_FORCE_SCALAR in the environment or at build
- * time forces the scalar one). Called by ph__bvh_build. */
-ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *order,
-                             int threads, const ph_allocator *a, ph_error *err);
+/* Collapses the binary tree `nodes` (root at 0, children adjacent; the
+ * statistics in *bvh already set) into the wide tree of *bvh, fills the
+ * triangle blocks and the records and corner copies of the other primitives
+ * from the sources (order[i]: the source of leaf-order primitive i, degree[i]
+ * its corners) on up to `threads` threads (the same bytes for any number),
+ * and picks the traversal kernel (PH_FORCE_SCALAR in the environment or at
+ * build time forces the scalar one). Called by ph__bvh_build, which owns and
+ * frees `nodes`. */
+ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh_source *src,
+                             const uint32_t *order, const uint32_t *degree, int threads,
+                             const ph_allocator *a, ph_error *err);
 void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a);
 
 /* The kernels: the scalar reference and the SIMD ones (NULL when not built). */

@@ -60,38 +60,36 @@ static double node_area(const ph_bvh_node *nd)
     return dx * dy + dy * dz + dz * dx;
 }
 
-typedef struct collapse_ctx {
-    ph_bvh          *bvh;
-    ph_wide_node    *wide;       /* the wide nodes while they are made */
-    uint32_t       (*work)[2];   /* binary node, wide slot */
-    size_t           wp;
-    uint32_t         next_wide, next_block, next_vert, next_prim;
-    ph_bvh_prim     *records;    /* the records of the primitives outside blocks */
-    const ph_bvh_source *src;
-    const uint32_t  *order;
-    struct wide_leaf *leaves;    /* every leaf with the slots it fills, in collapse order */
-    size_t           leaf_count;
-} collapse_ctx;
-
 /* A leaf whose blocks (or records and corners) are filled after the
  * collapse: the collapse only hands out the slots, in its own fixed order, so
  * the fill can run over threads and still write the same bytes. */
 typedef struct wide_leaf {
-    uint32_t first, count; /* its primitives, prims[first .. first + count) */
+    uint32_t first, count; /* its primitives, leaf-order positions [first, first + count) */
     uint32_t dst;          /* its first block, or first record when not blocks */
     uint32_t vstart;       /* first corner in verts (records only); UINT32_MAX for blocks */
 } wide_leaf;
 
-static bool leaf_is_blocks(const ph_bvh *bvh, const ph_bvh_node *c)
+typedef struct collapse_ctx {
+    const ph_bvh_node *nodes;    /* the binary tree */
+    const uint32_t  *degree;     /* corners of each primitive, in leaf order */
+    ph_wide_node    *wide;       /* the wide nodes while they are made */
+    uint32_t       (*work)[2];   /* binary node, wide slot */
+    size_t           wp;
+    uint32_t         next_wide, next_block, next_vert, next_prim;
+    wide_leaf       *leaves;     /* every leaf with the slots it fills, in collapse order */
+    size_t           leaf_count;
+} collapse_ctx;
+
+static bool leaf_is_blocks(const uint32_t *degree, const ph_bvh_node *c)
 {
     bool tris = true;
     for (uint32_t i = 0; i < c->count; i++)
-        tris = tris && bvh->prims[c->first + i].degree == 3;
+        tris = tris && degree[c->first + i] == 3;
     return tris;
 }
 
-/* Fills the blocks of a block leaf whose primitives are prims[first ..
- * first + count). */
+/* Fills the blocks of a block leaf whose primitives are at leaf-order
+ * positions [first, first + count). */
 static void fill_block_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *order,
                             uint32_t block, uint32_t first, uint32_t count)
 {
@@ -100,8 +98,8 @@ static void fill_block_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_
         for (uint32_t l = 0; l < PH_WIDE_LANES; l++) {
             const uint32_t p = first + (i + l < count ? i + l : count - 1);
             const ph_bvh_source *s = &src[order[p]];
-            blk->mesh_id[l] = bvh->prims[p].mesh_id;
-            blk->face_id[l] = bvh->prims[p].face_id;
+            blk->mesh_id[l] = s->mesh_id;
+            blk->face_id[l] = s->face_id;
             for (int c = 0; c < 3; c++) {
                 const float *v = s->pos + 3 * (size_t)s->idx[c];
                 for (int a = 0; a < 3; a++)
@@ -116,12 +114,11 @@ static void fill_block_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_
  * copies are made later by fill_leaf; this hands out the slots. */
 static uint32_t leaf_ref(collapse_ctx *cc, const ph_bvh_node *c)
 {
-    ph_bvh *bvh = cc->bvh;
     uint32_t ref = PH_WIDE_LEAF | (c->count - 1u) << PH_WIDE_COUNT_SHIFT;
     wide_leaf *l = &cc->leaves[cc->leaf_count++];
     l->first = c->first;
     l->count = c->count;
-    if (leaf_is_blocks(bvh, c)) {
+    if (leaf_is_blocks(cc->degree, c)) {
         ref |= PH_WIDE_BLOCKS | cc->next_block;
         l->dst = cc->next_block;
         l->vstart = UINT32_MAX;
@@ -132,14 +129,14 @@ static uint32_t leaf_ref(collapse_ctx *cc, const ph_bvh_node *c)
         l->vstart = cc->next_vert;
         cc->next_prim += c->count;
         for (uint32_t i = 0; i < c->count; i++)
-            cc->next_vert += bvh->prims[c->first + i].degree;
+            cc->next_vert += cc->degree[c->first + i];
     }
     return ref;
 }
 
-/* Copies leaf l's triangles into its blocks, or its records and corners. */
-static void fill_leaf(ph_bvh *bvh, ph_bvh_prim *records, const ph_bvh_source *src, const uint32_t *order,
-                      const wide_leaf *l)
+/* Copies leaf l's triangles into its blocks, or makes its records and copies
+ * their corners. */
+static void fill_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *order, const wide_leaf *l)
 {
     if (l->vstart == UINT32_MAX) {
         fill_block_leaf(bvh, src, order, l->dst, l->first, l->count);
@@ -147,10 +144,14 @@ static void fill_leaf(ph_bvh *bvh, ph_bvh_prim *records, const ph_bvh_source *sr
     }
     uint32_t v = l->vstart;
     for (uint32_t i = 0; i < l->count; i++) {
-        ph_bvh_prim *p = &records[l->dst + i];
+        ph_bvh_prim *p = &bvh->prims[l->dst + i];
         const ph_bvh_source *s = &src[order[l->first + i]];
-        *p = bvh->prims[l->first + i];
         p->vstart = v;
+        p->degree = s->degree;
+        p->mesh_id = s->mesh_id;
+        p->face_id = s->face_id;
+        memcpy(p->ng, s->ng, sizeof p->ng);
+        p->pad = 0;
         for (uint32_t j = 0; j < p->degree; j++)
             memcpy(bvh->verts + 3 * ((size_t)v + j), s->pos + 3 * (size_t)s->idx[j], 3 * sizeof(float));
         v += p->degree;
@@ -179,7 +180,7 @@ static void node_set_box(ph_wide_node *wn, uint32_t k, const ph_bvh_node *c)
  * the work stack with the wide slots they will fill. */
 static void collapse_node(collapse_ctx *cc, uint32_t b, uint32_t w)
 {
-    const ph_bvh_node *nodes = cc->bvh->nodes;
+    const ph_bvh_node *nodes = cc->nodes;
     uint32_t kids[PH_WIDE];
     uint32_t n = 2;
     kids[0] = nodes[b].first;
@@ -271,57 +272,33 @@ bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name)
     return false;
 }
 
-ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *order,
-                             int threads, const ph_allocator *a, ph_error *err)
+ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh_source *src,
+                             const uint32_t *order, const uint32_t *degree, int threads,
+                             const ph_allocator *a, ph_error *err)
 {
     if (bvh->node_count == 0)
         return PH_OK;
-    /* Sizes first: blocks of the all-triangle leaves, corners of the others,
-     * and a bound on the wide nodes (each consumes a binary inner node). */
-    size_t blocks = 0, corners = 0, records = 0;
-    for (size_t i = 0; i < bvh->node_count; i++) {
-        const ph_bvh_node *c = &bvh->nodes[i];
-        if (!c->count)
-            continue;
-        if (leaf_is_blocks(bvh, c)) {
-            blocks += (c->count + PH_WIDE_LANES - 1) / PH_WIDE_LANES;
-        } else {
-            records += c->count;
-            for (uint32_t k = 0; k < c->count; k++)
-                corners += bvh->prims[c->first + k].degree;
-        }
-    }
-    void *records_mem = NULL;
-    size_t records_bytes = 0;
+    /* Each wide node consumes a binary inner node: a bound on their number. */
     const size_t inner = bvh->node_count - bvh->leaf_count;
     const size_t cap = inner > 0 ? inner : 1;
-    if (cap > PH_WIDE_INDEX_MASK || blocks > PH_WIDE_INDEX_MASK)
+    if (cap > PH_WIDE_INDEX_MASK)
         return ph__error_set(err, PH_ERROR_LIMIT, "%zu BVH nodes exceed the wide BVH limit", cap);
     collapse_ctx cc;
     memset(&cc, 0, sizeof cc);
-    cc.bvh = bvh;
-    cc.src = src;
-    cc.order = order;
+    cc.nodes = nodes;
+    cc.degree = degree;
     cc.next_wide = 1;
     cc.wide = ph__alloc_array(a, cap, sizeof *cc.wide);
     cc.work = ph__alloc_array(a, cap, sizeof *cc.work);
     cc.leaves = ph__alloc_array(a, bvh->leaf_count, sizeof *cc.leaves);
-    bvh->blocks = blocks ? ph__bvh_alloc_aligned(a, blocks, sizeof *bvh->blocks, &bvh->blocks_mem, &bvh->blocks_bytes)
-                         : NULL;
-    bvh->block_count = blocks;
-    bvh->verts = corners ? ph__alloc_array(a, corners, 3 * sizeof(float)) : NULL;
-    bvh->vert_count = corners;
-    cc.records = records ? ph__bvh_alloc_aligned(a, records, sizeof *cc.records, &records_mem, &records_bytes)
-                         : NULL;
-    if (!cc.wide || !cc.work || !cc.leaves || (blocks && !bvh->blocks) || (corners && !bvh->verts) ||
-        (records && !cc.records))
+    if (!cc.wide || !cc.work || !cc.leaves)
         goto oom;
-    if (bvh->nodes[0].count) {
+    if (nodes[0].count) {
         /* A root leaf: one wide node with one leaf child. */
         node_clear(&cc.wide[0]);
         cc.wide[0].n = 1;
-        node_set_box(&cc.wide[0], 0, &bvh->nodes[0]);
-        cc.wide[0].ref[0] = leaf_ref(&cc, &bvh->nodes[0]);
+        node_set_box(&cc.wide[0], 0, &nodes[0]);
+        cc.wide[0].ref[0] = leaf_ref(&cc, &nodes[0]);
     } else {
         cc.work[0][0] = 0;
         cc.work[0][1] = 0;
@@ -333,36 +310,42 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32
     }
     ph__free(a, cc.work, cap * sizeof *cc.work);
     cc.work = NULL;
-    {
-        /* The fill gathers every corner through the permutation (cache
-         * misses on large meshes); each leaf writes only its own slots. */
-        ph_bvh *bv = bvh;
-        ph_bvh_prim *recs = cc.records;
-        const wide_leaf *leaves = cc.leaves;
-        const ptrdiff_t nl = (ptrdiff_t)cc.leaf_count;
-        (void)threads;
-        PH_OMP(omp parallel for schedule(dynamic, PH_WIDE_FILL_CHUNK) num_threads(threads) \
-               if(nl >= PH_WIDE_FILL_PARALLEL_MIN && threads > 1) default(none) shared(bv, recs, leaves, nl, src, order))
-        for (ptrdiff_t i = 0; i < nl; i++)
-            fill_leaf(bv, recs, src, order, &leaves[i]);
+    /* The collapse has counted the blocks, records and corners. */
+    const size_t blocks = cc.next_block, records = cc.next_prim, corners = cc.next_vert;
+    if (blocks > PH_WIDE_INDEX_MASK) {
+        ph__free(a, cc.wide, cap * sizeof *cc.wide);
+        ph__free(a, cc.leaves, bvh->leaf_count * sizeof *cc.leaves);
+        return ph__error_set(err, PH_ERROR_LIMIT, "%zu triangle blocks exceed the wide BVH limit", blocks);
     }
-    ph__free(a, cc.leaves, bvh->leaf_count * sizeof *cc.leaves);
-    cc.leaves = NULL;
+    bvh->blocks = blocks ? ph__bvh_alloc_aligned(a, blocks, sizeof *bvh->blocks, &bvh->blocks_mem, &bvh->blocks_bytes)
+                         : NULL;
+    bvh->block_count = blocks;
+    bvh->verts = corners ? ph__alloc_array(a, corners, 3 * sizeof(float)) : NULL;
+    bvh->vert_count = corners;
+    bvh->prims = records ? ph__bvh_alloc_aligned(a, records, sizeof *bvh->prims, &bvh->prims_mem, &bvh->prims_bytes)
+                         : NULL;
     /* The exact number of nodes, on cache-line boundaries. */
     bvh->wide = ph__bvh_alloc_aligned(a, cc.next_wide, sizeof(ph_wide_node), &bvh->wide_mem, &bvh->wide_bytes);
-    if (!bvh->wide)
+    if ((blocks && !bvh->blocks) || (corners && !bvh->verts) || (records && !bvh->prims) || !bvh->wide)
         goto oom;
     memcpy(bvh->wide, cc.wide, cc.next_wide * sizeof *cc.wide);
     bvh->wide_count = cc.next_wide;
     ph__free(a, cc.wide, cap * sizeof *cc.wide);
-    /* Every traversal runs on the wide tree from here on, and only the
-     * primitives outside blocks keep a record. */
-    ph__free(a, bvh->nodes, bvh->node_count * sizeof *bvh->nodes);
-    bvh->nodes = NULL;
-    ph__free(a, bvh->prims_mem, bvh->prims_bytes);
-    bvh->prims = cc.records;
-    bvh->prims_mem = records_mem;
-    bvh->prims_bytes = records_bytes;
+    cc.wide = NULL;
+    {
+        /* The fill gathers every corner through the permutation (cache
+         * misses on large meshes); each leaf writes only its own slots. */
+        ph_bvh *bv = bvh;
+        const wide_leaf *leaves = cc.leaves;
+        const ptrdiff_t nl = (ptrdiff_t)cc.leaf_count;
+        (void)threads;
+        PH_OMP(omp parallel for schedule(dynamic, PH_WIDE_FILL_CHUNK) num_threads(threads) \
+               if(nl >= PH_WIDE_FILL_PARALLEL_MIN && threads > 1) default(none) shared(bv, leaves, nl, src, order))
+        for (ptrdiff_t i = 0; i < nl; i++)
+            fill_leaf(bv, src, order, &leaves[i]);
+    }
+    ph__free(a, cc.leaves, bvh->leaf_count * sizeof *cc.leaves);
+    /* Only the primitives outside blocks have a record. */
     bvh->wide_trace = ph__wide_trace_scalar;
     bvh->kernel_name = "scalar";
     if (!env_forces_scalar() && !ph__bvh_select_kernel(bvh, "avx512"))
@@ -375,8 +358,6 @@ oom:
         ph__free(a, cc.wide, cap * sizeof *cc.wide);
     if (cc.work)
         ph__free(a, cc.work, cap * sizeof *cc.work);
-    if (records_mem)
-        ph__free(a, records_mem, records_bytes);
     ph__bvh_free_wide(bvh, a);
     return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory building the wide BVH");
 }
