@@ -196,17 +196,9 @@ static void bounds_merge(bvh_bounds *b, const bvh_bounds *o)
     }
 }
 
-/* Half the surface area (the SAH needs only ratios). */
-static double box_half_area(const float lo[3], const float hi[3])
-{
-    const double dx = (double)hi[0] - lo[0], dy = (double)hi[1] - lo[1], dz = (double)hi[2] - lo[2];
-    if (!(dx >= 0.0 && dy >= 0.0 && dz >= 0.0))
-        return 0.0;
-    return dx * dy + dy * dz + dz * dx;
-}
-
-/* box_half_area of a 16-byte aligned box (lo and hi rows of 4 floats), with
- * the same double operations in the same order, two axes per instruction. */
+/* Half the surface area (the SAH needs only ratios) of a 16-byte aligned box
+ * (lo and hi rows of 4 floats, the 4th unused), in double; the SSE2 path does
+ * the scalar path's operations in the same order, two axes per instruction. */
 static inline double box4_half_area(const float *lo, const float *hi)
 {
 #if defined(__SSE2__)
@@ -220,7 +212,10 @@ static inline double box4_half_area(const float *lo, const float *hi)
     const __m128d s2 = _mm_add_sd(p, _mm_unpackhi_pd(p, p));
     return _mm_cvtsd_f64(_mm_add_sd(s2, _mm_mul_sd(d23, d01)));
 #else
-    return box_half_area(lo, hi);
+    const double dx = (double)hi[0] - lo[0], dy = (double)hi[1] - lo[1], dz = (double)hi[2] - lo[2];
+    if (!(dx >= 0.0 && dy >= 0.0 && dz >= 0.0))
+        return 0.0;
+    return dx * dy + dy * dz + dz * dx;
 #endif
 }
 
@@ -438,40 +433,61 @@ static inline void point_add(bvh_bounds *b, const float *p)
 #endif
 }
 
-static void make_leaf(ph_bvh_node *nd, uint32_t begin, uint32_t end)
+/* A subtree's share of the statistics: its SAH cost (unnormalised, on the
+ * exact boxes), its leaves and its deepest leaf's depth. Children's shares
+ * are summed in a fixed order, so they do not depend on the thread count. */
+typedef struct tree_stats {
+    double   cost;
+    uint32_t leaves, depth;
+} tree_stats;
+
+/* Stores box nb in node nd, padded by a few ulps of its largest coordinate
+ * (see the top of this file). */
+static void node_store_box(ph_bvh_node *nd, const bvh_bounds *nb)
+{
+    float m = 0.0f;
+    for (int k = 0; k < 3; k++)
+        m = fmaxf(m, fmaxf(fabsf(nb->lo[k]), fabsf(nb->hi[k])));
+    const float pad = m * PH_BVH_BOX_PAD_REL;
+    for (int k = 0; k < 3; k++) {
+        nd->lo[k] = nb->lo[k] - pad;
+        nd->hi[k] = nb->hi[k] + pad;
+    }
+}
+
+static tree_stats make_leaf(ph_bvh_node *nd, uint32_t begin, uint32_t end, double area, uint32_t depth)
 {
     nd->first = begin;
     nd->count = end - begin;
+    const tree_stats st = { PH_BVH_INTERSECT_COST * leaf_blocks(end - begin) * area, 1, depth };
+    return st;
 }
 
 /* Builds the subtree of records [begin .. end), whose bounds are *nb. */
-static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32_t end,
-                       uint32_t free_base, uint32_t depth, bvh_bounds nb)
+static tree_stats build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32_t end,
+                             uint32_t free_base, uint32_t depth, bvh_bounds nb)
 {
     ph_bvh_node *nd = &c->nodes[node];
-    memcpy(nd->lo, nb.lo, sizeof nd->lo);
-    memcpy(nd->hi, nb.hi, sizeof nd->hi);
+    node_store_box(nd, &nb);
     const uint32_t n = end - begin;
+    const double area = box4_half_area(nb.lo, nb.hi);
     /* A node of at most one block is a leaf whatever the SAH says, as long as
      * visiting a node costs at least one block test: its leaf costs one
      * block, any split the traversal step plus a positive sum. */
     if (n <= PH_BVH_MIN_LEAF_SIZE ||
         (n <= PH_WIDE_LANES && PH_BVH_TRAVERSAL_COST >= PH_BVH_INTERSECT_COST)) {
-        make_leaf(nd, begin, end);
-        return;
+        return make_leaf(nd, begin, end, area, depth);
     }
     uint32_t mid;
     int axis = 0, bin = 0;
     double cost = 0.0;
     bvh_bounds lb, rb;
     if (depth < PH_BVH_SAH_DEPTH_LIMIT && sah_split(c, begin, end, &nb, &axis, &bin, &cost, &lb, &rb)) {
-        const double area = box4_half_area(nb.lo, nb.hi);
         const double split_cost = area > 0.0
             ? PH_BVH_TRAVERSAL_COST + PH_BVH_INTERSECT_COST * cost / area
             : INFINITY;
         if (n <= PH_BVH_MAX_LEAF_SIZE && !(split_cost < PH_BVH_INTERSECT_COST * leaf_blocks(n))) {
-            make_leaf(nd, begin, end);
-            return;
+            return make_leaf(nd, begin, end, area, depth);
         }
         const float ext = nb.chi[axis] - nb.clo[axis];
         const float scale = (float)c->bins / ext;
@@ -504,8 +520,7 @@ static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32
         /* All centroids coincide (or the tree is pathologically deep): a leaf
          * if small enough, else halve the range, which bounds the depth. */
         if (n <= PH_BVH_MAX_LEAF_SIZE) {
-            make_leaf(nd, begin, end);
-            return;
+            return make_leaf(nd, begin, end, area, depth);
         }
         mid = begin + n / 2;
         lb = bounds_of(c, begin, mid);
@@ -517,59 +532,24 @@ static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32
     nd->count = 0;
     /* The left subtree's descendants take 2 nl - 2 slots after the pair. */
     const uint32_t left_base = free_base + 2, right_base = free_base + 2 * nl;
+    tree_stats ls, rs;
     if (n >= PH_BVH_TASK_MIN_PRIMS) {
-        PH_OMP(omp task default(none) firstprivate(c, left, begin, mid, left_base, depth, lb))
-        build_node(c, left, begin, mid, left_base, depth + 1, lb);
-        build_node(c, right, mid, end, right_base, depth + 1, rb);
+        /* Both children are tasks: a taskwait waits for every child task of
+         * the current one, so a right child built inline would make the
+         * binning's taskwait in sah_split wait for (and often run) the whole
+         * left subtree, leaving the other threads idle. */
+        PH_OMP(omp task default(none) firstprivate(c, left, begin, mid, left_base, depth, lb) shared(ls))
+        ls = build_node(c, left, begin, mid, left_base, depth + 1, lb);
+        PH_OMP(omp task default(none) firstprivate(c, right, mid, end, right_base, depth, rb) shared(rs))
+        rs = build_node(c, right, mid, end, right_base, depth + 1, rb);
         PH_OMP(omp taskwait)
     } else {
-        build_node(c, left, begin, mid, left_base, depth + 1, lb);
-        build_node(c, right, mid, end, right_base, depth + 1, rb);
+        ls = build_node(c, left, begin, mid, left_base, depth + 1, lb);
+        rs = build_node(c, right, mid, end, right_base, depth + 1, rb);
     }
-}
-
-/* Walks the sparse tree depth first: counts nodes, leaves, depth and SAH
- * cost (on the exact boxes), then pads each box in place by a few ulps of its
- * largest coordinate (see the top of this file). The wide tree is collapsed
- * from the sparse tree itself: its children are adjacent too. */
-static size_t finish_tree(ph_bvh_node *tmp, size_t *leaves, size_t *max_depth, double *sah)
-{
-    typedef struct { uint32_t src, depth; } item;
-    item stack[PH_BVH_STACK_SIZE * 2];
-    size_t sp = 0, count = 0, leaf_count = 0, depth_max = 0;
-    double cost = 0.0;
-    const double root_area = box_half_area(tmp[0].lo, tmp[0].hi);
-    stack[sp++] = (item){ 0, 0 };
-    while (sp) {
-        const item it = stack[--sp];
-        ph_bvh_node *nd = &tmp[it.src];
-        const double area = box_half_area(nd->lo, nd->hi);
-        count++;
-        if (it.depth > depth_max)
-            depth_max = it.depth;
-        float m = 0.0f;
-        for (int k = 0; k < 3; k++)
-            m = fmaxf(m, fmaxf(fabsf(nd->lo[k]), fabsf(nd->hi[k])));
-        const float pad = m * PH_BVH_BOX_PAD_REL;
-        for (int k = 0; k < 3; k++) {
-            nd->lo[k] -= pad;
-            nd->hi[k] += pad;
-        }
-        if (nd->count) {
-            leaf_count++;
-            cost += PH_BVH_INTERSECT_COST * leaf_blocks(nd->count) * area;
-            continue;
-        }
-        cost += PH_BVH_TRAVERSAL_COST * area;
-        /* Right pushed first: the sums run in the order of the former
-         * depth-first copy, so the statistics keep their last bits. */
-        stack[sp++] = (item){ nd->first + 1, it.depth + 1 };
-        stack[sp++] = (item){ nd->first, it.depth + 1 };
-    }
-    *leaves = leaf_count;
-    *max_depth = depth_max;
-    *sah = root_area > 0.0 ? cost / root_area : 0.0;
-    return count;
+    const tree_stats st = { PH_BVH_TRAVERSAL_COST * area + ls.cost + rs.cost, ls.leaves + rs.leaves,
+                            ls.depth > rs.depth ? ls.depth : rs.depth };
+    return st;
 }
 
 void ph__bvh_free(ph_bvh *bvh, const ph_allocator *a)
@@ -656,29 +636,28 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
         for (int t = 0; t < PH_BVH_INIT_CHUNKS; t++)
             bounds_merge(&root, &part[t]);
     }
+    tree_stats st;
 #if defined(PH_HAVE_OPENMP)
     {
         const build_ctx *cp = &ctx;
         const uint32_t count = (uint32_t)n;
-        PH_OMP(omp parallel num_threads(threads) default(none) shared(cp, count, root) if(count >= PH_BVH_TASK_MIN_PRIMS && threads > 1))
+        PH_OMP(omp parallel num_threads(threads) default(none) shared(cp, count, root, st) if(count >= PH_BVH_TASK_MIN_PRIMS && threads > 1))
         {
             PH_OMP(omp single)
-            build_node(cp, 0, 0, count, 1, 0, root);
+            st = build_node(cp, 0, 0, count, 1, 0, root);
         }
     }
 #else
-    build_node(&ctx, 0, 0, (uint32_t)n, 1, 0, root);
+    st = build_node(&ctx, 0, 0, (uint32_t)n, 1, 0, root);
 #endif
-
-    size_t leaves, depth;
-    double sah;
-    out->node_count = finish_tree(tmp, &leaves, &depth, &sah);
+    const double root_area = box4_half_area(root.lo, root.hi);
+    out->node_count = 2 * (size_t)st.leaves - 1; /* a full binary tree */
     out->prim_count = n;
     memcpy(out->root_lo, tmp[0].lo, sizeof out->root_lo);
     memcpy(out->root_hi, tmp[0].hi, sizeof out->root_hi);
-    out->leaf_count = leaves;
-    out->max_depth = depth;
-    out->sah_cost = sah;
+    out->leaf_count = st.leaves;
+    out->max_depth = st.depth;
+    out->sah_cost = root_area > 0.0 ? st.cost / root_area : 0.0;
     {
         /* The permutation and the degrees in leaf order, out of the records. */
         const ptrdiff_t np = (ptrdiff_t)n;
@@ -692,13 +671,13 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
     }
     ph__free(a, rec, n * PH_BVH_REC * sizeof(float));
     {
-        const ph_status st = ph__bvh_build_wide(out, tmp, src, idx, deg, threads, a, err);
+        const ph_status wst = ph__bvh_build_wide(out, tmp, src, idx, deg, threads, a, err);
         ph__free(a, idx, n * sizeof(uint32_t));
         ph__free(a, deg, n * sizeof(uint32_t));
         ph__free(a, tmp, tmp_nodes * sizeof(ph_bvh_node));
-        if (st != PH_OK)
+        if (wst != PH_OK)
             ph__bvh_free(out, a);
-        return st;
+        return wst;
     }
 
 oom:
