@@ -390,7 +390,15 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bv
             const int b = full[p];
             box_add(&acc, bins.box[a][b].lo);
             n += bins.count[a][b];
-            const double cost = box4_half_area(acc.lo, acc.hi) * leaf_blocks(n) + right_cost[p + 1];
+            /* Costs are >= 0, so a right side alone at the best cost cannot
+             * win (ties keep the earlier plane): its left area is not needed. */
+            if (!(right_cost[p + 1] < best))
+                continue;
+            const double left_cost = box4_half_area(acc.lo, acc.hi) * leaf_blocks(n);
+            /* The left cost only grows along the sweep: no later plane wins. */
+            if (!(left_cost < best))
+                break;
+            const double cost = left_cost + right_cost[p + 1];
             if (cost < best) {
                 best = cost;
                 *axis_out = a;
@@ -463,9 +471,16 @@ static tree_stats make_leaf(ph_bvh_node *nd, uint32_t begin, uint32_t end, doubl
     return st;
 }
 
-/* Builds the subtree of records [begin .. end), whose bounds are *nb. */
+/* Builds the subtree of records [begin .. end), whose bounds are *nb, into
+ * node `node`; its descendants take slots from [free_base, free_base + 2n - 2).
+ * Subtrees built as tasks split that range in fixed shares (a child of m
+ * primitives owns 2m - 2 slots), which does not depend on the scheduling. A
+ * subtree small enough for one task takes its pairs from the front of its
+ * range in depth-first order instead (*bump, NULL above that), so it touches
+ * only the memory it uses: most of the 2n - 1 slots stay unused (leaves hold
+ * up to 8 primitives), and a spread-out layout would fault in every page. */
 static tree_stats build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32_t end,
-                             uint32_t free_base, uint32_t depth, bvh_bounds nb)
+                             uint32_t free_base, uint32_t *bump, uint32_t depth, bvh_bounds nb)
 {
     ph_bvh_node *nd = &c->nodes[node];
     node_store_box(nd, &nb);
@@ -526,26 +541,32 @@ static tree_stats build_node(const build_ctx *c, uint32_t node, uint32_t begin, 
         lb = bounds_of(c, begin, mid);
         rb = bounds_of(c, mid, end);
     }
-    const uint32_t left = free_base, right = free_base + 1;
     const uint32_t nl = mid - begin;
-    nd->first = left;
     nd->count = 0;
-    /* The left subtree's descendants take 2 nl - 2 slots after the pair. */
-    const uint32_t left_base = free_base + 2, right_base = free_base + 2 * nl;
     tree_stats ls, rs;
     if (n >= PH_BVH_TASK_MIN_PRIMS) {
+        const uint32_t left = free_base, right = free_base + 1;
+        nd->first = left;
+        /* The left subtree's descendants take 2 nl - 2 slots after the pair. */
+        const uint32_t left_base = free_base + 2, right_base = free_base + 2 * nl;
         /* Both children are tasks: a taskwait waits for every child task of
          * the current one, so a right child built inline would make the
          * binning's taskwait in sah_split wait for (and often run) the whole
          * left subtree, leaving the other threads idle. */
         PH_OMP(omp task default(none) firstprivate(c, left, begin, mid, left_base, depth, lb) shared(ls))
-        ls = build_node(c, left, begin, mid, left_base, depth + 1, lb);
+        ls = build_node(c, left, begin, mid, left_base, NULL, depth + 1, lb);
         PH_OMP(omp task default(none) firstprivate(c, right, mid, end, right_base, depth, rb) shared(rs))
-        rs = build_node(c, right, mid, end, right_base, depth + 1, rb);
+        rs = build_node(c, right, mid, end, right_base, NULL, depth + 1, rb);
         PH_OMP(omp taskwait)
     } else {
-        ls = build_node(c, left, begin, mid, left_base, depth + 1, lb);
-        rs = build_node(c, right, mid, end, right_base, depth + 1, rb);
+        uint32_t next = free_base;
+        if (!bump)
+            bump = &next;
+        const uint32_t left = *bump;
+        *bump += 2;
+        nd->first = left;
+        ls = build_node(c, left, begin, mid, 0, bump, depth + 1, lb);
+        rs = build_node(c, left + 1, mid, end, 0, bump, depth + 1, rb);
     }
     const tree_stats st = { PH_BVH_TRAVERSAL_COST * area + ls.cost + rs.cost, ls.leaves + rs.leaves,
                             ls.depth > rs.depth ? ls.depth : rs.depth };
@@ -644,11 +665,11 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
         PH_OMP(omp parallel num_threads(threads) default(none) shared(cp, count, root, st) if(count >= PH_BVH_TASK_MIN_PRIMS && threads > 1))
         {
             PH_OMP(omp single)
-            st = build_node(cp, 0, 0, count, 1, 0, root);
+            st = build_node(cp, 0, 0, count, 1, NULL, 0, root);
         }
     }
 #else
-    st = build_node(&ctx, 0, 0, (uint32_t)n, 1, 0, root);
+    st = build_node(&ctx, 0, 0, (uint32_t)n, 1, NULL, 0, root);
 #endif
     const double root_area = box4_half_area(root.lo, root.hi);
     out->node_count = 2 * (size_t)st.leaves - 1; /* a full binary tree */
