@@ -81,7 +81,8 @@ typedef struct bvh_box {
 } bvh_box;
 
 /* Floats of a primitive's build record: lo xyz, the primitive's index, hi
- * xyz, 0. The centroid is not stored: 0.5 lo + 0.5 hi is recomputed where it
+ * xyz, its degree (as a float, exact below PH_BVH_REC_DEGREE_MAX; larger ones
+ * are looked up again). The centroid is not stored: 0.5 lo + 0.5 hi is recomputed where it
  * is needed (two exact halvings and one rounded sum, the same float every
  * time), which keeps a record to 32 bytes, and the index travels with the
  * record, so the partition moves one array. The index is kept as the bits
@@ -89,6 +90,7 @@ typedef struct bvh_box {
  * the 4th lane of the vector arithmetic on a record never meets a denormal
  * (slow on some CPUs) or a NaN. */
 #define PH_BVH_REC_TAG 0x40000000u
+#define PH_BVH_REC_DEGREE_MAX 0x1p24f
 #define PH_BVH_REC 8
 
 typedef struct build_ctx {
@@ -649,7 +651,9 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
                 memcpy(r, lo, sizeof lo);
                 memcpy(r + 3, &id, sizeof id);
                 memcpy(r + 4, hi, sizeof hi);
-                r[7] = 0.0f;
+                /* The degree travels too, so that the leaf-order degrees need
+                 * no gather through the permutation. */
+                r[7] = src[i].degree < PH_BVH_REC_DEGREE_MAX ? (float)src[i].degree : PH_BVH_REC_DEGREE_MAX;
             }
             part[t] = bounds_of(cp, (uint32_t)b0, (uint32_t)b1);
         }
@@ -687,7 +691,8 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
         for (ptrdiff_t i = 0; i < np; i++) {
             memcpy(&idx[i], rec + PH_BVH_REC * i + 3, sizeof idx[i]);
             idx[i] &= ~PH_BVH_REC_TAG;
-            deg[i] = src[idx[i]].degree;
+            const float d = rec[PH_BVH_REC * i + 7];
+            deg[i] = d < PH_BVH_REC_DEGREE_MAX ? (uint32_t)d : src[idx[i]].degree;
         }
     }
     ph__free(a, rec, n * PH_BVH_REC * sizeof(float));

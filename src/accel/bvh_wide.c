@@ -134,6 +134,37 @@ static uint32_t leaf_ref(collapse_ctx *cc, const ph_bvh_node *c)
     return ref;
 }
 
+/* The fill gathers through two levels of indices (source, then its corner
+ * indices, then the positions), each a likely cache miss on large meshes;
+ * each level is prefetched this many leaves ahead, so the loads overlap. */
+#define PH_WIDE_PREFETCH_SRC 12    /* leaves ahead: the sources */
+#define PH_WIDE_PREFETCH_IDX 8     /* ... their corner index runs */
+#define PH_WIDE_PREFETCH_POS 4     /* ... their corners' positions */
+
+#if defined(__GNUC__)
+#  define PH_PREFETCH(p) __builtin_prefetch(p)
+#else
+#  define PH_PREFETCH(p) ((void)(p))
+#endif
+
+/* Prefetches level `what` (0 sources, 1 index runs, 2 positions) of leaf l;
+ * the levels after the first read what the earlier ones fetched. */
+static inline void prefetch_leaf(const ph_bvh_source *src, const uint32_t *order, const wide_leaf *l, int what)
+{
+    for (uint32_t i = 0; i < l->count; i++) {
+        const ph_bvh_source *s = &src[order[l->first + i]];
+        if (what == 0) {
+            PH_PREFETCH(s);
+        } else if (what == 1) {
+            PH_PREFETCH(s->idx);
+        } else {
+            const uint32_t m = s->degree < 4 ? s->degree : 4;
+            for (uint32_t c = 0; c < m; c++)
+                PH_PREFETCH(s->pos + 3 * (size_t)s->idx[c]);
+        }
+    }
+}
+
 /* Copies leaf l's triangles into its blocks, or makes its records and copies
  * their corners. */
 static void fill_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *order, const wide_leaf *l)
@@ -341,8 +372,15 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
         (void)threads;
         PH_OMP(omp parallel for schedule(dynamic, PH_WIDE_FILL_CHUNK) num_threads(threads) \
                if(nl >= PH_WIDE_FILL_PARALLEL_MIN && threads > 1) default(none) shared(bv, leaves, nl, src, order))
-        for (ptrdiff_t i = 0; i < nl; i++)
+        for (ptrdiff_t i = 0; i < nl; i++) {
+            if (i + PH_WIDE_PREFETCH_SRC < nl)
+                prefetch_leaf(src, order, &leaves[i + PH_WIDE_PREFETCH_SRC], 0);
+            if (i + PH_WIDE_PREFETCH_IDX < nl)
+                prefetch_leaf(src, order, &leaves[i + PH_WIDE_PREFETCH_IDX], 1);
+            if (i + PH_WIDE_PREFETCH_POS < nl)
+                prefetch_leaf(src, order, &leaves[i + PH_WIDE_PREFETCH_POS], 2);
             fill_leaf(bv, src, order, &leaves[i]);
+        }
     }
     ph__free(a, cc.leaves, bvh->leaf_count * sizeof *cc.leaves);
     /* Only the primitives outside blocks have a record. */
