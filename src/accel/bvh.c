@@ -258,21 +258,28 @@ static void bin_range(const build_ctx *c, uint32_t begin, uint32_t end, const bv
         const __m128 vlo = _mm_loadu_ps(nb->clo);
         const __m128 vscale = _mm_setr_ps(scale[0], scale[1], scale[2], 0.0f);
         const __m128 vmax = _mm_set1_ps((float)(k - 1)), vzero = _mm_setzero_ps(), half = _mm_set1_ps(0.5f);
+        /* Flat bin number a * PH_BVH_BINS_MAX + b per lane, so one shift
+         * gives each axis's byte offset into the boxes (and the counts). */
+        const __m128i axis_base = _mm_setr_epi32(0, PH_BVH_BINS_MAX, 2 * PH_BVH_BINS_MAX, 0);
+        char *boxes = (char *)bins->box;
+        uint32_t *counts = &bins->count[0][0];
+        const float *rec = c->rec;
         for (uint32_t i = begin; i < end; i++) {
-            const float *pb = c->rec + PH_BVH_REC * (size_t)i;
+            const float *pb = rec + PH_BVH_REC * (size_t)i;
             const __m128 lo = _mm_loadu_ps(pb), hi = _mm_loadu_ps(pb + 4);
             const __m128 f = _mm_mul_ps(_mm_sub_ps(_mm_add_ps(_mm_mul_ps(lo, half), _mm_mul_ps(hi, half)), vlo), vscale);
             /* bin_of's clamp in float: max(f, 0) is 0 for f <= 0 and for NaN
              * (maxps returns its second operand then), and min(., k - 1)
              * truncates to k - 1 exactly when f >= k - 1. */
-            const __m128i bi = _mm_cvttps_epi32(_mm_min_ps(_mm_max_ps(f, vzero), vmax));
-            const int b3[3] = { _mm_cvtsi128_si32(bi), _mm_cvtsi128_si32(_mm_shuffle_epi32(bi, 0x55)),
-                                _mm_cvtsi128_si32(_mm_shuffle_epi32(bi, 0xAA)) };
+            const __m128i bi = _mm_add_epi32(_mm_cvttps_epi32(_mm_min_ps(_mm_max_ps(f, vzero), vmax)), axis_base);
+            const uint32_t b3[3] = { (uint32_t)_mm_cvtsi128_si32(bi),
+                                     (uint32_t)_mm_cvtsi128_si32(_mm_shuffle_epi32(bi, 0x55)),
+                                     (uint32_t)_mm_cvtsi128_si32(_mm_shuffle_epi32(bi, 0xAA)) };
             for (int a = 0; a < 3; a++) {
-                bvh_box *bx = &bins->box[a][b3[a]];
-                _mm_store_ps(bx->lo, _mm_min_ps(lo, _mm_load_ps(bx->lo)));
-                _mm_store_ps(bx->hi, _mm_max_ps(hi, _mm_load_ps(bx->hi)));
-                bins->count[a][b3[a]]++;
+                float *bx = (float *)(void *)(boxes + (size_t)b3[a] * sizeof(bvh_box));
+                _mm_store_ps(bx, _mm_min_ps(lo, _mm_load_ps(bx)));
+                _mm_store_ps(bx + 4, _mm_max_ps(hi, _mm_load_ps(bx + 4)));
+                counts[b3[a]]++;
             }
         }
         return;
