@@ -94,8 +94,10 @@ typedef struct bvh_box {
 #define PH_BVH_REC 8
 
 typedef struct build_ctx {
-    float       *rec;   /* PH_BVH_REC floats per primitive, partitioned in place, so that
-                         * every pass over a node reads one contiguous run */
+    float       *rec;   /* PH_BVH_REC floats per primitive; the leaves' records end here, in
+                         * leaf order */
+    float       *rec2;  /* as many: the partition writes a node's children from one array
+                         * into the other, so every pass over a node reads one contiguous run */
     ph_bvh_node *nodes; /* 2n - 1 slots */
     int          bins;
     bool         all_axes;
@@ -178,12 +180,12 @@ static inline void box_add(bvh_box *b, const float *o)
 #endif
 }
 
-static bvh_bounds bounds_of(const build_ctx *c, uint32_t begin, uint32_t end)
+static bvh_bounds bounds_of(const float *rec, uint32_t begin, uint32_t end)
 {
     bvh_bounds b;
     bounds_empty(&b);
     for (uint32_t i = begin; i < end; i++)
-        bounds_add_rec(&b, c->rec + PH_BVH_REC * (size_t)i);
+        bounds_add_rec(&b, rec + PH_BVH_REC * (size_t)i);
     return b;
 }
 
@@ -246,7 +248,7 @@ typedef struct bvh_bin_set {
 } bvh_bin_set;
 
 /* Bins primitives [begin, end) into `bins` (already emptied). */
-static void bin_range(const build_ctx *c, uint32_t begin, uint32_t end, const bvh_bounds *nb,
+static void bin_range(const build_ctx *c, const float *rec, uint32_t begin, uint32_t end, const bvh_bounds *nb,
                       const float scale[3], const bool use[3], bvh_bin_set *bins)
 {
     const int k = c->bins;
@@ -263,7 +265,6 @@ static void bin_range(const build_ctx *c, uint32_t begin, uint32_t end, const bv
         const __m128i axis_base = _mm_setr_epi32(0, PH_BVH_BINS_MAX, 2 * PH_BVH_BINS_MAX, 0);
         char *boxes = (char *)bins->box;
         uint32_t *counts = &bins->count[0][0];
-        const float *rec = c->rec;
         for (uint32_t i = begin; i < end; i++) {
             const float *pb = rec + PH_BVH_REC * (size_t)i;
             const __m128 lo = _mm_loadu_ps(pb), hi = _mm_loadu_ps(pb + 4);
@@ -286,7 +287,7 @@ static void bin_range(const build_ctx *c, uint32_t begin, uint32_t end, const bv
     }
 #endif
     for (uint32_t i = begin; i < end; i++) {
-        const float *pb = c->rec + PH_BVH_REC * (size_t)i;
+        const float *pb = rec + PH_BVH_REC * (size_t)i;
         for (int a = 0; a < 3; a++) {
             if (!use[a])
                 continue;
@@ -313,7 +314,7 @@ static void bins_empty(bvh_bin_set *bins, int k)
  * root, where a node holds most of the primitives, the pass is split over
  * PH_BVH_PAR_BIN_TASKS tasks whose bins are merged after (unions and sums do
  * not depend on the order, so the bins are the same). */
-static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bvh_bounds *nb,
+static bool sah_split(const build_ctx *c, const float *rec, uint32_t begin, uint32_t end, const bvh_bounds *nb,
                       int *axis_out, int *bin_out, double *cost_out, bvh_bounds *left, bvh_bounds *right)
 {
     const int k = c->bins;
@@ -345,11 +346,11 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bv
             const uint32_t b0 = begin + (uint32_t)t * step < end ? begin + (uint32_t)t * step : end;
             const uint32_t b1 = b0 + step < end ? b0 + step : end;
             bvh_bin_set *pt = &part[t];
-            PH_OMP(omp task default(none) firstprivate(c, b0, b1, nb, pt, k) shared(scale, use) if(tasks))
+            PH_OMP(omp task default(none) firstprivate(c, rec, b0, b1, nb, pt, k) shared(scale, use) if(tasks))
             {
                 bins_empty(pt, k);
                 if (b0 < b1)
-                    bin_range(c, b0, b1, nb, scale, use, pt);
+                    bin_range(c, rec, b0, b1, nb, scale, use, pt);
             }
         }
         PH_OMP(omp taskwait)
@@ -360,7 +361,7 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bv
                     bins.count[a][b] += part[t].count[a][b];
                 }
     } else {
-        bin_range(c, begin, end, nb, scale, use, &bins);
+        bin_range(c, rec, begin, end, nb, scale, use, &bins);
     }
     bool found = false;
     double best = INFINITY;
@@ -450,6 +451,67 @@ static inline void point_add(bvh_bounds *b, const float *p)
 #endif
 }
 
+/* Partitions records [begin, end) of `from` into the same range of `to`:
+ * first those whose centroid falls in a bin below `thr` of the axis, in
+ * order, then the others, in reverse order; returns the first of the others
+ * and sets both sides' centroid bounds (clo, chi). A bin index is below thr =
+ * bin + 1 exactly when f = (c - lo) scale is not >= thr (bin_of truncates f
+ * clamped to [0, k - 1], and bin < k - 1), NaN included. Every record is
+ * stored at both ends and the end that is not kept is overwritten later, so
+ * the loop has no branch on the side, which is unpredictable. */
+static uint32_t partition(const float *from, float *to, uint32_t begin, uint32_t end, int axis, float thr,
+                          float lo, float scale, bvh_bounds *lb, bvh_bounds *rb)
+{
+    uint32_t l = begin, r = end;
+#if defined(__SSE2__)
+    const __m128 half = _mm_set1_ps(0.5f), inf = _mm_set1_ps(INFINITY), ninf = _mm_set1_ps(-INFINITY);
+    __m128 lmin = inf, lmax = ninf, rmin = inf, rmax = ninf;
+    for (uint32_t i = begin; i < end; i++) {
+        const float *p = from + PH_BVH_REC * (size_t)i;
+        const __m128 r0 = _mm_loadu_ps(p), r1 = _mm_loadu_ps(p + 4);
+        const __m128 cen = _mm_add_ps(_mm_mul_ps(r0, half), _mm_mul_ps(r1, half));
+        const float f = ((0.5f * p[axis] + 0.5f * p[4 + axis]) - lo) * scale;
+        const uint32_t left = !(f >= thr);
+        const __m128 m = _mm_castsi128_ps(_mm_set1_epi32(-(int32_t)left));
+        lmin = _mm_min_ps(lmin, _mm_or_ps(_mm_and_ps(m, cen), _mm_andnot_ps(m, inf)));
+        lmax = _mm_max_ps(lmax, _mm_or_ps(_mm_and_ps(m, cen), _mm_andnot_ps(m, ninf)));
+        rmin = _mm_min_ps(rmin, _mm_or_ps(_mm_andnot_ps(m, cen), _mm_and_ps(m, inf)));
+        rmax = _mm_max_ps(rmax, _mm_or_ps(_mm_andnot_ps(m, cen), _mm_and_ps(m, ninf)));
+        float *dl = to + PH_BVH_REC * (size_t)l, *dr = to + PH_BVH_REC * (size_t)(r - 1);
+        _mm_storeu_ps(dr, r0);
+        _mm_storeu_ps(dr + 4, r1);
+        _mm_storeu_ps(dl, r0);
+        _mm_storeu_ps(dl + 4, r1);
+        l += left;
+        r -= 1u - left;
+    }
+    _mm_store_ps(lb->clo, lmin);
+    _mm_store_ps(lb->chi, lmax);
+    _mm_store_ps(rb->clo, rmin);
+    _mm_store_ps(rb->chi, rmax);
+#else
+    bvh_bounds lc, rc; /* the sides' centroid bounds (their lo, hi rows) */
+    bounds_empty(&lc);
+    bounds_empty(&rc);
+    for (uint32_t i = begin; i < end; i++) {
+        const float *p = from + PH_BVH_REC * (size_t)i;
+        _Alignas(16) float cen[4];
+        rec_centroid_to(p, cen);
+        const uint32_t left = !((cen[axis] - lo) * scale >= thr);
+        point_add(left ? &lc : &rc, cen);
+        memcpy(to + PH_BVH_REC * (size_t)(r - 1), p, PH_BVH_REC * sizeof(float));
+        memcpy(to + PH_BVH_REC * (size_t)l, p, PH_BVH_REC * sizeof(float));
+        l += left;
+        r -= 1u - left;
+    }
+    memcpy(lb->clo, lc.lo, sizeof lb->clo);
+    memcpy(lb->chi, lc.hi, sizeof lb->chi);
+    memcpy(rb->clo, rc.lo, sizeof rb->clo);
+    memcpy(rb->chi, rc.hi, sizeof rb->chi);
+#endif
+    return l;
+}
+
 /* A subtree's share of the statistics: its SAH cost (unnormalised, on the
  * exact boxes), its leaves and its deepest leaf's depth. Children's shares
  * are summed in a fixed order, so they do not depend on the thread count. */
@@ -472,8 +534,14 @@ static void node_store_box(ph_bvh_node *nd, const bvh_bounds *nb)
     }
 }
 
-static tree_stats make_leaf(ph_bvh_node *nd, uint32_t begin, uint32_t end, double area, uint32_t depth)
+/* A leaf of records [begin, end) of array cur; they go back to the first
+ * array, where the leaves' records are read after the build. */
+static tree_stats make_leaf(const build_ctx *c, const float *cur, ph_bvh_node *nd, uint32_t begin, uint32_t end,
+                            double area, uint32_t depth)
 {
+    if (cur != c->rec)
+        memcpy(c->rec + PH_BVH_REC * (size_t)begin, cur + PH_BVH_REC * (size_t)begin,
+               (size_t)(end - begin) * PH_BVH_REC * sizeof(float));
     nd->first = begin;
     nd->count = end - begin;
     const tree_stats st = { PH_BVH_INTERSECT_COST * leaf_blocks(end - begin) * area, 1, depth };
@@ -488,10 +556,11 @@ static tree_stats make_leaf(ph_bvh_node *nd, uint32_t begin, uint32_t end, doubl
  * range in depth-first order instead (*bump, NULL above that), so it touches
  * only the memory it uses: most of the 2n - 1 slots stay unused (leaves hold
  * up to 8 primitives), and a spread-out layout would fault in every page. */
-static tree_stats build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32_t end,
+static tree_stats build_node(const build_ctx *c, float *cur, uint32_t node, uint32_t begin, uint32_t end,
                              uint32_t free_base, uint32_t *bump, uint32_t depth, bvh_bounds nb)
 {
     ph_bvh_node *nd = &c->nodes[node];
+    float *other = cur == c->rec ? c->rec2 : c->rec;
     node_store_box(nd, &nb);
     const uint32_t n = end - begin;
     const double area = box4_half_area(nb.lo, nb.hi);
@@ -500,55 +569,32 @@ static tree_stats build_node(const build_ctx *c, uint32_t node, uint32_t begin, 
      * block, any split the traversal step plus a positive sum. */
     if (n <= PH_BVH_MIN_LEAF_SIZE ||
         (n <= PH_WIDE_LANES && PH_BVH_TRAVERSAL_COST >= PH_BVH_INTERSECT_COST)) {
-        return make_leaf(nd, begin, end, area, depth);
+        return make_leaf(c, cur, nd, begin, end, area, depth);
     }
     uint32_t mid;
     int axis = 0, bin = 0;
     double cost = 0.0;
     bvh_bounds lb, rb;
-    if (depth < PH_BVH_SAH_DEPTH_LIMIT && sah_split(c, begin, end, &nb, &axis, &bin, &cost, &lb, &rb)) {
+    if (depth < PH_BVH_SAH_DEPTH_LIMIT && sah_split(c, cur, begin, end, &nb, &axis, &bin, &cost, &lb, &rb)) {
         const double split_cost = area > 0.0
             ? PH_BVH_TRAVERSAL_COST + PH_BVH_INTERSECT_COST * cost / area
             : INFINITY;
         if (n <= PH_BVH_MAX_LEAF_SIZE && !(split_cost < PH_BVH_INTERSECT_COST * leaf_blocks(n))) {
-            return make_leaf(nd, begin, end, area, depth);
+            return make_leaf(c, cur, nd, begin, end, area, depth);
         }
         const float ext = nb.chi[axis] - nb.clo[axis];
         const float scale = (float)c->bins / ext;
-        uint32_t i = begin, j = end;
-        bvh_bounds lc, rc; /* the sides' centroid bounds (their lo, hi rows) */
-        bounds_empty(&lc);
-        bounds_empty(&rc);
-        while (i < j) {
-            float *ri = c->rec + PH_BVH_REC * (size_t)i;
-            _Alignas(16) float cen[4];
-            rec_centroid_to(ri, cen);
-            if (bin_of(cen[axis], nb.clo[axis], scale, c->bins) <= bin) {
-                point_add(&lc, cen);
-                i++;
-            } else {
-                j--;
-                point_add(&rc, cen);
-                float *rj = c->rec + PH_BVH_REC * (size_t)j, tmp_rec[PH_BVH_REC];
-                memcpy(tmp_rec, ri, sizeof tmp_rec);
-                memcpy(ri, rj, sizeof tmp_rec);
-                memcpy(rj, tmp_rec, sizeof tmp_rec);
-            }
-        }
-        mid = i;
-        memcpy(lb.clo, lc.lo, sizeof lb.clo);
-        memcpy(lb.chi, lc.hi, sizeof lb.chi);
-        memcpy(rb.clo, rc.lo, sizeof rb.clo);
-        memcpy(rb.chi, rc.hi, sizeof rb.chi);
+        mid = partition(cur, other, begin, end, axis, (float)(bin + 1), nb.clo[axis], scale, &lb, &rb);
+        cur = other;
     } else {
         /* All centroids coincide (or the tree is pathologically deep): a leaf
          * if small enough, else halve the range, which bounds the depth. */
         if (n <= PH_BVH_MAX_LEAF_SIZE) {
-            return make_leaf(nd, begin, end, area, depth);
+            return make_leaf(c, cur, nd, begin, end, area, depth);
         }
         mid = begin + n / 2;
-        lb = bounds_of(c, begin, mid);
-        rb = bounds_of(c, mid, end);
+        lb = bounds_of(cur, begin, mid);
+        rb = bounds_of(cur, mid, end);
     }
     const uint32_t nl = mid - begin;
     nd->count = 0;
@@ -562,10 +608,10 @@ static tree_stats build_node(const build_ctx *c, uint32_t node, uint32_t begin, 
          * the current one, so a right child built inline would make the
          * binning's taskwait in sah_split wait for (and often run) the whole
          * left subtree, leaving the other threads idle. */
-        PH_OMP(omp task default(none) firstprivate(c, left, begin, mid, left_base, depth, lb) shared(ls))
-        ls = build_node(c, left, begin, mid, left_base, NULL, depth + 1, lb);
-        PH_OMP(omp task default(none) firstprivate(c, right, mid, end, right_base, depth, rb) shared(rs))
-        rs = build_node(c, right, mid, end, right_base, NULL, depth + 1, rb);
+        PH_OMP(omp task default(none) firstprivate(c, cur, left, begin, mid, left_base, depth, lb) shared(ls))
+        ls = build_node(c, cur, left, begin, mid, left_base, NULL, depth + 1, lb);
+        PH_OMP(omp task default(none) firstprivate(c, cur, right, mid, end, right_base, depth, rb) shared(rs))
+        rs = build_node(c, cur, right, mid, end, right_base, NULL, depth + 1, rb);
         PH_OMP(omp taskwait)
     } else {
         uint32_t next = free_base;
@@ -574,8 +620,8 @@ static tree_stats build_node(const build_ctx *c, uint32_t node, uint32_t begin, 
         const uint32_t left = *bump;
         *bump += 2;
         nd->first = left;
-        ls = build_node(c, left, begin, mid, 0, bump, depth + 1, lb);
-        rs = build_node(c, left + 1, mid, end, 0, bump, depth + 1, rb);
+        ls = build_node(c, cur, left, begin, mid, 0, bump, depth + 1, lb);
+        rs = build_node(c, cur, left + 1, mid, end, 0, bump, depth + 1, rb);
     }
     const tree_stats st = { PH_BVH_TRAVERSAL_COST * area + ls.cost + rs.cost, ls.leaves + rs.leaves,
                             ls.depth > rs.depth ? ls.depth : rs.depth };
@@ -614,15 +660,17 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
 
     const size_t tmp_nodes = 2 * n - 1;
     float *rec = ph__alloc_array(a, n, PH_BVH_REC * sizeof(float));
+    float *rec2 = ph__alloc_array(a, n, PH_BVH_REC * sizeof(float));
     uint32_t *idx = ph__alloc_array(a, n, sizeof(uint32_t));
     uint32_t *deg = ph__alloc_array(a, n, sizeof(uint32_t));
     ph_bvh_node *tmp = ph__alloc_array(a, tmp_nodes, sizeof(ph_bvh_node));
-    if (!rec || !idx || !deg || !tmp)
+    if (!rec || !rec2 || !idx || !deg || !tmp)
         goto oom;
     bvh_bounds root;
 
     build_ctx ctx;
     ctx.rec = rec;
+    ctx.rec2 = rec2;
     ctx.nodes = tmp;
     switch (params ? params->quality : PH_BUILD_QUALITY_DEFAULT) {
     case PH_BUILD_QUALITY_FAST: ctx.bins = PH_BVH_BINS_FAST; ctx.all_axes = false; break;
@@ -639,10 +687,9 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
          * their bounds merged in range order: the same floats (signed zeros
          * included) for any number of threads. */
         bvh_bounds part[PH_BVH_INIT_CHUNKS];
-        const build_ctx *cp = &ctx;
         const size_t step = (n + PH_BVH_INIT_CHUNKS - 1) / PH_BVH_INIT_CHUNKS;
         PH_OMP(omp parallel for schedule(static) num_threads(threads) if(n >= PH_BVH_TASK_MIN_PRIMS && threads > 1) \
-               default(none) shared(part, cp, src, rec, n, step))
+               default(none) shared(part, src, rec, n, step))
         for (int t = 0; t < PH_BVH_INIT_CHUNKS; t++) {
             const size_t b0 = (size_t)t * step < n ? (size_t)t * step : n;
             const size_t b1 = b0 + step < n ? b0 + step : n;
@@ -662,7 +709,7 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
                  * no gather through the permutation. */
                 r[7] = src[i].degree < PH_BVH_REC_DEGREE_MAX ? (float)src[i].degree : PH_BVH_REC_DEGREE_MAX;
             }
-            part[t] = bounds_of(cp, (uint32_t)b0, (uint32_t)b1);
+            part[t] = bounds_of(rec, (uint32_t)b0, (uint32_t)b1);
         }
         bounds_empty(&root);
         for (int t = 0; t < PH_BVH_INIT_CHUNKS; t++)
@@ -676,11 +723,11 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
         PH_OMP(omp parallel num_threads(threads) default(none) shared(cp, count, root, st) if(count >= PH_BVH_TASK_MIN_PRIMS && threads > 1))
         {
             PH_OMP(omp single)
-            st = build_node(cp, 0, 0, count, 1, NULL, 0, root);
+            st = build_node(cp, cp->rec, 0, 0, count, 1, NULL, 0, root);
         }
     }
 #else
-    st = build_node(&ctx, 0, 0, (uint32_t)n, 1, NULL, 0, root);
+    st = build_node(&ctx, ctx.rec, 0, 0, (uint32_t)n, 1, NULL, 0, root);
 #endif
     const double root_area = box4_half_area(root.lo, root.hi);
     out->node_count = 2 * (size_t)st.leaves - 1; /* a full binary tree */
@@ -703,6 +750,7 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
         }
     }
     ph__free(a, rec, n * PH_BVH_REC * sizeof(float));
+    ph__free(a, rec2, n * PH_BVH_REC * sizeof(float));
     {
         const ph_status wst = ph__bvh_build_wide(out, tmp, src, idx, deg, threads, a, err);
         ph__free(a, idx, n * sizeof(uint32_t));
@@ -715,6 +763,7 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
 
 oom:
     ph__free(a, rec, n * PH_BVH_REC * sizeof(float));
+    ph__free(a, rec2, n * PH_BVH_REC * sizeof(float));
     ph__free(a, idx, n * sizeof(uint32_t));
     ph__free(a, deg, n * sizeof(uint32_t));
     ph__free(a, tmp, tmp_nodes * sizeof(ph_bvh_node));
