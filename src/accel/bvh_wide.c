@@ -213,16 +213,18 @@ static void collapse_node(collapse_ctx *cc, uint32_t b, uint32_t w)
 {
     const ph_bvh_node *nodes = cc->nodes;
     uint32_t kids[PH_WIDE];
+    double area[PH_WIDE]; /* each kid's area once, or -1 for a leaf (never opened) */
     uint32_t n = 2;
     kids[0] = nodes[b].first;
     kids[1] = nodes[b].first + 1;
+    for (uint32_t k = 0; k < 2; k++)
+        area[k] = nodes[kids[k]].count ? -1.0 : node_area(&nodes[kids[k]]);
     while (n < PH_WIDE) {
         int best = -1;
         double best_area = -1.0;
         for (uint32_t k = 0; k < n; k++) {
-            const ph_bvh_node *c = &nodes[kids[k]];
-            if (c->count == 0 && node_area(c) > best_area) {
-                best_area = node_area(c);
+            if (area[k] > best_area) {
+                best_area = area[k];
                 best = (int)k;
             }
         }
@@ -230,7 +232,10 @@ static void collapse_node(collapse_ctx *cc, uint32_t b, uint32_t w)
             break;
         const uint32_t split = kids[best];
         kids[best] = nodes[split].first;
-        kids[n++] = nodes[split].first + 1;
+        kids[n] = nodes[split].first + 1;
+        area[best] = nodes[kids[best]].count ? -1.0 : node_area(&nodes[kids[best]]);
+        area[n] = nodes[kids[n]].count ? -1.0 : node_area(&nodes[kids[n]]);
+        n++;
     }
     ph_wide_node *wn = &cc->wide[w];
     node_clear(wn);
