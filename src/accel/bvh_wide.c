@@ -11,7 +11,10 @@
  * the wide tree is the conservative test of bvh.c, lane by lane. Leaves are
  * the binary leaves, unchanged; a leaf of triangles has its triangles
  * transposed into blocks of PH_WIDE_LANES (see bvh_wide_simd.h for the
- * kernels' lane test, bit-identical to the shared scalar kernel).
+ * kernels' lane test, bit-identical to the shared scalar kernel). The
+ * collapse runs on one thread and only hands out node, block and record
+ * slots; the leaves are then filled in a parallel loop, each into its own
+ * slots, so the bytes do not depend on the thread count.
  *
  * The scalar reference tests one child box and one primitive at a time with
  * the shared kernels; closest hit visits children nearest first, any hit stops
