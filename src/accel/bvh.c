@@ -640,6 +640,27 @@ void ph__bvh_free(ph_bvh *bvh, const ph_allocator *a)
     memset(bvh, 0, sizeof *bvh);
 }
 
+/* The build records of sources [b0, b1). */
+static void make_records(const ph_bvh_source *src, float *rec, size_t b0, size_t b1)
+{
+    for (size_t i = b0; i < b1; i++) {
+        float lo[3], hi[3];
+        box_empty(lo, hi);
+        for (uint32_t j = 0; j < src[i].degree; j++) {
+            const float *p = src[i].pos + 3 * (size_t)src[i].idx[j];
+            box_grow(lo, hi, p, p);
+        }
+        float *r = rec + PH_BVH_REC * i;
+        const uint32_t id = PH_BVH_REC_TAG | (uint32_t)i;
+        memcpy(r, lo, sizeof lo);
+        memcpy(r + 3, &id, sizeof id);
+        memcpy(r + 4, hi, sizeof hi);
+        /* The degree travels too, so that the leaf-order degrees need no
+         * gather through the permutation. */
+        r[7] = src[i].degree < PH_BVH_REC_DEGREE_MAX ? (float)src[i].degree : PH_BVH_REC_DEGREE_MAX;
+    }
+}
+
 ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
                         const ph_bvh_params *params, const ph_allocator *a, ph_error *err)
 {
@@ -682,53 +703,46 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
 #else
     const int threads = 1;
 #endif
-    {
-        /* Records and the root's bounds in PH_BVH_INIT_CHUNKS fixed ranges,
-         * their bounds merged in range order: the same floats (signed zeros
-         * included) for any number of threads. */
-        bvh_bounds part[PH_BVH_INIT_CHUNKS];
-        const size_t step = (n + PH_BVH_INIT_CHUNKS - 1) / PH_BVH_INIT_CHUNKS;
-        PH_OMP(omp parallel for schedule(static) num_threads(threads) if(n >= PH_BVH_TASK_MIN_PRIMS && threads > 1) \
-               default(none) shared(part, src, rec, n, step))
-        for (int t = 0; t < PH_BVH_INIT_CHUNKS; t++) {
-            const size_t b0 = (size_t)t * step < n ? (size_t)t * step : n;
-            const size_t b1 = b0 + step < n ? b0 + step : n;
-            for (size_t i = b0; i < b1; i++) {
-                float lo[3], hi[3];
-                box_empty(lo, hi);
-                for (uint32_t j = 0; j < src[i].degree; j++) {
-                    const float *p = src[i].pos + 3 * (size_t)src[i].idx[j];
-                    box_grow(lo, hi, p, p);
-                }
-                float *r = rec + PH_BVH_REC * i;
-                const uint32_t id = PH_BVH_REC_TAG | (uint32_t)i;
-                memcpy(r, lo, sizeof lo);
-                memcpy(r + 3, &id, sizeof id);
-                memcpy(r + 4, hi, sizeof hi);
-                /* The degree travels too, so that the leaf-order degrees need
-                 * no gather through the permutation. */
-                r[7] = src[i].degree < PH_BVH_REC_DEGREE_MAX ? (float)src[i].degree : PH_BVH_REC_DEGREE_MAX;
-            }
-            part[t] = bounds_of(rec, (uint32_t)b0, (uint32_t)b1);
-        }
-        bounds_empty(&root);
-        for (int t = 0; t < PH_BVH_INIT_CHUNKS; t++)
-            bounds_merge(&root, &part[t]);
-    }
+    /* One parallel region for the record pass, the build and the leaf-order
+     * pass: every region start and barrier is a wait for the slowest thread,
+     * costly when another process holds a core. */
+    bvh_bounds part[PH_BVH_INIT_CHUNKS];
     tree_stats st;
-#if defined(PH_HAVE_OPENMP)
     {
         const build_ctx *cp = &ctx;
-        const uint32_t count = (uint32_t)n;
-        PH_OMP(omp parallel num_threads(threads) default(none) shared(cp, count, root, st) if(count >= PH_BVH_TASK_MIN_PRIMS && threads > 1))
+        const size_t step = (n + PH_BVH_INIT_CHUNKS - 1) / PH_BVH_INIT_CHUNKS;
+        const ptrdiff_t np = (ptrdiff_t)n;
+        (void)threads;
+        PH_OMP(omp parallel num_threads(threads) if(n >= PH_BVH_TASK_MIN_PRIMS && threads > 1) \
+               default(none) shared(part, src, rec, idx, deg, n, step, np, cp, root, st))
         {
+            /* Records and the root's bounds in PH_BVH_INIT_CHUNKS fixed ranges,
+             * their bounds merged in range order: the same floats (signed zeros
+             * included) for any number of threads. */
+            PH_OMP(omp for schedule(static))
+            for (int t = 0; t < PH_BVH_INIT_CHUNKS; t++) {
+                const size_t b0 = (size_t)t * step < n ? (size_t)t * step : n;
+                const size_t b1 = b0 + step < n ? b0 + step : n;
+                make_records(src, rec, b0, b1);
+                part[t] = bounds_of(rec, (uint32_t)b0, (uint32_t)b1);
+            }
             PH_OMP(omp single)
-            st = build_node(cp, cp->rec, 0, 0, count, 1, NULL, 0, root);
+            {
+                bounds_empty(&root);
+                for (int t = 0; t < PH_BVH_INIT_CHUNKS; t++)
+                    bounds_merge(&root, &part[t]);
+                st = build_node(cp, cp->rec, 0, 0, (uint32_t)n, 1, NULL, 0, root);
+            }
+            /* The permutation and the degrees in leaf order, out of the records. */
+            PH_OMP(omp for schedule(static))
+            for (ptrdiff_t i = 0; i < np; i++) {
+                memcpy(&idx[i], rec + PH_BVH_REC * i + 3, sizeof idx[i]);
+                idx[i] &= ~PH_BVH_REC_TAG;
+                const float d = rec[PH_BVH_REC * i + 7];
+                deg[i] = d < PH_BVH_REC_DEGREE_MAX ? (uint32_t)d : src[idx[i]].degree;
+            }
         }
     }
-#else
-    st = build_node(&ctx, ctx.rec, 0, 0, (uint32_t)n, 1, NULL, 0, root);
-#endif
     const double root_area = box4_half_area(root.lo, root.hi);
     out->node_count = 2 * (size_t)st.leaves - 1; /* a full binary tree */
     out->prim_count = n;
@@ -737,18 +751,6 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
     out->leaf_count = st.leaves;
     out->max_depth = st.depth;
     out->sah_cost = root_area > 0.0 ? st.cost / root_area : 0.0;
-    {
-        /* The permutation and the degrees in leaf order, out of the records. */
-        const ptrdiff_t np = (ptrdiff_t)n;
-        PH_OMP(omp parallel for schedule(static) num_threads(threads) if(n >= PH_BVH_TASK_MIN_PRIMS && threads > 1) \
-               default(none) shared(np, rec, idx, deg, src))
-        for (ptrdiff_t i = 0; i < np; i++) {
-            memcpy(&idx[i], rec + PH_BVH_REC * i + 3, sizeof idx[i]);
-            idx[i] &= ~PH_BVH_REC_TAG;
-            const float d = rec[PH_BVH_REC * i + 7];
-            deg[i] = d < PH_BVH_REC_DEGREE_MAX ? (uint32_t)d : src[idx[i]].degree;
-        }
-    }
     ph__free(a, rec, n * PH_BVH_REC * sizeof(float));
     ph__free(a, rec2, n * PH_BVH_REC * sizeof(float));
     {
