@@ -12,8 +12,9 @@
  * assigned deterministically (a subtree of m primitives owns 2m - 2 slots for
  * its descendants), so the tree is the same for any number of threads; the
  * wide tree is collapsed from this sparse tree directly. Each primitive's
- * build record (box and index, 32 bytes) is partitioned in place, so a node's
- * binning reads one contiguous run; the bins hold their boxes and the
+ * build record (box, index and degree, 32 bytes) is partitioned from one
+ * array into a second and back level by level, so a node's binning reads one
+ * contiguous run; the bins hold their boxes and the
  * partition gathers the children's centroid bounds, so no node needs a pass
  * of its own over its primitives to find its bounds. The SAH sweep visits the
  * non-empty bins only, and nodes of at most one block become leaves without
