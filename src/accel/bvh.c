@@ -10,12 +10,16 @@
  * plane splits the node unless a leaf is cheaper (MacDonald & Booth 1990's cost
  * model). Subtrees are built in parallel with OpenMP tasks. Node slots are
  * assigned deterministically (a subtree of m primitives owns 2m - 2 slots for
- * its descendants), so the tree is the same for any number of threads; a final
- * pass compacts it in depth-first order. Each primitive's build record (box and
- * centroid, 48 bytes) is partitioned together with the index permutation, so
- * a node's binning reads one contiguous run; the bins hold their boxes and the
+ * its descendants), so the tree is the same for any number of threads; the
+ * wide tree is collapsed from this sparse tree directly. Each primitive's
+ * build record (box, index and degree, 32 bytes) is partitioned from one
+ * array into a second and back level by level, so a node's binning reads one
+ * contiguous run; the bins hold their boxes and the
  * partition gathers the children's centroid bounds, so no node needs a pass
- * of its own over its primitives to find its bounds.
+ * of its own over its primitives to find its bounds. The SAH sweep visits the
+ * non-empty bins only, and nodes of at most one block become leaves without
+ * binning (no split can be cheaper), which leaves the tree as a full sweep
+ * builds it.
  *
  * Traversal (bvh_wide.c, bvh_wide_simd.h) runs on the wide tree. The ray-box
  * slab test is made conservative as in
@@ -71,18 +75,30 @@ typedef struct bvh_bounds {
     float hi[4], clo[4], chi[4];
 } bvh_bounds;
 
-typedef struct bvh_bin {
-    bvh_bounds b;
-    uint32_t   count;
-} bvh_bin;
+/* A box alone: what a bin and the sweeps carry. */
+typedef struct bvh_box {
+    _Alignas(16) float lo[4];
+    float hi[4];
+} bvh_box;
 
-/* Floats of a primitive's build record: lo xyz 0, hi xyz 0, centre xyz 0. */
-#define PH_BVH_REC 12
+/* Floats of a primitive's build record: lo xyz, the primitive's index, hi
+ * xyz, its degree (as a float, exact below PH_BVH_REC_DEGREE_MAX; larger ones
+ * are looked up again). The centroid is not stored: 0.5 lo + 0.5 hi is recomputed where it
+ * is needed (two exact halvings and one rounded sum, the same float every
+ * time), which keeps a record to 32 bytes, and the index travels with the
+ * record, so the partition moves one array. The index is kept as the bits
+ * PH_BVH_REC_TAG | index (index < 2^27): a normal float between 2 and 512, so
+ * the 4th lane of the vector arithmetic on a record never meets a denormal
+ * (slow on some CPUs) or a NaN. */
+#define PH_BVH_REC_TAG 0x40000000u
+#define PH_BVH_REC_DEGREE_MAX 0x1p24f
+#define PH_BVH_REC 8
 
 typedef struct build_ctx {
-    float       *rec;   /* PH_BVH_REC floats per primitive, partitioned in place with idx, so
-                         * that every pass over a node reads one contiguous run */
-    uint32_t    *idx;   /* permutation of primitives, partitioned in place */
+    float       *rec;   /* PH_BVH_REC floats per primitive; the leaves' records end here, in
+                         * leaf order */
+    float       *rec2;  /* as many: the partition writes a node's children from one array
+                         * into the other, so every pass over a node reads one contiguous run */
     ph_bvh_node *nodes; /* 2n - 1 slots */
     int          bins;
     bool         all_axes;
@@ -112,84 +128,100 @@ static void bounds_empty(bvh_bounds *b)
     }
 }
 
-#if defined(__SSE2__)
-/* _mm_min_ps(x, y) is x < y ? x : y lane by lane, the scalar loops' own
- * expression, so both give the same bounds. */
-static inline void bounds_add(bvh_bounds *b, const float *pb, const float *pc)
+static inline void bbox_empty(bvh_box *b)
 {
-    const __m128 c = _mm_loadu_ps(pc);
-    _mm_store_ps(b->lo, _mm_min_ps(_mm_loadu_ps(pb), _mm_load_ps(b->lo)));
-    _mm_store_ps(b->hi, _mm_max_ps(_mm_loadu_ps(pb + 4), _mm_load_ps(b->hi)));
+    for (int a = 0; a < 4; a++) {
+        b->lo[a] = INFINITY;
+        b->hi[a] = -INFINITY;
+    }
+}
+
+#if defined(__SSE2__)
+static inline __m128 rec_centroid(const float *r)
+{
+    const __m128 half = _mm_set1_ps(0.5f);
+    return _mm_add_ps(_mm_mul_ps(_mm_loadu_ps(r), half), _mm_mul_ps(_mm_loadu_ps(r + 4), half));
+}
+#endif
+
+/* _mm_min_ps(x, y) is x < y ? x : y lane by lane, the scalar loops' own
+ * expression, so both give the same bounds. Grows b by record r's box and
+ * centroid. */
+static inline void bounds_add_rec(bvh_bounds *b, const float *r)
+{
+#if defined(__SSE2__)
+    const __m128 c = rec_centroid(r);
+    _mm_store_ps(b->lo, _mm_min_ps(_mm_loadu_ps(r), _mm_load_ps(b->lo)));
+    _mm_store_ps(b->hi, _mm_max_ps(_mm_loadu_ps(r + 4), _mm_load_ps(b->hi)));
     _mm_store_ps(b->clo, _mm_min_ps(c, _mm_load_ps(b->clo)));
     _mm_store_ps(b->chi, _mm_max_ps(c, _mm_load_ps(b->chi)));
-}
-
 #else
-/* Grows b by one primitive (box pb, centroid pc). */
-static inline void bounds_add(bvh_bounds *b, const float *pb, const float *pc)
-{
-    for (int a = 0; a < 4; a++) {
-        b->lo[a] = pb[a] < b->lo[a] ? pb[a] : b->lo[a];
-        b->hi[a] = pb[4 + a] > b->hi[a] ? pb[4 + a] : b->hi[a];
-        b->clo[a] = pc[a] < b->clo[a] ? pc[a] : b->clo[a];
-        b->chi[a] = pc[a] > b->chi[a] ? pc[a] : b->chi[a];
+    for (int a = 0; a < 3; a++) {
+        const float c = 0.5f * r[a] + 0.5f * r[4 + a];
+        b->lo[a] = r[a] < b->lo[a] ? r[a] : b->lo[a];
+        b->hi[a] = r[4 + a] > b->hi[a] ? r[4 + a] : b->hi[a];
+        b->clo[a] = c < b->clo[a] ? c : b->clo[a];
+        b->chi[a] = c > b->chi[a] ? c : b->chi[a];
     }
+#endif
 }
 
-#endif
-
-/* The box rows only (lo, hi): what binning and the sweeps need; children's
- * centroid bounds come from the partition. */
-static inline void box_add(bvh_bounds *b, const float *pb)
+/* Grows box b by box o (4 floats lo, 4 floats hi; lane 3 is carried along
+ * unused). */
+static inline void box_add(bvh_box *b, const float *o)
 {
 #if defined(__SSE2__)
-    _mm_store_ps(b->lo, _mm_min_ps(_mm_loadu_ps(pb), _mm_load_ps(b->lo)));
-    _mm_store_ps(b->hi, _mm_max_ps(_mm_loadu_ps(pb + 4), _mm_load_ps(b->hi)));
+    _mm_store_ps(b->lo, _mm_min_ps(_mm_loadu_ps(o), _mm_load_ps(b->lo)));
+    _mm_store_ps(b->hi, _mm_max_ps(_mm_loadu_ps(o + 4), _mm_load_ps(b->hi)));
 #else
-    for (int a = 0; a < 4; a++) {
-        b->lo[a] = pb[a] < b->lo[a] ? pb[a] : b->lo[a];
-        b->hi[a] = pb[4 + a] > b->hi[a] ? pb[4 + a] : b->hi[a];
+    for (int a = 0; a < 3; a++) {
+        b->lo[a] = o[a] < b->lo[a] ? o[a] : b->lo[a];
+        b->hi[a] = o[4 + a] > b->hi[a] ? o[4 + a] : b->hi[a];
     }
 #endif
 }
 
-static inline void point_add(bvh_bounds *b, const float *p)
-{
-#if defined(__SSE2__)
-    const __m128 v = _mm_loadu_ps(p);
-    _mm_store_ps(b->lo, _mm_min_ps(v, _mm_load_ps(b->lo)));
-    _mm_store_ps(b->hi, _mm_max_ps(v, _mm_load_ps(b->hi)));
-#else
-    for (int a = 0; a < 4; a++) {
-        b->lo[a] = p[a] < b->lo[a] ? p[a] : b->lo[a];
-        b->hi[a] = p[a] > b->hi[a] ? p[a] : b->hi[a];
-    }
-#endif
-}
-
-static inline void box_union(bvh_bounds *b, const bvh_bounds *o)
-{
-    box_add(b, o->lo);
-}
-
-static bvh_bounds bounds_of(const build_ctx *c, uint32_t begin, uint32_t end)
+static bvh_bounds bounds_of(const float *rec, uint32_t begin, uint32_t end)
 {
     bvh_bounds b;
     bounds_empty(&b);
-    for (uint32_t i = begin; i < end; i++) {
-        const float *r = c->rec + PH_BVH_REC * (size_t)i;
-        bounds_add(&b, r, r + 8);
-    }
+    for (uint32_t i = begin; i < end; i++)
+        bounds_add_rec(&b, rec + PH_BVH_REC * (size_t)i);
     return b;
 }
 
-/* Half the surface area (the SAH needs only ratios). */
-static double box_half_area(const float lo[3], const float hi[3])
+/* Grows b by the bounds o (boxes and centroid bounds). */
+static void bounds_merge(bvh_bounds *b, const bvh_bounds *o)
 {
+    for (int a = 0; a < 3; a++) {
+        b->lo[a] = o->lo[a] < b->lo[a] ? o->lo[a] : b->lo[a];
+        b->hi[a] = o->hi[a] > b->hi[a] ? o->hi[a] : b->hi[a];
+        b->clo[a] = o->clo[a] < b->clo[a] ? o->clo[a] : b->clo[a];
+        b->chi[a] = o->chi[a] > b->chi[a] ? o->chi[a] : b->chi[a];
+    }
+}
+
+/* Half the surface area (the SAH needs only ratios) of a 16-byte aligned box
+ * (lo and hi rows of 4 floats, the 4th unused), in double; the SSE2 path does
+ * the scalar path's operations in the same order, two axes per instruction. */
+static inline double box4_half_area(const float *lo, const float *hi)
+{
+#if defined(__SSE2__)
+    const __m128 l = _mm_load_ps(lo), h = _mm_load_ps(hi);
+    const __m128d d01 = _mm_sub_pd(_mm_cvtps_pd(h), _mm_cvtps_pd(l));                       /* dx dy */
+    const __m128d d23 = _mm_sub_pd(_mm_cvtps_pd(_mm_movehl_ps(h, h)), _mm_cvtps_pd(_mm_movehl_ps(l, l))); /* dz . */
+    const __m128d zero = _mm_setzero_pd();
+    if (_mm_movemask_pd(_mm_cmpge_pd(d01, zero)) != 3 || !(_mm_movemask_pd(_mm_cmpge_sd(d23, zero)) & 1))
+        return 0.0;
+    const __m128d p = _mm_mul_pd(d01, _mm_shuffle_pd(d01, d23, 1)); /* dx dy, dy dz */
+    const __m128d s2 = _mm_add_sd(p, _mm_unpackhi_pd(p, p));
+    return _mm_cvtsd_f64(_mm_add_sd(s2, _mm_mul_sd(d23, d01)));
+#else
     const double dx = (double)hi[0] - lo[0], dy = (double)hi[1] - lo[1], dz = (double)hi[2] - lo[2];
     if (!(dx >= 0.0 && dy >= 0.0 && dz >= 0.0))
         return 0.0;
     return dx * dy + dy * dz + dz * dx;
+#endif
 }
 
 /* The SAH's intersection cost of n primitives: leaves are tested a block of
@@ -210,11 +242,15 @@ static inline int bin_of(float c, float lo, float scale, int k)
     return f > 0.0f ? (f < (float)k ? (int)f : k - 1) : 0;
 }
 
-typedef bvh_bin bvh_bin_set[3][PH_BVH_BINS_MAX];
+/* The bins of all three axes: boxes and primitive counts. */
+typedef struct bvh_bin_set {
+    bvh_box  box[3][PH_BVH_BINS_MAX];
+    uint32_t count[3][PH_BVH_BINS_MAX];
+} bvh_bin_set;
 
 /* Bins primitives [begin, end) into `bins` (already emptied). */
-static void bin_range(const build_ctx *c, uint32_t begin, uint32_t end, const bvh_bounds *nb,
-                      const float scale[3], const bool use[3], bvh_bin_set bins)
+static void bin_range(const build_ctx *c, const float *rec, uint32_t begin, uint32_t end, const bvh_bounds *nb,
+                      const float scale[3], const bool use[3], bvh_bin_set *bins)
 {
     const int k = c->bins;
 #if defined(__SSE2__)
@@ -224,45 +260,51 @@ static void bin_range(const build_ctx *c, uint32_t begin, uint32_t end, const bv
          * 0, as bin_of's f > 0 test does). */
         const __m128 vlo = _mm_loadu_ps(nb->clo);
         const __m128 vscale = _mm_setr_ps(scale[0], scale[1], scale[2], 0.0f);
-        const __m128i vk = _mm_set1_epi32(k - 1), vzero = _mm_setzero_si128();
+        const __m128 vmax = _mm_set1_ps((float)(k - 1)), vzero = _mm_setzero_ps(), half = _mm_set1_ps(0.5f);
+        /* Flat bin number a * PH_BVH_BINS_MAX + b per lane, so one shift
+         * gives each axis's byte offset into the boxes (and the counts). */
+        const __m128i axis_base = _mm_setr_epi32(0, PH_BVH_BINS_MAX, 2 * PH_BVH_BINS_MAX, 0);
+        char *boxes = (char *)bins->box;
+        uint32_t *counts = &bins->count[0][0];
         for (uint32_t i = begin; i < end; i++) {
-            const float *pb = c->rec + PH_BVH_REC * (size_t)i;
-            const float *pc = pb + 8;
-            __m128i bi = _mm_cvttps_epi32(_mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(pc), vlo), vscale));
-            /* SSE2 has no 32-bit integer min/max: compare and select. */
-            bi = _mm_and_si128(bi, _mm_cmpgt_epi32(bi, vzero));
-            const __m128i over = _mm_cmpgt_epi32(bi, vk);
-            bi = _mm_or_si128(_mm_andnot_si128(over, bi), _mm_and_si128(over, vk));
-            _Alignas(16) int32_t b3[4];
-            _mm_store_si128((__m128i *)(void *)b3, bi);
+            const float *pb = rec + PH_BVH_REC * (size_t)i;
+            const __m128 lo = _mm_loadu_ps(pb), hi = _mm_loadu_ps(pb + 4);
+            const __m128 f = _mm_mul_ps(_mm_sub_ps(_mm_add_ps(_mm_mul_ps(lo, half), _mm_mul_ps(hi, half)), vlo), vscale);
+            /* bin_of's clamp in float: max(f, 0) is 0 for f <= 0 and for NaN
+             * (maxps returns its second operand then), and min(., k - 1)
+             * truncates to k - 1 exactly when f >= k - 1. */
+            const __m128i bi = _mm_add_epi32(_mm_cvttps_epi32(_mm_min_ps(_mm_max_ps(f, vzero), vmax)), axis_base);
+            const uint32_t b3[3] = { (uint32_t)_mm_cvtsi128_si32(bi),
+                                     (uint32_t)_mm_cvtsi128_si32(_mm_shuffle_epi32(bi, 0x55)),
+                                     (uint32_t)_mm_cvtsi128_si32(_mm_shuffle_epi32(bi, 0xAA)) };
             for (int a = 0; a < 3; a++) {
-                bvh_bin *bn = &bins[a][b3[a]];
-                box_add(&bn->b, pb);
-                bn->count++;
+                float *bx = (float *)(void *)(boxes + (size_t)b3[a] * sizeof(bvh_box));
+                _mm_store_ps(bx, _mm_min_ps(lo, _mm_load_ps(bx)));
+                _mm_store_ps(bx + 4, _mm_max_ps(hi, _mm_load_ps(bx + 4)));
+                counts[b3[a]]++;
             }
         }
         return;
     }
 #endif
     for (uint32_t i = begin; i < end; i++) {
-        const float *pb = c->rec + PH_BVH_REC * (size_t)i;
-        const float *pc = pb + 8;
+        const float *pb = rec + PH_BVH_REC * (size_t)i;
         for (int a = 0; a < 3; a++) {
             if (!use[a])
                 continue;
-            bvh_bin *bn = &bins[a][bin_of(pc[a], nb->clo[a], scale[a], k)];
-            box_add(&bn->b, pb);
-            bn->count++;
+            const int b = bin_of(0.5f * pb[a] + 0.5f * pb[4 + a], nb->clo[a], scale[a], k);
+            box_add(&bins->box[a][b], pb);
+            bins->count[a][b]++;
         }
     }
 }
 
-static void bins_empty(bvh_bin_set bins, int k)
+static void bins_empty(bvh_bin_set *bins, int k)
 {
     for (int a = 0; a < 3; a++)
         for (int b = 0; b < k; b++) {
-            bounds_empty(&bins[a][b].b);
-            bins[a][b].count = 0;
+            bbox_empty(&bins->box[a][b]);
+            bins->count[a][b] = 0;
         }
 }
 
@@ -273,11 +315,11 @@ static void bins_empty(bvh_bin_set bins, int k)
  * root, where a node holds most of the primitives, the pass is split over
  * PH_BVH_PAR_BIN_TASKS tasks whose bins are merged after (unions and sums do
  * not depend on the order, so the bins are the same). */
-static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bvh_bounds *nb,
+static bool sah_split(const build_ctx *c, const float *rec, uint32_t begin, uint32_t end, const bvh_bounds *nb,
                       int *axis_out, int *bin_out, double *cost_out, bvh_bounds *left, bvh_bounds *right)
 {
     const int k = c->bins;
-    bvh_bin bins[3][PH_BVH_BINS_MAX];
+    bvh_bin_set bins;
     float scale[3];
     bool use[3];
     int widest = 0;
@@ -291,76 +333,91 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bv
     if (!c->all_axes)
         for (int a = 0; a < 3; a++)
             use[a] = use[a] && a == widest;
-    bins_empty(bins, k);
-#if defined(PH_HAVE_OPENMP)
-    if (end - begin >= PH_BVH_PAR_BIN_MIN && omp_in_parallel() && omp_get_num_threads() > 1) {
+    bins_empty(&bins, k);
+    if (end - begin >= PH_BVH_PAR_BIN_MIN) {
+        /* Always the same ranges, merged in the same order, whether or not
+         * they run as tasks: the bins are the same floats (signed zeros
+         * included) for any number of threads. */
         bvh_bin_set part[PH_BVH_PAR_BIN_TASKS];
         const uint32_t n = end - begin, step = (n + PH_BVH_PAR_BIN_TASKS - 1) / PH_BVH_PAR_BIN_TASKS;
+#if defined(PH_HAVE_OPENMP)
+        const bool tasks = omp_in_parallel() && omp_get_num_threads() > 1;
+#endif
         for (int t = 0; t < PH_BVH_PAR_BIN_TASKS; t++) {
-            const uint32_t b0 = begin + (uint32_t)t * step;
+            const uint32_t b0 = begin + (uint32_t)t * step < end ? begin + (uint32_t)t * step : end;
             const uint32_t b1 = b0 + step < end ? b0 + step : end;
-            bvh_bin (*pt)[PH_BVH_BINS_MAX] = part[t];
-            PH_OMP(omp task default(none) firstprivate(c, b0, b1, nb, pt, k) shared(scale, use))
+            bvh_bin_set *pt = &part[t];
+            PH_OMP(omp task default(none) firstprivate(c, rec, b0, b1, nb, pt, k) shared(scale, use) if(tasks))
             {
                 bins_empty(pt, k);
                 if (b0 < b1)
-                    bin_range(c, b0, b1, nb, scale, use, pt);
+                    bin_range(c, rec, b0, b1, nb, scale, use, pt);
             }
         }
         PH_OMP(omp taskwait)
         for (int t = 0; t < PH_BVH_PAR_BIN_TASKS; t++)
             for (int a = 0; a < 3; a++)
                 for (int b = 0; b < k; b++) {
-                    box_union(&bins[a][b].b, &part[t][a][b].b);
-                    bins[a][b].count += part[t][a][b].count;
+                    box_add(&bins.box[a][b], part[t].box[a][b].lo);
+                    bins.count[a][b] += part[t].count[a][b];
                 }
-    } else
-#endif
-        bin_range(c, begin, end, nb, scale, use, bins);
+    } else {
+        bin_range(c, rec, begin, end, nb, scale, use, &bins);
+    }
     bool found = false;
     double best = INFINITY;
     for (int a = 0; a < 3; a++) {
         if (!use[a])
             continue;
-        /* Suffix sweep first, storing right-side bounds and costs; then the
+        /* Only the non-empty bins: an empty bin changes neither box nor count,
+         * so the planes between two non-empty bins all cost the same, and the
+         * first of them (right after the left one, which a sweep over all
+         * bins with a strict < would keep) partitions exactly like the
+         * others. Small nodes leave most bins empty. */
+        int full[PH_BVH_BINS_MAX];
+        int m = 0;
+        for (int b = 0; b < k; b++)
+            if (bins.count[a][b])
+                full[m++] = b;
+        if (m < 2)
+            continue;
+        /* Suffix sweep first, storing right-side boxes and costs; then the
          * prefix sweep. */
-        bvh_bounds right_b[PH_BVH_BINS_MAX];
+        bvh_box right_b[PH_BVH_BINS_MAX];
         double right_cost[PH_BVH_BINS_MAX];
-        uint32_t right_count[PH_BVH_BINS_MAX];
-        bvh_bounds acc;
-        bounds_empty(&acc);
+        bvh_box acc;
+        bbox_empty(&acc);
         uint32_t n = 0;
-        /* An empty bin changes neither the box nor the count, so its cost is
-         * its neighbour's (small nodes leave most bins empty). */
-        double cost_here = 0.0;
-        for (int b = k - 1; b > 0; b--) {
-            if (bins[a][b].count) {
-                box_union(&acc, &bins[a][b].b);
-                n += bins[a][b].count;
-                cost_here = box_half_area(acc.lo, acc.hi) * leaf_blocks(n);
-            }
-            right_b[b] = acc;
-            right_cost[b] = cost_here;
-            right_count[b] = n;
+        for (int p = m - 1; p > 0; p--) {
+            const int b = full[p];
+            box_add(&acc, bins.box[a][b].lo);
+            n += bins.count[a][b];
+            right_b[p] = acc;
+            right_cost[p] = box4_half_area(acc.lo, acc.hi) * leaf_blocks(n);
         }
-        bounds_empty(&acc);
+        bbox_empty(&acc);
         n = 0;
-        double left_cost = 0.0;
-        for (int b = 0; b < k - 1; b++) {
-            if (bins[a][b].count) {
-                box_union(&acc, &bins[a][b].b);
-                n += bins[a][b].count;
-                left_cost = box_half_area(acc.lo, acc.hi) * leaf_blocks(n);
-            }
-            if (n == 0 || right_count[b + 1] == 0)
+        for (int p = 0; p < m - 1; p++) {
+            const int b = full[p];
+            box_add(&acc, bins.box[a][b].lo);
+            n += bins.count[a][b];
+            /* Costs are >= 0, so a right side alone at the best cost cannot
+             * win (ties keep the earlier plane): its left area is not needed. */
+            if (!(right_cost[p + 1] < best))
                 continue;
-            const double cost = left_cost + right_cost[b + 1];
+            const double left_cost = box4_half_area(acc.lo, acc.hi) * leaf_blocks(n);
+            /* The left cost only grows along the sweep: no later plane wins. */
+            if (!(left_cost < best))
+                break;
+            const double cost = left_cost + right_cost[p + 1];
             if (cost < best) {
                 best = cost;
                 *axis_out = a;
                 *bin_out = b;
-                *left = acc;
-                *right = right_b[b + 1];
+                memcpy(left->lo, acc.lo, sizeof left->lo);
+                memcpy(left->hi, acc.hi, sizeof left->hi);
+                memcpy(right->lo, right_b[p + 1].lo, sizeof right->lo);
+                memcpy(right->hi, right_b[p + 1].hi, sizeof right->hi);
                 found = true;
             }
         }
@@ -369,130 +426,207 @@ static bool sah_split(const build_ctx *c, uint32_t begin, uint32_t end, const bv
     return found;
 }
 
-static void make_leaf(ph_bvh_node *nd, uint32_t begin, uint32_t end)
+/* Record r's centroid, 0.5 lo + 0.5 hi (lane 3 unused). */
+static inline void rec_centroid_to(const float *r, float cen[4])
 {
-    nd->first = begin;
-    nd->count = end - begin;
+#if defined(__SSE2__)
+    _mm_store_ps(cen, rec_centroid(r));
+#else
+    for (int a = 0; a < 4; a++)
+        cen[a] = 0.5f * r[a] + 0.5f * r[4 + a];
+#endif
 }
 
-/* Builds the subtree of prims idx[begin .. end), whose bounds are *nb. */
-static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32_t end,
-                       uint32_t free_base, uint32_t depth, bvh_bounds nb)
+/* Grows the lo, hi rows of b by point p (16-byte aligned). */
+static inline void point_add(bvh_bounds *b, const float *p)
+{
+#if defined(__SSE2__)
+    const __m128 v = _mm_load_ps(p);
+    _mm_store_ps(b->lo, _mm_min_ps(v, _mm_load_ps(b->lo)));
+    _mm_store_ps(b->hi, _mm_max_ps(v, _mm_load_ps(b->hi)));
+#else
+    for (int a = 0; a < 3; a++) {
+        b->lo[a] = p[a] < b->lo[a] ? p[a] : b->lo[a];
+        b->hi[a] = p[a] > b->hi[a] ? p[a] : b->hi[a];
+    }
+#endif
+}
+
+/* Partitions records [begin, end) of `from` into the same range of `to`:
+ * first those whose centroid falls in a bin below `thr` of the axis, in
+ * order, then the others, in reverse order; returns the first of the others
+ * and sets both sides' centroid bounds (clo, chi). A bin index is below thr =
+ * bin + 1 exactly when f = (c - lo) scale is not >= thr (bin_of truncates f
+ * clamped to [0, k - 1], and bin < k - 1), NaN included. Every record is
+ * stored at both ends and the end that is not kept is overwritten later, so
+ * the loop has no branch on the side, which is unpredictable. */
+static uint32_t partition(const float *from, float *to, uint32_t begin, uint32_t end, int axis, float thr,
+                          float lo, float scale, bvh_bounds *lb, bvh_bounds *rb)
+{
+    uint32_t l = begin, r = end;
+#if defined(__SSE2__)
+    const __m128 half = _mm_set1_ps(0.5f), inf = _mm_set1_ps(INFINITY), ninf = _mm_set1_ps(-INFINITY);
+    __m128 lmin = inf, lmax = ninf, rmin = inf, rmax = ninf;
+    for (uint32_t i = begin; i < end; i++) {
+        const float *p = from + PH_BVH_REC * (size_t)i;
+        const __m128 r0 = _mm_loadu_ps(p), r1 = _mm_loadu_ps(p + 4);
+        const __m128 cen = _mm_add_ps(_mm_mul_ps(r0, half), _mm_mul_ps(r1, half));
+        const float f = ((0.5f * p[axis] + 0.5f * p[4 + axis]) - lo) * scale;
+        const uint32_t left = !(f >= thr);
+        const __m128 m = _mm_castsi128_ps(_mm_set1_epi32(-(int32_t)left));
+        lmin = _mm_min_ps(lmin, _mm_or_ps(_mm_and_ps(m, cen), _mm_andnot_ps(m, inf)));
+        lmax = _mm_max_ps(lmax, _mm_or_ps(_mm_and_ps(m, cen), _mm_andnot_ps(m, ninf)));
+        rmin = _mm_min_ps(rmin, _mm_or_ps(_mm_andnot_ps(m, cen), _mm_and_ps(m, inf)));
+        rmax = _mm_max_ps(rmax, _mm_or_ps(_mm_andnot_ps(m, cen), _mm_and_ps(m, ninf)));
+        float *dl = to + PH_BVH_REC * (size_t)l, *dr = to + PH_BVH_REC * (size_t)(r - 1);
+        _mm_storeu_ps(dr, r0);
+        _mm_storeu_ps(dr + 4, r1);
+        _mm_storeu_ps(dl, r0);
+        _mm_storeu_ps(dl + 4, r1);
+        l += left;
+        r -= 1u - left;
+    }
+    _mm_store_ps(lb->clo, lmin);
+    _mm_store_ps(lb->chi, lmax);
+    _mm_store_ps(rb->clo, rmin);
+    _mm_store_ps(rb->chi, rmax);
+#else
+    bvh_bounds lc, rc; /* the sides' centroid bounds (their lo, hi rows) */
+    bounds_empty(&lc);
+    bounds_empty(&rc);
+    for (uint32_t i = begin; i < end; i++) {
+        const float *p = from + PH_BVH_REC * (size_t)i;
+        _Alignas(16) float cen[4];
+        rec_centroid_to(p, cen);
+        const uint32_t left = !((cen[axis] - lo) * scale >= thr);
+        point_add(left ? &lc : &rc, cen);
+        memcpy(to + PH_BVH_REC * (size_t)(r - 1), p, PH_BVH_REC * sizeof(float));
+        memcpy(to + PH_BVH_REC * (size_t)l, p, PH_BVH_REC * sizeof(float));
+        l += left;
+        r -= 1u - left;
+    }
+    memcpy(lb->clo, lc.lo, sizeof lb->clo);
+    memcpy(lb->chi, lc.hi, sizeof lb->chi);
+    memcpy(rb->clo, rc.lo, sizeof rb->clo);
+    memcpy(rb->chi, rc.hi, sizeof rb->chi);
+#endif
+    return l;
+}
+
+/* A subtree's share of the statistics: its SAH cost (unnormalised, on the
+ * exact boxes), its leaves and its deepest leaf's depth. Children's shares
+ * are summed in a fixed order, so they do not depend on the thread count. */
+typedef struct tree_stats {
+    double   cost;
+    uint32_t leaves, depth;
+} tree_stats;
+
+/* Stores box nb in node nd, padded by a few ulps of its largest coordinate
+ * (see the top of this file). */
+static void node_store_box(ph_bvh_node *nd, const bvh_bounds *nb)
+{
+    float m = 0.0f;
+    for (int k = 0; k < 3; k++)
+        m = fmaxf(m, fmaxf(fabsf(nb->lo[k]), fabsf(nb->hi[k])));
+    const float pad = m * PH_BVH_BOX_PAD_REL;
+    for (int k = 0; k < 3; k++) {
+        nd->lo[k] = nb->lo[k] - pad;
+        nd->hi[k] = nb->hi[k] + pad;
+    }
+}
+
+/* A leaf of records [begin, end) of array cur; they go back to the first
+ * array, where the leaves' records are read after the build. */
+static tree_stats make_leaf(const build_ctx *c, const float *cur, ph_bvh_node *nd, uint32_t begin, uint32_t end,
+                            double area, uint32_t depth)
+{
+    if (cur != c->rec)
+        memcpy(c->rec + PH_BVH_REC * (size_t)begin, cur + PH_BVH_REC * (size_t)begin,
+               (size_t)(end - begin) * PH_BVH_REC * sizeof(float));
+    nd->first = begin;
+    nd->count = end - begin;
+    const tree_stats st = { PH_BVH_INTERSECT_COST * leaf_blocks(end - begin) * area, 1, depth };
+    return st;
+}
+
+/* Builds the subtree of records [begin .. end), whose bounds are *nb, into
+ * node `node`; its descendants take slots from [free_base, free_base + 2n - 2).
+ * Subtrees built as tasks split that range in fixed shares (a child of m
+ * primitives owns 2m - 2 slots), which does not depend on the scheduling. A
+ * subtree small enough for one task takes its pairs from the front of its
+ * range in depth-first order instead (*bump, NULL above that), so it touches
+ * only the memory it uses: most of the 2n - 1 slots stay unused (leaves hold
+ * up to 8 primitives), and a spread-out layout would fault in every page. */
+static tree_stats build_node(const build_ctx *c, float *cur, uint32_t node, uint32_t begin, uint32_t end,
+                             uint32_t free_base, uint32_t *bump, uint32_t depth, bvh_bounds nb)
 {
     ph_bvh_node *nd = &c->nodes[node];
-    memcpy(nd->lo, nb.lo, sizeof nd->lo);
-    memcpy(nd->hi, nb.hi, sizeof nd->hi);
+    float *other = cur == c->rec ? c->rec2 : c->rec;
+    node_store_box(nd, &nb);
     const uint32_t n = end - begin;
-    if (n <= PH_BVH_MIN_LEAF_SIZE) {
-        make_leaf(nd, begin, end);
-        return;
+    const double area = box4_half_area(nb.lo, nb.hi);
+    /* A node of at most one block is a leaf whatever the SAH says, as long as
+     * visiting a node costs at least one block test: its leaf costs one
+     * block, any split the traversal step plus a positive sum. */
+    if (n <= PH_BVH_MIN_LEAF_SIZE ||
+        (n <= PH_WIDE_LANES && PH_BVH_TRAVERSAL_COST >= PH_BVH_INTERSECT_COST)) {
+        return make_leaf(c, cur, nd, begin, end, area, depth);
     }
     uint32_t mid;
     int axis = 0, bin = 0;
     double cost = 0.0;
     bvh_bounds lb, rb;
-    if (depth < PH_BVH_SAH_DEPTH_LIMIT && sah_split(c, begin, end, &nb, &axis, &bin, &cost, &lb, &rb)) {
-        const double area = box_half_area(nb.lo, nb.hi);
+    if (depth < PH_BVH_SAH_DEPTH_LIMIT && sah_split(c, cur, begin, end, &nb, &axis, &bin, &cost, &lb, &rb)) {
         const double split_cost = area > 0.0
             ? PH_BVH_TRAVERSAL_COST + PH_BVH_INTERSECT_COST * cost / area
             : INFINITY;
         if (n <= PH_BVH_MAX_LEAF_SIZE && !(split_cost < PH_BVH_INTERSECT_COST * leaf_blocks(n))) {
-            make_leaf(nd, begin, end);
-            return;
+            return make_leaf(c, cur, nd, begin, end, area, depth);
         }
         const float ext = nb.chi[axis] - nb.clo[axis];
         const float scale = (float)c->bins / ext;
-        uint32_t i = begin, j = end;
-        bvh_bounds lc, rc; /* the sides' centroid bounds (their clo, chi rows) */
-        bounds_empty(&lc);
-        bounds_empty(&rc);
-        while (i < j) {
-            float *ri = c->rec + PH_BVH_REC * (size_t)i;
-            if (bin_of(ri[8 + axis], nb.clo[axis], scale, c->bins) <= bin) {
-                point_add(&lc, ri + 8);
-                i++;
-            } else {
-                j--;
-                point_add(&rc, ri + 8);
-                float *rj = c->rec + PH_BVH_REC * (size_t)j, tmp_rec[PH_BVH_REC];
-                memcpy(tmp_rec, ri, sizeof tmp_rec);
-                memcpy(ri, rj, sizeof tmp_rec);
-                memcpy(rj, tmp_rec, sizeof tmp_rec);
-                const uint32_t t = c->idx[i];
-                c->idx[i] = c->idx[j];
-                c->idx[j] = t;
-            }
-        }
-        mid = i;
-        memcpy(lb.clo, lc.lo, sizeof lb.clo);
-        memcpy(lb.chi, lc.hi, sizeof lb.chi);
-        memcpy(rb.clo, rc.lo, sizeof rb.clo);
-        memcpy(rb.chi, rc.hi, sizeof rb.chi);
+        mid = partition(cur, other, begin, end, axis, (float)(bin + 1), nb.clo[axis], scale, &lb, &rb);
+        cur = other;
     } else {
         /* All centroids coincide (or the tree is pathologically deep): a leaf
          * if small enough, else halve the range, which bounds the depth. */
         if (n <= PH_BVH_MAX_LEAF_SIZE) {
-            make_leaf(nd, begin, end);
-            return;
+            return make_leaf(c, cur, nd, begin, end, area, depth);
         }
         mid = begin + n / 2;
-        lb = bounds_of(c, begin, mid);
-        rb = bounds_of(c, mid, end);
+        lb = bounds_of(cur, begin, mid);
+        rb = bounds_of(cur, mid, end);
     }
-    const uint32_t left = free_base, right = free_base + 1;
     const uint32_t nl = mid - begin;
-    nd->first = left;
     nd->count = 0;
-    /* The left subtree's descendants take 2 nl - 2 slots after the pair. */
-    const uint32_t left_base = free_base + 2, right_base = free_base + 2 * nl;
+    tree_stats ls, rs;
     if (n >= PH_BVH_TASK_MIN_PRIMS) {
-        PH_OMP(omp task default(none) firstprivate(c, left, begin, mid, left_base, depth, lb))
-        build_node(c, left, begin, mid, left_base, depth + 1, lb);
-        build_node(c, right, mid, end, right_base, depth + 1, rb);
+        const uint32_t left = free_base, right = free_base + 1;
+        nd->first = left;
+        /* The left subtree's descendants take 2 nl - 2 slots after the pair. */
+        const uint32_t left_base = free_base + 2, right_base = free_base + 2 * nl;
+        /* Both children are tasks: a taskwait waits for every child task of
+         * the current one, so a right child built inline would make the
+         * binning's taskwait in sah_split wait for (and often run) the whole
+         * left subtree, leaving the other threads idle. */
+        PH_OMP(omp task default(none) firstprivate(c, cur, left, begin, mid, left_base, depth, lb) shared(ls))
+        ls = build_node(c, cur, left, begin, mid, left_base, NULL, depth + 1, lb);
+        PH_OMP(omp task default(none) firstprivate(c, cur, right, mid, end, right_base, depth, rb) shared(rs))
+        rs = build_node(c, cur, right, mid, end, right_base, NULL, depth + 1, rb);
         PH_OMP(omp taskwait)
     } else {
-        build_node(c, left, begin, mid, left_base, depth + 1, lb);
-        build_node(c, right, mid, end, right_base, depth + 1, rb);
+        uint32_t next = free_base;
+        if (!bump)
+            bump = &next;
+        const uint32_t left = *bump;
+        *bump += 2;
+        nd->first = left;
+        ls = build_node(c, cur, left, begin, mid, 0, bump, depth + 1, lb);
+        rs = build_node(c, cur, left + 1, mid, end, 0, bump, depth + 1, rb);
     }
-}
-
-/* Walks the sparse tree: counts nodes, leaves, depth and SAH cost, and when
- * `out` is set writes the compact depth-first copy (children stay adjacent). */
-static size_t compact(const ph_bvh_node *tmp, ph_bvh_node *out, size_t *leaves, size_t *max_depth,
-                      double *sah)
-{
-    typedef struct { uint32_t src, dst, depth; } item;
-    item stack[PH_BVH_STACK_SIZE * 2];
-    size_t sp = 0, next = 1, leaf_count = 0, depth_max = 0;
-    double cost = 0.0;
-    const double root_area = box_half_area(tmp[0].lo, tmp[0].hi);
-    stack[sp++] = (item){ 0, 0, 0 };
-    while (sp) {
-        const item it = stack[--sp];
-        const ph_bvh_node *s = &tmp[it.src];
-        const double area = box_half_area(s->lo, s->hi);
-        if (it.depth > depth_max)
-            depth_max = it.depth;
-        if (out)
-            out[it.dst] = *s;
-        if (s->count) {
-            leaf_count++;
-            cost += PH_BVH_INTERSECT_COST * leaf_blocks(s->count) * area;
-            continue;
-        }
-        cost += PH_BVH_TRAVERSAL_COST * area;
-        const uint32_t pair = (uint32_t)next;
-        next += 2;
-        if (out)
-            out[it.dst].first = pair;
-        /* Right pushed first so the left subtree is laid out next. */
-        stack[sp++] = (item){ s->first + 1, pair + 1, it.depth + 1 };
-        stack[sp++] = (item){ s->first, pair, it.depth + 1 };
-    }
-    *leaves = leaf_count;
-    *max_depth = depth_max;
-    *sah = root_area > 0.0 ? cost / root_area : 0.0;
-    return next;
+    const tree_stats st = { PH_BVH_TRAVERSAL_COST * area + ls.cost + rs.cost, ls.leaves + rs.leaves,
+                            ls.depth > rs.depth ? ls.depth : rs.depth };
+    return st;
 }
 
 void ph__bvh_free(ph_bvh *bvh, const ph_allocator *a)
@@ -505,6 +639,27 @@ void ph__bvh_free(ph_bvh *bvh, const ph_allocator *a)
         ph__free(a, bvh->prims_mem, bvh->prims_bytes);
     ph__bvh_free_wide(bvh, a);
     memset(bvh, 0, sizeof *bvh);
+}
+
+/* The build records of sources [b0, b1). */
+static void make_records(const ph_bvh_source *src, float *rec, size_t b0, size_t b1)
+{
+    for (size_t i = b0; i < b1; i++) {
+        float lo[3], hi[3];
+        box_empty(lo, hi);
+        for (uint32_t j = 0; j < src[i].degree; j++) {
+            const float *p = src[i].pos + 3 * (size_t)src[i].idx[j];
+            box_grow(lo, hi, p, p);
+        }
+        float *r = rec + PH_BVH_REC * i;
+        const uint32_t id = PH_BVH_REC_TAG | (uint32_t)i;
+        memcpy(r, lo, sizeof lo);
+        memcpy(r + 3, &id, sizeof id);
+        memcpy(r + 4, hi, sizeof hi);
+        /* The degree travels too, so that the leaf-order degrees need no
+         * gather through the permutation. */
+        r[7] = src[i].degree < PH_BVH_REC_DEGREE_MAX ? (float)src[i].degree : PH_BVH_REC_DEGREE_MAX;
+    }
 }
 
 ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
@@ -527,105 +682,93 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
 
     const size_t tmp_nodes = 2 * n - 1;
     float *rec = ph__alloc_array(a, n, PH_BVH_REC * sizeof(float));
+    float *rec2 = ph__alloc_array(a, n, PH_BVH_REC * sizeof(float));
     uint32_t *idx = ph__alloc_array(a, n, sizeof(uint32_t));
+    uint32_t *deg = ph__alloc_array(a, n, sizeof(uint32_t));
     ph_bvh_node *tmp = ph__alloc_array(a, tmp_nodes, sizeof(ph_bvh_node));
-    if (!rec || !idx || !tmp)
+    if (!rec || !rec2 || !idx || !deg || !tmp)
         goto oom;
-
-    for (size_t i = 0; i < n; i++) {
-        float lo[3], hi[3];
-        box_empty(lo, hi);
-        for (uint32_t j = 0; j < src[i].degree; j++) {
-            const float *p = src[i].pos + 3 * (size_t)src[i].idx[j];
-            box_grow(lo, hi, p, p);
-        }
-        float *r = rec + PH_BVH_REC * i;
-        memcpy(r, lo, sizeof lo);
-        r[3] = 0.0f;
-        memcpy(r + 4, hi, sizeof hi);
-        r[7] = 0.0f;
-        for (int k = 0; k < 3; k++)
-            r[8 + k] = 0.5f * lo[k] + 0.5f * hi[k];
-        r[11] = 0.0f;
-        idx[i] = (uint32_t)i;
-    }
+    bvh_bounds root;
 
     build_ctx ctx;
     ctx.rec = rec;
-    ctx.idx = idx;
+    ctx.rec2 = rec2;
     ctx.nodes = tmp;
     switch (params ? params->quality : PH_BUILD_QUALITY_DEFAULT) {
     case PH_BUILD_QUALITY_FAST: ctx.bins = PH_BVH_BINS_FAST; ctx.all_axes = false; break;
     case PH_BUILD_QUALITY_HIGH: ctx.bins = PH_BVH_BINS_HIGH; ctx.all_axes = true; break;
     default: ctx.bins = PH_BVH_BINS_DEFAULT; ctx.all_axes = true; break;
     }
-    const bvh_bounds root = bounds_of(&ctx, 0, (uint32_t)n);
 #if defined(PH_HAVE_OPENMP)
-    {
-        const int threads = params && params->thread_count > 0 ? params->thread_count
-                                                               : omp_get_max_threads();
-        const build_ctx *cp = &ctx;
-        const uint32_t count = (uint32_t)n;
-        PH_OMP(omp parallel num_threads(threads) default(none) shared(cp, count, root) if(count >= PH_BVH_TASK_MIN_PRIMS))
-        {
-            PH_OMP(omp single)
-            build_node(cp, 0, 0, count, 1, 0, root);
-        }
-    }
+    const int threads = params && params->thread_count > 0 ? params->thread_count : omp_get_max_threads();
 #else
-    build_node(&ctx, 0, 0, (uint32_t)n, 1, 0, root);
+    const int threads = 1;
 #endif
-
-    size_t leaves, depth;
-    double sah;
-    const size_t node_count = compact(tmp, NULL, &leaves, &depth, &sah);
-    out->nodes = ph__alloc_array(a, node_count, sizeof(ph_bvh_node));
-    out->prims = ph__bvh_alloc_aligned(a, n, sizeof(ph_bvh_prim), &out->prims_mem, &out->prims_bytes);
-    out->node_count = node_count;
-    out->prim_count = n;
-    if (!out->nodes || !out->prims)
-        goto oom;
-    compact(tmp, out->nodes, &leaves, &depth, &sah);
-    for (size_t i = 0; i < node_count; i++) {
-        ph_bvh_node *nd = &out->nodes[i];
-        float m = 0.0f;
-        for (int k = 0; k < 3; k++)
-            m = fmaxf(m, fmaxf(fabsf(nd->lo[k]), fabsf(nd->hi[k])));
-        const float pad = m * PH_BVH_BOX_PAD_REL;
-        for (int k = 0; k < 3; k++) {
-            nd->lo[k] -= pad;
-            nd->hi[k] += pad;
+    /* One parallel region for the record pass, the build and the leaf-order
+     * pass: every region start and barrier is a wait for the slowest thread,
+     * costly when another process holds a core. */
+    bvh_bounds part[PH_BVH_INIT_CHUNKS];
+    tree_stats st;
+    {
+        const build_ctx *cp = &ctx;
+        const size_t step = (n + PH_BVH_INIT_CHUNKS - 1) / PH_BVH_INIT_CHUNKS;
+        const ptrdiff_t np = (ptrdiff_t)n;
+        (void)threads;
+        PH_OMP(omp parallel num_threads(threads) if(n >= PH_BVH_TASK_MIN_PRIMS && threads > 1) \
+               default(none) shared(part, src, rec, idx, deg, n, step, np, cp, root, st))
+        {
+            /* Records and the root's bounds in PH_BVH_INIT_CHUNKS fixed ranges,
+             * their bounds merged in range order: the same floats (signed zeros
+             * included) for any number of threads. */
+            PH_OMP(omp for schedule(static))
+            for (int t = 0; t < PH_BVH_INIT_CHUNKS; t++) {
+                const size_t b0 = (size_t)t * step < n ? (size_t)t * step : n;
+                const size_t b1 = b0 + step < n ? b0 + step : n;
+                make_records(src, rec, b0, b1);
+                part[t] = bounds_of(rec, (uint32_t)b0, (uint32_t)b1);
+            }
+            PH_OMP(omp single)
+            {
+                bounds_empty(&root);
+                for (int t = 0; t < PH_BVH_INIT_CHUNKS; t++)
+                    bounds_merge(&root, &part[t]);
+                st = build_node(cp, cp->rec, 0, 0, (uint32_t)n, 1, NULL, 0, root);
+            }
+            /* The permutation and the degrees in leaf order, out of the records. */
+            PH_OMP(omp for schedule(static))
+            for (ptrdiff_t i = 0; i < np; i++) {
+                memcpy(&idx[i], rec + PH_BVH_REC * i + 3, sizeof idx[i]);
+                idx[i] &= ~PH_BVH_REC_TAG;
+                const float d = rec[PH_BVH_REC * i + 7];
+                deg[i] = d < PH_BVH_REC_DEGREE_MAX ? (uint32_t)d : src[idx[i]].degree;
+            }
         }
     }
-    memcpy(out->root_lo, out->nodes[0].lo, sizeof out->root_lo);
-    memcpy(out->root_hi, out->nodes[0].hi, sizeof out->root_hi);
-    out->leaf_count = leaves;
-    out->max_depth = depth;
-    out->sah_cost = sah;
-
-    for (size_t i = 0; i < n; i++) {
-        const ph_bvh_source *s = &src[idx[i]];
-        ph_bvh_prim *p = &out->prims[i];
-        p->vstart = UINT32_MAX; /* set by the wide build for primitives outside blocks */
-        p->degree = s->degree;
-        p->mesh_id = s->mesh_id;
-        p->face_id = s->face_id;
-        memcpy(p->ng, s->ng, sizeof p->ng);
-        p->pad = 0;
-    }
+    const double root_area = box4_half_area(root.lo, root.hi);
+    out->node_count = 2 * (size_t)st.leaves - 1; /* a full binary tree */
+    out->prim_count = n;
+    memcpy(out->root_lo, tmp[0].lo, sizeof out->root_lo);
+    memcpy(out->root_hi, tmp[0].hi, sizeof out->root_hi);
+    out->leaf_count = st.leaves;
+    out->max_depth = st.depth;
+    out->sah_cost = root_area > 0.0 ? st.cost / root_area : 0.0;
     ph__free(a, rec, n * PH_BVH_REC * sizeof(float));
-    ph__free(a, tmp, tmp_nodes * sizeof(ph_bvh_node));
+    ph__free(a, rec2, n * PH_BVH_REC * sizeof(float));
     {
-        const ph_status st = ph__bvh_build_wide(out, src, idx, a, err);
+        const ph_status wst = ph__bvh_build_wide(out, tmp, src, idx, deg, threads, a, err);
         ph__free(a, idx, n * sizeof(uint32_t));
-        if (st != PH_OK)
+        ph__free(a, deg, n * sizeof(uint32_t));
+        ph__free(a, tmp, tmp_nodes * sizeof(ph_bvh_node));
+        if (wst != PH_OK)
             ph__bvh_free(out, a);
-        return st;
+        return wst;
     }
 
 oom:
     ph__free(a, rec, n * PH_BVH_REC * sizeof(float));
+    ph__free(a, rec2, n * PH_BVH_REC * sizeof(float));
     ph__free(a, idx, n * sizeof(uint32_t));
+    ph__free(a, deg, n * sizeof(uint32_t));
     ph__free(a, tmp, tmp_nodes * sizeof(ph_bvh_node));
     ph__bvh_free(out, a);
     return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory building the BVH (%zu faces)", n);

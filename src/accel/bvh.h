@@ -39,6 +39,7 @@
 #define PH_BVH_TASK_MIN_PRIMS 4096   /* smaller subtrees are built by one task */
 #define PH_BVH_PAR_BIN_MIN 65536     /* larger nodes bin their primitives in parallel tasks */
 #define PH_BVH_PAR_BIN_TASKS 8       /* ... this many, over equal ranges */
+#define PH_BVH_INIT_CHUNKS 64        /* ranges of the record pass, bounds merged in order */
 #define PH_BVH_BOX_PAD_REL 0x1p-20f  /* node boxes grow by this times their largest |coordinate| */
 #define PH_BVH_PROJ_SLACK 0x1p-20f   /* leaf projection error bound, relative to |p - org| */
 #define PH_BVH_CULL_SLACK 0x1p-16f   /* boxes are culled only beyond t (1 + this) of the best hit */
@@ -83,6 +84,8 @@ typedef struct ph_bvh_source {
 #define PH_WIDE_LANES 4             /* triangles in one leaf block */
 #define PH_WIDE_STACK_SIZE 1024     /* > (PH_WIDE - 1) * the deepest binary leaf + 1 */
 #define PH_WIDE_ALIGN 64            /* nodes start on cache lines: one node is 4 lines */
+#define PH_WIDE_FILL_PARALLEL_MIN 1024 /* fewer leaves are filled on one thread */
+#define PH_WIDE_FILL_CHUNK 256      /* leaves per scheduling chunk of the parallel fill */
 
 /* A child reference. Inner child: the index of its wide node (top bit clear).
  * Leaf: PH_WIDE_LEAF | (PH_WIDE_BLOCKS when its primitives are triangles held
@@ -130,7 +133,7 @@ typedef bool (*ph_wide_trace_fn)(const struct ph_bvh *bvh, const ph_rs_ray *rs,
                                  struct ph_bvh_hit *hit, ph_trace_stats *stats);
 
 typedef struct ph_bvh {
-    ph_bvh_node *nodes;      /* the binary tree; freed (NULL) once the wide tree is built */
+    ph_bvh_node *nodes;      /* NULL once built: the wide tree is collapsed from the build's own nodes */
     size_t       node_count; /* binary nodes (kept for the statistics) */
     ph_bvh_prim *prims;      /* prim_count records of the primitives outside blocks (PH_WIDE_ALIGN aligned) */
     void        *prims_mem;  /* the allocation holding `prims`, of prims_bytes */
@@ -199,12 +202,16 @@ void ph__bvh_ray_setup(const ph_ray *ray, ph_bvh_ray *br);
 bool ph__bvh_ray_prepare(const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br);
 bool ph__bvh_ray_prepare_ref(const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br);
 
-/* Collapses the binary tree of *bvh into its wide tree, fills the triangle
- * blocks and the corner copies of the other primitives from the sources
- * (order[i]: the source of leaf-order primitive i), frees the binary nodes and
- * picks the traversal kernel (PH_FORCE_SCALAR in the environment or at build
- * time forces the scalar one). Called by ph__bvh_build. */
-ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *order,
+/* Collapses the binary tree `nodes` (root at 0, children adjacent; the
+ * statistics in *bvh already set) into the wide tree of *bvh, fills the
+ * triangle blocks and the records and corner copies of the other primitives
+ * from the sources (order[i]: the source of leaf-order primitive i, degree[i]
+ * its corners) on up to `threads` threads (the same bytes for any number),
+ * and picks the traversal kernel (PH_FORCE_SCALAR in the environment or at
+ * build time forces the scalar one). Called by ph__bvh_build, which owns and
+ * frees `nodes`. */
+ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh_source *src,
+                             const uint32_t *order, const uint32_t *degree, int threads,
                              const ph_allocator *a, ph_error *err);
 void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a);
 
