@@ -343,8 +343,8 @@ static void test_ray_prepare_matches_reference(void)
     CHECK(checked - accepted > 10000);
 }
 
-/* The inlined triangle normal that a blocked triangle's hit recomputes equals
- * the commit's Newell normal (ph__newell_normal_indexed_d) bit for bit,
+/* The inlined triangle and quad normals that a blocked face's hit recomputes
+ * equal the commit's Newell normal (ph__newell_normal_indexed_d) bit for bit,
  * signs of zero included, on lattice triangles (exact zeros and -0.0 terms,
  * axis-aligned and degenerate ones) and on random ones. */
 static void test_triangle_normal_matches_newell(void)
@@ -358,6 +358,13 @@ static void test_triangle_normal_matches_newell(void)
         double a[3], b[3];
         ph__newell_normal_indexed_d(v, NULL, 3, a);
         ph__newell_normal_tri_d(v, v + 3, v + 6, b);
+        CHECK(memcmp(a, b, sizeof a) == 0);
+        float q[12];
+        memcpy(q, v, sizeof v);
+        for (int k = 9; k < 12; k++)
+            q[k] = i % 2 ? (float)(int)test_rng_uniform(&seed, -2.0, 3.0) : (float)test_rng_uniform(&seed, -1e3, 1e3);
+        ph__newell_normal_indexed_d(q, NULL, 4, a);
+        ph__newell_normal_quad_d(q, b);
         CHECK(memcmp(a, b, sizeof a) == 0);
     }
 }

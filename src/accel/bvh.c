@@ -396,7 +396,7 @@ static void build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32
         const double split_cost = area > 0.0
             ? PH_BVH_TRAVERSAL_COST + PH_BVH_INTERSECT_COST * cost / area
             : INFINITY;
-        if (n <= PH_BVH_MAX_LEAF_SIZE && !(split_cost < PH_BVH_INTERSECT_COST * leaf_blocks(n))) {
+        if (n <= 4 && !(split_cost < PH_BVH_INTERSECT_COST * leaf_blocks(n))) {
             make_leaf(nd, begin, end);
             return;
         }
@@ -763,6 +763,22 @@ void ph__bvh_hit_fill(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_hit *
     out->face_id = bh->face_id;
     out->winding = (int8_t)(bh->winding > 127 ? 127 : bh->winding < -127 ? -127 : bh->winding);
     out->reserved = 0;
+    if ((bh->ref & (PH_BVH_HIT_LANE | PH_BVH_HIT_QUAD)) == (PH_BVH_HIT_LANE | PH_BVH_HIT_QUAD)) {
+        /* A blocked quad: its normal and fan weights from its corners, as
+         * the commit and a recorded quad's hit compute them. */
+        const ph_quad_block *blk = &bvh->qblocks[(bh->ref & ~(PH_BVH_HIT_LANE | PH_BVH_HIT_QUAD)) >> 2];
+        float v[12];
+        ph__bvh_quad_corners(blk, bh->ref & 3u, v);
+        double nd[3];
+        float ng[3];
+        ph__newell_normal_quad_d(v, nd);
+        ph__bvh_unit_normal(nd, ng);
+        out->ng.x = ng[0];
+        out->ng.y = ng[1];
+        out->ng.z = ng[2];
+        ph__bvh_fan_weights(rs, v, 4, bh->winding, &out->fan, &out->u, &out->v);
+        return;
+    }
     if (bh->ref & PH_BVH_HIT_LANE) {
         /* A blocked triangle: its normal from its corners, as the scene's
          * commit computed it from the same floats. */

@@ -86,13 +86,15 @@ typedef struct ph_bvh_source {
 
 /* A child reference. Inner child: the index of its wide node (top bit clear).
  * Leaf: PH_WIDE_LEAF | (PH_WIDE_BLOCKS when its primitives are triangles held
- * in blocks) | (count - 1) << PH_WIDE_COUNT_SHIFT | index, where index is its
- * first triangle block, or else its first primitive in leaf order. */
+ * in blocks, PH_WIDE_BLOCKS | PH_WIDE_QUADS when they are quads held in quad
+ * blocks) | (count - 1) << PH_WIDE_COUNT_SHIFT | index, where index is its
+ * first block of that kind, or else its first primitive in leaf order. */
 #define PH_WIDE_LEAF 0x80000000u
 #define PH_WIDE_BLOCKS 0x40000000u
 #define PH_WIDE_COUNT_SHIFT 27
 #define PH_WIDE_COUNT_MASK 7u
-#define PH_WIDE_INDEX_MASK 0x07FFFFFFu  /* so at most 2^27 primitives and blocks */
+#define PH_WIDE_QUADS 0x04000000u
+#define PH_WIDE_INDEX_MASK 0x03FFFFFFu  /* so at most 2^26 blocks of each kind and records */
 #define PH_WIDE_EMPTY 0xFFFFFFFFu       /* ref of an unused child slot */
 
 static inline uint32_t ph__wide_ref_count(uint32_t ref)
@@ -120,6 +122,15 @@ typedef struct ph_tri_block {
     uint32_t mesh_id[PH_WIDE_LANES]; /* ids of each lane's face: a blocked triangle */
     uint32_t face_id[PH_WIDE_LANES]; /* has no primitive record */
 } ph_tri_block;
+
+/* Up to PH_WIDE_LANES quads of one leaf, transposed like ph_tri_block:
+ * v[corner][axis][lane], corners in the face's order; the only copy of a
+ * blocked quad's corners. */
+typedef struct ph_quad_block {
+    float    v[4][3][PH_WIDE_LANES];
+    uint32_t mesh_id[PH_WIDE_LANES];
+    uint32_t face_id[PH_WIDE_LANES];
+} ph_quad_block;
 
 struct ph_bvh;
 struct ph_bvh_ray;
@@ -150,6 +161,10 @@ typedef struct ph_bvh {
     void        *blocks_mem; /* the allocation holding `blocks`, of blocks_bytes */
     size_t       blocks_bytes;
     size_t       block_count;
+    ph_quad_block *qblocks;  /* qblock_count quad blocks (PH_WIDE_ALIGN aligned) */
+    void        *qblocks_mem;
+    size_t       qblocks_bytes;
+    size_t       qblock_count;
     ph_wide_trace_fn wide_trace; /* the kernel chosen at build for this CPU */
     const char  *kernel_name;
 } ph_bvh;
@@ -227,10 +242,11 @@ typedef struct ph_bvh_hit {
     int      winding;
     float    u, v;
     uint32_t mesh_id, face_id;
-    uint32_t ref;    /* PH_BVH_HIT_LANE | block << 2 | lane, or an index into prims */
+    uint32_t ref;    /* PH_BVH_HIT_LANE [| PH_BVH_HIT_QUAD] | block << 2 | lane, or an index into prims */
 } ph_bvh_hit;
 
 #define PH_BVH_HIT_LANE 0x80000000u
+#define PH_BVH_HIT_QUAD 0x40000000u /* with PH_BVH_HIT_LANE: a lane of a quad block */
 
 /* (t, mesh, face) order of two candidate hits. */
 static inline bool ph__bvh_hit_before(const ph_bvh *bvh, const ph_bvh_hit *a, const ph_bvh_hit *b)
@@ -276,6 +292,14 @@ static inline bool ph__bvh_leaf_test(const ph_bvh *bvh, const ph_rs_ray *rs, uin
     return true;
 }
 
+/* Corners of lane l of a quad block, as the face lists them (12 floats). */
+static inline void ph__bvh_quad_corners(const ph_quad_block *blk, uint32_t l, float v[12])
+{
+    for (int c = 0; c < 4; c++)
+        for (int a = 0; a < 3; a++)
+            v[3 * c + a] = blk->v[c][a][l];
+}
+
 /* The shared watertight kernel on lane l of a triangle block: the same call
  * as ph__bvh_leaf_test on the same floats. */
 static inline bool ph__bvh_lane_test(const ph_bvh *bvh, uint32_t block, uint32_t l, const ph_rs_ray *rs,
@@ -296,6 +320,27 @@ static inline bool ph__bvh_lane_test(const ph_bvh *bvh, uint32_t block, uint32_t
     out->mesh_id = blk->mesh_id[l];
     out->face_id = blk->face_id[l];
     out->ref = PH_BVH_HIT_LANE | block << 2 | l;
+    return true;
+}
+
+/* The shared watertight kernel on lane l of a quad block: the same call as
+ * ph__bvh_leaf_test on the same floats. */
+static inline bool ph__bvh_quad_lane_test(const ph_bvh *bvh, uint32_t block, uint32_t l, const ph_rs_ray *rs,
+                                          ph_fill_rule rule, ph_bvh_hit *out)
+{
+    const ph_quad_block *blk = &bvh->qblocks[block];
+    float v[12];
+    ph__bvh_quad_corners(blk, l, v);
+    ph_ray_space_hit h;
+    if (!ph__rs_polygon(rs, v, NULL, 4, rule, &h))
+        return false;
+    out->t = h.t;
+    out->winding = h.winding;
+    out->u = h.u;
+    out->v = h.v;
+    out->mesh_id = blk->mesh_id[l];
+    out->face_id = blk->face_id[l];
+    out->ref = PH_BVH_HIT_LANE | PH_BVH_HIT_QUAD | block << 2 | l;
     return true;
 }
 

@@ -60,51 +60,71 @@ typedef struct collapse_ctx {
     ph_wide_node    *wide;       /* the wide nodes while they are made */
     uint32_t       (*work)[2];   /* binary node, wide slot */
     size_t           wp;
-    uint32_t         next_wide, next_block, next_vert, next_prim;
+    uint32_t         next_wide, next_block, next_qblock, next_vert, next_prim;
     ph_bvh_prim     *records;    /* the records of the primitives outside blocks */
     const ph_bvh_source *src;
     const uint32_t  *order;
 } collapse_ctx;
 
-static bool leaf_is_blocks(const ph_bvh *bvh, const ph_bvh_node *c)
+/* How a leaf stores its primitives: triangle blocks when all are triangles,
+ * quad blocks when all are quads, else records and corner copies. */
+enum { LEAF_RECORDS, LEAF_TRIANGLES, LEAF_QUADS };
+
+static int leaf_kind(const ph_bvh *bvh, const ph_bvh_node *c)
 {
-    bool tris = true;
-    for (uint32_t i = 0; i < c->count; i++)
-        tris = tris && bvh->prims[c->first + i].degree == 3;
-    return tris;
+    const uint32_t d = bvh->prims[c->first].degree;
+    for (uint32_t i = 1; i < c->count; i++)
+        if (bvh->prims[c->first + i].degree != d)
+            return LEAF_RECORDS;
+    return d == 3 ? LEAF_TRIANGLES : d == 4 ? LEAF_QUADS : LEAF_RECORDS;
 }
 
-/* Fills the blocks of a block leaf whose primitives are prims[first ..
- * first + count). */
-static void fill_block_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *order,
+/* Fills the blocks of a leaf whose primitives are prims[first .. first +
+ * count), all of `degree` corners (3: triangle blocks, 4: quad blocks). Lanes
+ * past the leaf's primitives repeat its last one. */
+static void fill_block_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *order, int degree,
                             uint32_t block, uint32_t first, uint32_t count)
 {
     for (uint32_t i = 0; i < count; i += PH_WIDE_LANES) {
-        ph_tri_block *blk = &bvh->blocks[block + i / PH_WIDE_LANES];
+        ph_tri_block *tb = degree == 3 ? &bvh->blocks[block + i / PH_WIDE_LANES] : NULL;
+        ph_quad_block *qb = degree == 4 ? &bvh->qblocks[block + i / PH_WIDE_LANES] : NULL;
         for (uint32_t l = 0; l < PH_WIDE_LANES; l++) {
             const uint32_t p = first + (i + l < count ? i + l : count - 1);
             const ph_bvh_source *s = &src[order[p]];
-            blk->mesh_id[l] = bvh->prims[p].mesh_id;
-            blk->face_id[l] = bvh->prims[p].face_id;
-            for (int c = 0; c < 3; c++) {
+            uint32_t *mesh_id = tb ? &tb->mesh_id[l] : &qb->mesh_id[l];
+            uint32_t *face_id = tb ? &tb->face_id[l] : &qb->face_id[l];
+            *mesh_id = bvh->prims[p].mesh_id;
+            *face_id = bvh->prims[p].face_id;
+            for (int c = 0; c < degree; c++) {
                 const float *v = s->pos + 3 * (size_t)s->idx[c];
-                for (int a = 0; a < 3; a++)
-                    blk->v[c][a][l] = v[a];
+                for (int a = 0; a < 3; a++) {
+                    if (tb)
+                        tb->v[c][a][l] = v[a];
+                    else
+                        qb->v[c][a][l] = v[a];
+                }
             }
         }
     }
 }
 
-/* The reference of binary leaf c: its triangles go to blocks when it has
- * only triangles; otherwise its corners get copied to the vertex stream. */
+/* The reference of a leaf over prims[c->first .. + c->count): triangles and
+ * quads go to blocks of their kind; other leaves get records and their
+ * corners copied to the vertex stream. */
 static uint32_t leaf_ref(collapse_ctx *cc, const ph_bvh_node *c)
 {
     ph_bvh *bvh = cc->bvh;
     uint32_t ref = PH_WIDE_LEAF | (c->count - 1u) << PH_WIDE_COUNT_SHIFT;
-    if (leaf_is_blocks(bvh, c)) {
+    const int kind = leaf_kind(bvh, c);
+    const uint32_t nblocks = (c->count + PH_WIDE_LANES - 1) / PH_WIDE_LANES;
+    if (kind == LEAF_TRIANGLES) {
         ref |= PH_WIDE_BLOCKS | cc->next_block;
-        fill_block_leaf(bvh, cc->src, cc->order, cc->next_block, c->first, c->count);
-        cc->next_block += (c->count + PH_WIDE_LANES - 1) / PH_WIDE_LANES;
+        fill_block_leaf(bvh, cc->src, cc->order, 3, cc->next_block, c->first, c->count);
+        cc->next_block += nblocks;
+    } else if (kind == LEAF_QUADS) {
+        ref |= PH_WIDE_BLOCKS | PH_WIDE_QUADS | cc->next_qblock;
+        fill_block_leaf(bvh, cc->src, cc->order, 4, cc->next_qblock, c->first, c->count);
+        cc->next_qblock += nblocks;
     } else {
         ref |= cc->next_prim;
         for (uint32_t i = 0; i < c->count; i++) {
@@ -139,43 +159,141 @@ static void node_set_box(ph_wide_node *wn, uint32_t k, const ph_bvh_node *c)
     }
 }
 
-/* Fills wide node w from binary inner node b; pushes its inner children on
- * the work stack with the wide slots they will fill. */
-static void collapse_node(collapse_ctx *cc, uint32_t b, uint32_t w)
+/* ------------------------------------------------------------ SAH-optimal collapse
+ *
+ * Which binary nodes become the children of each wide node is chosen by the
+ * dynamic programme of Ylitie, Karras & Laine, "Efficient Incoherent Ray
+ * Traversal on GPUs Through Compressed Wide BVHs" (HPG 2017, section 3.1),
+ * which minimises the wide tree's SAH cost over the ways of collapsing the
+ * binary tree, a binary subtree of at most PH_WIDE_MAX_LEAF primitives also
+ * becoming one leaf. With C(n, i) the least cost of the subtree at n when it
+ * may fill i child slots of its wide parent:
+ *   C(n, 1) = min(leaf(n), A(n) c_node + D(n, PH_WIDE)),
+ *   C(n, i) = min(C(n, i - 1), D(n, i)) for i > 1,
+ *   D(n, j) = min over 0 < k < j of C(left, k) + C(right, j - k),
+ * where leaf(n) = A(n) c_prim blocks(n) (the build's own leaf cost; a binary
+ * leaf is always a leaf). The costs live on the recursion's stack; each
+ * binary node keeps its choices, PH_WIDE + 2 bytes. */
+#define PH_WIDE_MAX_LEAF 8u /* primitives of a leaf: what a child reference can count */
+#define PLAN_LEAF 0         /* plan[n][PLAN_LEAF]: 1 if n in one slot is a leaf */
+#define PLAN_INNER (PH_WIDE + 1) /* plan[n][PLAN_INNER]: slots of n's left child when n is a wide node */
+
+typedef uint8_t collapse_plan[PH_WIDE + 2]; /* [i], 2 <= i <= PH_WIDE: left child's slots when
+                                               n fills i slots (0: n takes one slot) */
+
+static double dp_env(const char *k, double d) { const char *e = getenv(k); return e ? atof(e) : d; }
+static double plan_leaf_cost(double area, uint32_t n)
+{
+    static double l2 = -1; if (l2 < 0) l2 = dp_env("PH_DP_LEAF2", 2.0);
+    return area * PH_BVH_INTERSECT_COST * (n <= 4 ? 1.0 : l2);
+}
+
+/* Plans the subtree at binary node b: its choices into plan[b] (and its
+ * descendants'), its costs into cost[i - 1] for i slots, its primitive count
+ * into *count. */
+static void plan_node(const ph_bvh_node *nodes, collapse_plan *plan, uint32_t b, double cost[PH_WIDE],
+                      uint32_t *count)
+{
+    const ph_bvh_node *nd = &nodes[b];
+    const double area = node_area(nd);
+    if (nd->count) {
+        *count = nd->count;
+        plan[b][PLAN_LEAF] = 1;
+        for (uint32_t i = 0; i < PH_WIDE; i++)
+            cost[i] = plan_leaf_cost(area, nd->count);
+        return;
+    }
+    double cl[PH_WIDE], cr[PH_WIDE];
+    uint32_t nl, nr;
+    plan_node(nodes, plan, nd->first, cl, &nl);
+    plan_node(nodes, plan, nd->first + 1, cr, &nr);
+    *count = nl + nr;
+    double dist[PH_WIDE + 1];
+    uint8_t arg[PH_WIDE + 1];
+    for (uint32_t j = 2; j <= PH_WIDE; j++) {
+        dist[j] = INFINITY;
+        arg[j] = 1;
+        for (uint32_t k = 1; k < j; k++) {
+            const double c = cl[k - 1] + cr[j - k - 1];
+            if (c < dist[j]) {
+                dist[j] = c;
+                arg[j] = (uint8_t)k;
+            }
+        }
+    }
+    static double cn = -1; if (cn < 0) cn = dp_env("PH_DP_NODE", 1.0);
+    const double c_inner = area * cn + dist[PH_WIDE];
+    const double c_leaf = *count <= PH_WIDE_MAX_LEAF ? plan_leaf_cost(area, *count) : INFINITY;
+    uint8_t *p = plan[b];
+    p[PLAN_LEAF] = c_leaf <= c_inner;
+    p[PLAN_INNER] = arg[PH_WIDE];
+    cost[0] = c_leaf <= c_inner ? c_leaf : c_inner;
+    p[1] = 0;
+    for (uint32_t i = 2; i <= PH_WIDE; i++) {
+        if (dist[i] < cost[i - 2]) {
+            cost[i - 1] = dist[i];
+            p[i] = arg[i];
+        } else {
+            cost[i - 1] = cost[i - 2];
+            p[i] = p[i - 1];
+        }
+    }
+}
+
+/* The binary nodes that fill at most `slots` slots for the subtree at b, in
+ * order, into kids[*n ..]; leaf[k]: whether kid k is a leaf. */
+static void plan_gather(const ph_bvh_node *nodes, const collapse_plan *plan, uint32_t b, uint32_t slots,
+                        uint32_t *kids, bool *leaf, uint32_t *n)
+{
+    const uint32_t k = nodes[b].count || slots < 2 ? 0u : plan[b][slots];
+    if (k == 0) {
+        kids[*n] = b;
+        leaf[*n] = plan[b][PLAN_LEAF] != 0;
+        (*n)++;
+        return;
+    }
+    plan_gather(nodes, plan, nodes[b].first, k, kids, leaf, n);
+    plan_gather(nodes, plan, nodes[b].first + 1, slots - k, kids, leaf, n);
+}
+
+/* The first primitive and the number of primitives of the subtree at b
+ * (contiguous in leaf order: the build partitions in place). */
+static void subtree_range(const ph_bvh_node *nodes, uint32_t b, uint32_t *first, uint32_t *count)
+{
+    uint32_t lo = b, hi = b;
+    while (!nodes[lo].count)
+        lo = nodes[lo].first;
+    while (!nodes[hi].count)
+        hi = nodes[hi].first + 1;
+    *first = nodes[lo].first;
+    *count = nodes[hi].first + nodes[hi].count - nodes[lo].first;
+}
+
+/* Fills wide node w from binary inner node b as planned; pushes its inner
+ * children on the work stack with the wide slots they will fill. */
+static void collapse_node(collapse_ctx *cc, const collapse_plan *plan, uint32_t b, uint32_t w)
 {
     const ph_bvh_node *nodes = cc->bvh->nodes;
     uint32_t kids[PH_WIDE];
-    uint32_t n = 2;
-    kids[0] = nodes[b].first;
-    kids[1] = nodes[b].first + 1;
-    while (n < PH_WIDE) {
-        int best = -1;
-        double best_area = -1.0;
-        for (uint32_t k = 0; k < n; k++) {
-            const ph_bvh_node *c = &nodes[kids[k]];
-            if (c->count == 0 && node_area(c) > best_area) {
-                best_area = node_area(c);
-                best = (int)k;
-            }
-        }
-        if (best < 0)
-            break;
-        const uint32_t split = kids[best];
-        kids[best] = nodes[split].first;
-        kids[n++] = nodes[split].first + 1;
-    }
+    bool leaf[PH_WIDE];
+    uint32_t n = 0;
+    const uint32_t k = plan[b][PLAN_INNER];
+    plan_gather(nodes, plan, nodes[b].first, k, kids, leaf, &n);
+    plan_gather(nodes, plan, nodes[b].first + 1, PH_WIDE - k, kids, leaf, &n);
     ph_wide_node *wn = &cc->wide[w];
     node_clear(wn);
     wn->n = n;
-    for (uint32_t k = 0; k < n; k++) {
-        const ph_bvh_node *c = &nodes[kids[k]];
-        node_set_box(wn, k, c);
-        if (c->count) {
-            wn->ref[k] = leaf_ref(cc, c);
+    for (uint32_t c = 0; c < n; c++) {
+        const ph_bvh_node *kid = &nodes[kids[c]];
+        node_set_box(wn, c, kid);
+        if (leaf[c]) {
+            ph_bvh_node range = *kid;
+            subtree_range(nodes, kids[c], &range.first, &range.count);
+            wn->ref[c] = leaf_ref(cc, &range);
         } else {
             const uint32_t slot = cc->next_wide++;
-            wn->ref[k] = slot;
-            cc->work[cc->wp][0] = kids[k];
+            wn->ref[c] = slot;
+            cc->work[cc->wp][0] = kids[c];
             cc->work[cc->wp][1] = slot;
             cc->wp++;
         }
@@ -188,14 +306,19 @@ void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a)
         ph__free(a, bvh->wide_mem, bvh->wide_bytes);
     if (bvh->blocks_mem)
         ph__free(a, bvh->blocks_mem, bvh->blocks_bytes);
+    if (bvh->qblocks_mem)
+        ph__free(a, bvh->qblocks_mem, bvh->qblocks_bytes);
     if (bvh->verts)
         ph__free(a, bvh->verts, bvh->vert_count * 3 * sizeof(float));
     bvh->wide = NULL;
     bvh->wide_mem = NULL;
     bvh->blocks = NULL;
     bvh->blocks_mem = NULL;
+    bvh->qblocks = NULL;
+    bvh->qblocks_mem = NULL;
     bvh->verts = NULL;
     bvh->wide_count = bvh->wide_bytes = bvh->block_count = bvh->blocks_bytes = bvh->vert_count = 0;
+    bvh->qblock_count = bvh->qblocks_bytes = 0;
     bvh->wide_trace = NULL;
 }
 
@@ -240,68 +363,109 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32
 {
     if (bvh->node_count == 0)
         return PH_OK;
-    /* Sizes first: blocks of the all-triangle leaves, corners of the others,
-     * and a bound on the wide nodes (each consumes a binary inner node). */
-    size_t blocks = 0, corners = 0, records = 0;
-    for (size_t i = 0; i < bvh->node_count; i++) {
-        const ph_bvh_node *c = &bvh->nodes[i];
-        if (!c->count)
-            continue;
-        if (leaf_is_blocks(bvh, c)) {
-            blocks += (c->count + PH_WIDE_LANES - 1) / PH_WIDE_LANES;
-        } else {
-            records += c->count;
-            for (uint32_t k = 0; k < c->count; k++)
-                corners += bvh->prims[c->first + k].degree;
-        }
-    }
-    void *records_mem = NULL;
-    size_t records_bytes = 0;
     const size_t inner = bvh->node_count - bvh->leaf_count;
     const size_t cap = inner > 0 ? inner : 1;
-    if (cap > PH_WIDE_INDEX_MASK || blocks > PH_WIDE_INDEX_MASK)
+    if (cap > PH_WIDE_INDEX_MASK)
         return ph__error_set(err, PH_ERROR_LIMIT, "%zu BVH nodes exceed the wide BVH limit", cap);
+    collapse_plan *plan = ph__alloc_array(a, bvh->node_count, sizeof *plan);
     collapse_ctx cc;
     memset(&cc, 0, sizeof cc);
+    void *records_mem = NULL;
+    size_t records_bytes = 0;
+    size_t blocks = 0, qblocks = 0, corners = 0, records = 0, wide_nodes = 1;
+    if (!plan)
+        goto oom;
+    {
+        double cost[PH_WIDE];
+        uint32_t count;
+        plan_node(bvh->nodes, plan, 0, cost, &count);
+    }
+    const bool root_leaf = plan[0][PLAN_LEAF] != 0;
+    cc.work = ph__alloc_array(a, cap, sizeof *cc.work);
+    if (!cc.work)
+        goto oom;
+    /* Sizes first, from the plan: blocks of the all-triangle leaves, corners
+     * and records of the others, the wide nodes. */
+    cc.work[0][0] = 0;
+    cc.wp = 1;
+    while (cc.wp) {
+        const uint32_t b = cc.work[--cc.wp][0];
+        uint32_t kids[PH_WIDE];
+        bool leaf[PH_WIDE];
+        uint32_t n = 0;
+        if (root_leaf) {
+            kids[0] = 0;
+            leaf[0] = true;
+            n = 1;
+        } else {
+            const uint32_t k = plan[b][PLAN_INNER];
+            plan_gather(bvh->nodes, plan, bvh->nodes[b].first, k, kids, leaf, &n);
+            plan_gather(bvh->nodes, plan, bvh->nodes[b].first + 1, PH_WIDE - k, kids, leaf, &n);
+        }
+        for (uint32_t c = 0; c < n; c++) {
+            if (!leaf[c]) {
+                wide_nodes++;
+                cc.work[cc.wp++][0] = kids[c];
+                continue;
+            }
+            ph_bvh_node range = bvh->nodes[kids[c]];
+            subtree_range(bvh->nodes, kids[c], &range.first, &range.count);
+            const int kind = leaf_kind(bvh, &range);
+            if (kind == LEAF_TRIANGLES) {
+                blocks += (range.count + PH_WIDE_LANES - 1) / PH_WIDE_LANES;
+            } else if (kind == LEAF_QUADS) {
+                qblocks += (range.count + PH_WIDE_LANES - 1) / PH_WIDE_LANES;
+            } else {
+                records += range.count;
+                for (uint32_t k = 0; k < range.count; k++)
+                    corners += bvh->prims[range.first + k].degree;
+            }
+        }
+    }
+    if (blocks > PH_WIDE_INDEX_MASK || qblocks > PH_WIDE_INDEX_MASK || records > PH_WIDE_INDEX_MASK)
+        goto limit;
     cc.bvh = bvh;
     cc.src = src;
     cc.order = order;
     cc.next_wide = 1;
-    cc.wide = ph__alloc_array(a, cap, sizeof *cc.wide);
-    cc.work = ph__alloc_array(a, cap, sizeof *cc.work);
+    cc.wide = ph__bvh_alloc_aligned(a, wide_nodes, sizeof(ph_wide_node), &bvh->wide_mem, &bvh->wide_bytes);
+    bvh->wide = cc.wide;
     bvh->blocks = blocks ? ph__bvh_alloc_aligned(a, blocks, sizeof *bvh->blocks, &bvh->blocks_mem, &bvh->blocks_bytes)
                          : NULL;
     bvh->block_count = blocks;
+    bvh->qblocks = qblocks ? ph__bvh_alloc_aligned(a, qblocks, sizeof *bvh->qblocks, &bvh->qblocks_mem,
+                                                   &bvh->qblocks_bytes)
+                           : NULL;
+    bvh->qblock_count = qblocks;
     bvh->verts = corners ? ph__alloc_array(a, corners, 3 * sizeof(float)) : NULL;
     bvh->vert_count = corners;
     cc.records = records ? ph__bvh_alloc_aligned(a, records, sizeof *cc.records, &records_mem, &records_bytes)
                          : NULL;
-    if (!cc.wide || !cc.work || (blocks && !bvh->blocks) || (corners && !bvh->verts) || (records && !cc.records))
+    if (!cc.wide || (blocks && !bvh->blocks) || (qblocks && !bvh->qblocks) || (corners && !bvh->verts) ||
+        (records && !cc.records))
         goto oom;
-    if (bvh->nodes[0].count) {
+    if (root_leaf) {
         /* A root leaf: one wide node with one leaf child. */
+        ph_bvh_node range = bvh->nodes[0];
+        subtree_range(bvh->nodes, 0, &range.first, &range.count);
         node_clear(&cc.wide[0]);
         cc.wide[0].n = 1;
         node_set_box(&cc.wide[0], 0, &bvh->nodes[0]);
-        cc.wide[0].ref[0] = leaf_ref(&cc, &bvh->nodes[0]);
+        cc.wide[0].ref[0] = leaf_ref(&cc, &range);
     } else {
         cc.work[0][0] = 0;
         cc.work[0][1] = 0;
         cc.wp = 1;
         while (cc.wp) {
             cc.wp--;
-            collapse_node(&cc, cc.work[cc.wp][0], cc.work[cc.wp][1]);
+            collapse_node(&cc, plan, cc.work[cc.wp][0], cc.work[cc.wp][1]);
         }
     }
+    ph__free(a, plan, bvh->node_count * sizeof *plan);
+    plan = NULL;
     ph__free(a, cc.work, cap * sizeof *cc.work);
     cc.work = NULL;
-    /* The exact number of nodes, on cache-line boundaries. */
-    bvh->wide = ph__bvh_alloc_aligned(a, cc.next_wide, sizeof(ph_wide_node), &bvh->wide_mem, &bvh->wide_bytes);
-    if (!bvh->wide)
-        goto oom;
-    memcpy(bvh->wide, cc.wide, cc.next_wide * sizeof *cc.wide);
     bvh->wide_count = cc.next_wide;
-    ph__free(a, cc.wide, cap * sizeof *cc.wide);
     /* Every traversal runs on the wide tree from here on, and only the
      * primitives outside blocks keep a record. */
     ph__free(a, bvh->nodes, bvh->node_count * sizeof *bvh->nodes);
@@ -315,9 +479,17 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32
     if (!env_forces_scalar() && !ph__bvh_select_kernel(bvh, "avx512"))
         ph__bvh_select_kernel(bvh, "avx2");
     return PH_OK;
+limit:
+    if (plan)
+        ph__free(a, plan, bvh->node_count * sizeof *plan);
+    if (cc.work)
+        ph__free(a, cc.work, cap * sizeof *cc.work);
+    return ph__error_set(err, PH_ERROR_LIMIT,
+                         "%zu triangle blocks, %zu quad blocks or %zu records exceed the wide BVH limit of %u",
+                         blocks, qblocks, records, (unsigned)PH_WIDE_INDEX_MASK);
 oom:
-    if (cc.wide)
-        ph__free(a, cc.wide, cap * sizeof *cc.wide);
+    if (plan)
+        ph__free(a, plan, bvh->node_count * sizeof *plan);
     if (cc.work)
         ph__free(a, cc.work, cap * sizeof *cc.work);
     if (records_mem)
@@ -368,9 +540,10 @@ static inline bool leaf_each(const ph_bvh *bvh, const ph_rs_ray *rs, uint32_t re
     *tested += count;
     for (uint32_t i = 0; i < count; i++) {
         ph_bvh_hit h;
-        const bool hit = ref & PH_WIDE_BLOCKS
-            ? ph__bvh_lane_test(bvh, index + i / PH_WIDE_LANES, i % PH_WIDE_LANES, rs, rule, &h)
-            : ph__bvh_leaf_test(bvh, rs, index + i, rule, &h);
+        const uint32_t block = index + i / PH_WIDE_LANES, lane = i % PH_WIDE_LANES;
+        const bool hit = !(ref & PH_WIDE_BLOCKS) ? ph__bvh_leaf_test(bvh, rs, index + i, rule, &h)
+                         : ref & PH_WIDE_QUADS   ? ph__bvh_quad_lane_test(bvh, block, lane, rs, rule, &h)
+                                                 : ph__bvh_lane_test(bvh, block, lane, rs, rule, &h);
         if (hit && !fn(user, bvh, &h))
             return false;
     }

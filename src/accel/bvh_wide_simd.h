@@ -182,11 +182,77 @@ SIMD_INLINE __m256i sort8_desc(__m256i v)
 }
 #undef SORT_CX
 
+/* Up to two quad blocks in the 8 lanes of one register (lanes 4-7 the second
+ * block's when `two`; otherwise zero and ignored by the caller). */
+SIMD_INLINE __m256 loadq(const ph_quad_block *b, int two, int c, int k)
+{
+    const __m256 lo = _mm256_zextps128_ps256(_mm_loadu_ps(b[0].v[c][k]));
+    return two ? _mm256_insertf128_ps(lo, _mm_loadu_ps(b[1].v[c][k]), 1) : lo;
+}
+
+/* The crossing rule of ph__rs_polygon on 8 quads at once: each corner is
+ * projected as ph__rs_project projects it, each edge a -> b contributes +1
+ * when it crosses the +x axis upward (ay <= 0 < by) with e(a, b) > 0 and -1
+ * when it crosses downward (by <= 0 and not ay <= 0) with e(a, b) < 0, as
+ * ph__rs_crossing and ph__rs_edge_sign decide, so each lane's winding number
+ * is the scalar kernel's. A crossing edge whose float edge function is zero
+ * or NaN needs the exact sign: the lane goes to the scalar kernel (*unsure).
+ * Returns the other lanes inside under the rule; winding numbers in w[]. */
+SIMD_INLINE unsigned simd_quads(const ph_quad_block *b, int two, int kx, int ky, int kz, __m256 ox, __m256 oy,
+                                __m256 oz, __m256 sx, __m256 sy, ph_fill_rule rule, unsigned *unsure, int w[8])
+{
+    __m256 px[4], py[4];
+    for (int c = 0; c < 4; c++) {
+        const __m256 az = _mm256_sub_ps(loadq(b, two, c, kz), oz);
+        const __m256 ax = _mm256_sub_ps(loadq(b, two, c, kx), ox);
+        const __m256 ay = _mm256_sub_ps(loadq(b, two, c, ky), oy);
+        px[c] = _mm256_sub_ps(ax, _mm256_mul_ps(sx, az));
+        py[c] = _mm256_sub_ps(ay, _mm256_mul_ps(sy, az));
+    }
+    const __m256 zero = _mm256_setzero_ps();
+    __m256i wn = _mm256_setzero_si256();
+    __m256 uns = zero;
+    for (int i = 0; i < 4; i++) {
+        const int j = (i + 1) & 3;
+        const __m256 e = _mm256_sub_ps(_mm256_mul_ps(px[i], py[j]), _mm256_mul_ps(py[i], px[j]));
+        const __m256 up = _mm256_and_ps(_mm256_cmp_ps(py[i], zero, _CMP_LE_OQ), _mm256_cmp_ps(py[j], zero, _CMP_GT_OQ));
+        const __m256 dn = _mm256_and_ps(_mm256_cmp_ps(py[i], zero, _CMP_NLE_UQ), _mm256_cmp_ps(py[j], zero, _CMP_LE_OQ));
+        uns = _mm256_or_ps(uns, _mm256_and_ps(_mm256_or_ps(up, dn), _mm256_cmp_ps(e, zero, _CMP_EQ_UQ)));
+        wn = _mm256_sub_epi32(wn, _mm256_castps_si256(_mm256_and_ps(up, _mm256_cmp_ps(e, zero, _CMP_GT_OQ))));
+        wn = _mm256_add_epi32(wn, _mm256_castps_si256(_mm256_and_ps(dn, _mm256_cmp_ps(e, zero, _CMP_LT_OQ))));
+    }
+    _mm256_storeu_si256((__m256i *)(void *)w, wn);
+    const __m256i out = rule == PH_RULE_NONZERO
+                            ? _mm256_cmpeq_epi32(wn, _mm256_setzero_si256())
+                            : _mm256_cmpeq_epi32(_mm256_and_si256(wn, _mm256_set1_epi32(1)), _mm256_setzero_si256());
+    *unsure = (unsigned)_mm256_movemask_ps(uns);
+    return ~(unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(out)) & 0xFFu & ~*unsure;
+}
+
 /* Row of a node at byte offset off. */
 SIMD_INLINE __m256 row_at(const ph_wide_node *wn, size_t off)
 {
     return _mm256_load_ps((const float *)(const void *)((const char *)wn->b + off));
 }
+
+/* A candidate hit h of the kernel below: any hit ends the search; the
+ * closest so far narrows the interval and the culling distance. */
+#define TAKE_HIT(h)                                                        \
+    do {                                                                   \
+        if (any) {                                                         \
+            best = (h);                                                    \
+            found = true;                                                  \
+            goto done;                                                     \
+        }                                                                  \
+        if (!found || ph__bvh_hit_before(bvh, &(h), &best)) {              \
+            best = (h);                                                    \
+            found = true;                                                  \
+            rs.tmax = (h).t;                                               \
+            cull_tmax = (h).t + fabsf((h).t) * PH_BVH_CULL_SLACK;          \
+            vtmax = _mm256_set1_ps(cull_tmax);                             \
+            ttmax = _mm256_set1_ps((h).t);                                 \
+        }                                                                  \
+    } while (0)
 
 /* The kernel; `any` and `count` are constants at each call site. */
 SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br,
@@ -296,19 +362,40 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                         ph_bvh_hit h;
                         if (!ph__bvh_leaf_test(bvh, &rs, p, rule, &h))
                             continue;
-                        if (any) {
-                            best = h;
-                            found = true;
-                            goto done;
+                        TAKE_HIT(h);
+                    }
+                    goto pop;
+                }
+                if (cur & PH_WIDE_QUADS) {
+                    unsigned unsure;
+                    int wl[8];
+                    const unsigned valid = (1u << n) - 1u;
+                    const unsigned in = simd_quads(&bvh->qblocks[index], n > PH_WIDE_LANES, kx, ky, kz, ox, oy, oz,
+                                                   sx, sy, rule, &unsure, wl) & valid;
+                    unsigned m = in | (unsure & valid);
+                    while (m) {
+                        const uint32_t l = (uint32_t)__builtin_ctz(m);
+                        m &= m - 1;
+                        const uint32_t bi = index + l / PH_WIDE_LANES, bl = l % PH_WIDE_LANES;
+                        ph_bvh_hit h;
+                        if (in >> l & 1u) {
+                            /* Inside: t as ph__rs_polygon finds it. */
+                            const ph_quad_block *qb = &bvh->qblocks[bi];
+                            float v[12], t;
+                            ph__bvh_quad_corners(qb, bl, v);
+                            if (!ph__rs_polygon_t(&rs, v, NULL, 4, &t) || !(t >= rs.tmin && t <= rs.tmax))
+                                continue;
+                            h.t = t;
+                            h.winding = PH__RS_FRONT_SIGN * wl[l];
+                            h.u = 0.0f;
+                            h.v = 0.0f;
+                            h.mesh_id = qb->mesh_id[bl];
+                            h.face_id = qb->face_id[bl];
+                            h.ref = PH_BVH_HIT_LANE | PH_BVH_HIT_QUAD | bi << 2 | bl;
+                        } else if (!ph__bvh_quad_lane_test(bvh, bi, bl, &rs, rule, &h)) {
+                            continue;
                         }
-                        if (!found || ph__bvh_hit_before(bvh, &h, &best)) {
-                            best = h;
-                            found = true;
-                            rs.tmax = h.t;
-                            cull_tmax = h.t + fabsf(h.t) * PH_BVH_CULL_SLACK;
-                            vtmax = _mm256_set1_ps(cull_tmax);
-                            ttmax = _mm256_set1_ps(h.t);
-                        }
+                        TAKE_HIT(h);
                     }
                     goto pop;
                 }
@@ -345,19 +432,7 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                     } else if (!ph__bvh_lane_test(bvh, bi, bl, &rs, rule, &h)) {
                         continue;
                     }
-                    if (any) {
-                        best = h;
-                        found = true;
-                        goto done;
-                    }
-                    if (!found || ph__bvh_hit_before(bvh, &h, &best)) {
-                        best = h;
-                        found = true;
-                        rs.tmax = h.t;
-                        cull_tmax = h.t + fabsf(h.t) * PH_BVH_CULL_SLACK;
-                        vtmax = _mm256_set1_ps(cull_tmax);
-                        ttmax = _mm256_set1_ps(h.t);
-                    }
+                    TAKE_HIT(h);
                 }
             }
         pop:
@@ -391,3 +466,5 @@ bool PH_WIDE_SIMD_NAME(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray 
         return any ? simd_trace(bvh, rs, br, rule, 1, hit, stats, 1) : simd_trace(bvh, rs, br, rule, 0, hit, stats, 1);
     return any ? simd_trace(bvh, rs, br, rule, 1, hit, NULL, 0) : simd_trace(bvh, rs, br, rule, 0, hit, NULL, 0);
 }
+
+#undef TAKE_HIT

@@ -14,6 +14,18 @@ void ph__newell_normal_d(const ph_vec3 *v, size_t n, double out[3]);
 /* Same, for vertices given as pos + 3 * idx[i] (idx may be NULL: identity). */
 void ph__newell_normal_indexed_d(const float *pos, const uint32_t *idx, size_t n, double out[3]);
 
+/* ph__newell_normal_indexed_d of one quad p[0..3] (12 floats), bit for bit:
+ * the loop's two fan terms, added to +0.0 in its order. */
+static inline void ph__newell_normal_quad_d(const float *p, double out[3])
+{
+    const double ax = (double)p[3] - p[0], ay = (double)p[4] - p[1], az = (double)p[5] - p[2];
+    const double bx = (double)p[6] - p[0], by = (double)p[7] - p[1], bz = (double)p[8] - p[2];
+    const double cx = (double)p[9] - p[0], cy = (double)p[10] - p[1], cz = (double)p[11] - p[2];
+    out[0] = (0.0 + (ay * bz - az * by)) + (by * cz - bz * cy);
+    out[1] = (0.0 + (az * bx - ax * bz)) + (bz * cx - bx * cz);
+    out[2] = (0.0 + (ax * by - ay * bx)) + (bx * cy - by * cx);
+}
+
 /* ph__newell_normal_indexed_d of one triangle, bit for bit (the sum starts at
  * +0.0, so a -0.0 term becomes +0.0 there too), inlined for a scene hit's
  * normal, which is recomputed from the triangle's corners on every hit. */

@@ -242,9 +242,9 @@ static inline bool ph__rs_polygon_t(const ph_rs_ray *rs, const float *pos, const
         nz += (px - qx) * (py + qy);
         cx += qx; cy += qy; cz += qz;
         px = qx; py = qy; pz = qz;
-        for (int k = 0; k < 3; k++) {
-            lo[k] = fmin(lo[k], w[k]);
-            hi[k] = fmax(hi[k], w[k]);
+        for (int k = 0; k < 3; k++) { /* fmin/fmax without the calls: a NaN is skipped */
+            lo[k] = w[k] < lo[k] ? w[k] : lo[k];
+            hi[k] = w[k] > hi[k] ? w[k] : hi[k];
         }
     }
     if (!(nz != 0.0))
@@ -262,11 +262,13 @@ static inline bool ph__rs_polygon_t(const ph_rs_ray *rs, const float *pos, const
             a = b;
             b = s;
         }
-        enter = fmax(enter, a);
-        leave = fmin(leave, b);
+        enter = a > enter ? a : enter;
+        leave = b < leave ? b : leave;
     }
-    if (enter <= leave)
-        tp = fmin(fmax(tp, enter), leave);
+    if (enter <= leave) { /* fmin(fmax(tp, enter), leave), a NaN tp becoming enter as there */
+        tp = tp >= enter ? tp : enter;
+        tp = tp <= leave ? tp : leave;
+    }
     *t = (float)tp;
     return true;
 }
