@@ -181,11 +181,9 @@ static void node_set_box(ph_wide_node *wn, uint32_t k, const ph_bvh_node *c)
 typedef uint8_t collapse_plan[PH_WIDE + 2]; /* [i], 2 <= i <= PH_WIDE: left child's slots when
                                                n fills i slots (0: n takes one slot) */
 
-static double dp_env(const char *k, double d) { const char *e = getenv(k); return e ? atof(e) : d; }
 static double plan_leaf_cost(double area, uint32_t n)
 {
-    static double l2 = -1; if (l2 < 0) l2 = dp_env("PH_DP_LEAF2", 2.0);
-    return area * PH_BVH_INTERSECT_COST * (n <= 4 ? 1.0 : l2);
+    return area * PH_BVH_INTERSECT_COST * (double)((n + PH_WIDE_LANES - 1) / PH_WIDE_LANES);
 }
 
 /* Plans the subtree at binary node b: its choices into plan[b] (and its
@@ -221,8 +219,7 @@ static void plan_node(const ph_bvh_node *nodes, collapse_plan *plan, uint32_t b,
             }
         }
     }
-    static double cn = -1; if (cn < 0) cn = dp_env("PH_DP_NODE", 1.0);
-    const double c_inner = area * cn + dist[PH_WIDE];
+    const double c_inner = area * PH_BVH_TRAVERSAL_COST + dist[PH_WIDE];
     const double c_leaf = *count <= PH_WIDE_MAX_LEAF ? plan_leaf_cost(area, *count) : INFINITY;
     uint8_t *p = plan[b];
     p[PLAN_LEAF] = c_leaf <= c_inner;
