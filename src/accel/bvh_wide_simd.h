@@ -229,6 +229,70 @@ SIMD_INLINE unsigned simd_quads(const ph_quad_block *b, int two, int kx, int ky,
     return ~(unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(out)) & 0xFFu & ~*unsure;
 }
 
+/* ph__rs_polygon_t on the 4 quads of a block at once, operation for
+ * operation in double (4 lanes a register), so each lane's t is the scalar
+ * kernel's: the ray-space Newell normal and centroid from the projected
+ * corners (corner 3 first as the previous one), the plane's t at the
+ * centroid, clamped to the interval where the ray crosses the face's box.
+ * Returns the lanes whose plane is not edge-on (nz != 0); t in t[]. */
+SIMD_INLINE unsigned simd_quad_t(const ph_quad_block *b, const ph_rs_ray *rs, float t[4])
+{
+    const int kx = rs->kx, ky = rs->ky, kz = rs->kz;
+    const __m128 ox = _mm_set1_ps(rs->org[kx]), oy = _mm_set1_ps(rs->org[ky]), oz = _mm_set1_ps(rs->org[kz]);
+    const __m128 sx = _mm_set1_ps(rs->sx), sy = _mm_set1_ps(rs->sy), sz = _mm_set1_ps(rs->sz);
+    __m256d qx[4], qy[4], qz[4], lo[3], hi[3];
+    for (int a = 0; a < 3; a++) {
+        lo[a] = _mm256_set1_pd(INFINITY);
+        hi[a] = _mm256_set1_pd(-INFINITY);
+    }
+    for (int c = 0; c < 4; c++) {
+        const __m128 az = _mm_sub_ps(_mm_loadu_ps(b->v[c][kz]), oz);
+        const __m128 ax = _mm_sub_ps(_mm_loadu_ps(b->v[c][kx]), ox);
+        const __m128 ay = _mm_sub_ps(_mm_loadu_ps(b->v[c][ky]), oy);
+        qx[c] = _mm256_cvtps_pd(_mm_sub_ps(ax, _mm_mul_ps(sx, az)));
+        qy[c] = _mm256_cvtps_pd(_mm_sub_ps(ay, _mm_mul_ps(sy, az)));
+        qz[c] = _mm256_cvtps_pd(_mm_mul_ps(sz, az));
+        for (int a = 0; a < 3; a++) {
+            const __m256d w = _mm256_cvtps_pd(_mm_loadu_ps(b->v[c][a]));
+            lo[a] = _mm256_min_pd(w, lo[a]); /* w < lo ? w : lo, as the scalar loop */
+            hi[a] = _mm256_max_pd(w, hi[a]);
+        }
+    }
+    __m256d nx = _mm256_setzero_pd(), ny = nx, nz = nx, cx = nx, cy = nx, cz = nx;
+    __m256d px = qx[3], py = qy[3], pz = qz[3];
+    for (int c = 0; c < 4; c++) {
+        nx = _mm256_add_pd(nx, _mm256_mul_pd(_mm256_sub_pd(py, qy[c]), _mm256_add_pd(pz, qz[c])));
+        ny = _mm256_add_pd(ny, _mm256_mul_pd(_mm256_sub_pd(pz, qz[c]), _mm256_add_pd(px, qx[c])));
+        nz = _mm256_add_pd(nz, _mm256_mul_pd(_mm256_sub_pd(px, qx[c]), _mm256_add_pd(py, qy[c])));
+        cx = _mm256_add_pd(cx, qx[c]);
+        cy = _mm256_add_pd(cy, qy[c]);
+        cz = _mm256_add_pd(cz, qz[c]);
+        px = qx[c];
+        py = qy[c];
+        pz = qz[c];
+    }
+    const unsigned ok = (unsigned)_mm256_movemask_pd(_mm256_cmp_pd(nz, _mm256_setzero_pd(), _CMP_NEQ_UQ));
+    const __m256d inv_n = _mm256_set1_pd(1.0 / 4.0);
+    cx = _mm256_mul_pd(cx, inv_n);
+    cy = _mm256_mul_pd(cy, inv_n);
+    cz = _mm256_mul_pd(cz, inv_n);
+    __m256d tp = _mm256_add_pd(cz, _mm256_div_pd(_mm256_add_pd(_mm256_mul_pd(nx, cx), _mm256_mul_pd(ny, cy)), nz));
+    __m256d enter = _mm256_set1_pd(-INFINITY), leave = _mm256_set1_pd(INFINITY);
+    for (int a = 0; a < 3; a++) {
+        if (rs->dir[a] == 0.0f)
+            continue;
+        const __m256d o = _mm256_set1_pd((double)rs->org[a]), d = _mm256_set1_pd((double)rs->dir[a]);
+        const __m256d ea = _mm256_div_pd(_mm256_sub_pd(lo[a], o), d), eb = _mm256_div_pd(_mm256_sub_pd(hi[a], o), d);
+        enter = _mm256_max_pd(_mm256_min_pd(eb, ea), enter); /* the smaller of the two, then the larger entry */
+        leave = _mm256_min_pd(_mm256_max_pd(ea, eb), leave);
+    }
+    const __m256d clamp = _mm256_cmp_pd(enter, leave, _CMP_LE_OQ);
+    __m256d tc = _mm256_blendv_pd(enter, tp, _mm256_cmp_pd(tp, enter, _CMP_GE_OQ));
+    tc = _mm256_blendv_pd(leave, tc, _mm256_cmp_pd(tc, leave, _CMP_LE_OQ));
+    _mm_storeu_ps(t, _mm256_cvtpd_ps(_mm256_blendv_pd(tp, tc, clamp)));
+    return ok;
+}
+
 /* Row of a node at byte offset off. */
 SIMD_INLINE __m256 row_at(const ph_wide_node *wn, size_t off)
 {
@@ -372,18 +436,24 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                     const unsigned valid = (1u << n) - 1u;
                     const unsigned in = simd_quads(&bvh->qblocks[index], n > PH_WIDE_LANES, kx, ky, kz, ox, oy, oz,
                                                    sx, sy, rule, &unsure, wl) & valid;
-                    unsigned m = in | (unsure & valid);
+                    unsigned m = in | (unsure & valid), tok = 0;
+                    uint32_t tblock = UINT32_MAX;
+                    float tq[4];
                     while (m) {
                         const uint32_t l = (uint32_t)__builtin_ctz(m);
                         m &= m - 1;
                         const uint32_t bi = index + l / PH_WIDE_LANES, bl = l % PH_WIDE_LANES;
                         ph_bvh_hit h;
                         if (in >> l & 1u) {
-                            /* Inside: t as ph__rs_polygon finds it. */
+                            /* Inside: t as ph__rs_polygon finds it, for the
+                             * lane's whole block at once. */
                             const ph_quad_block *qb = &bvh->qblocks[bi];
-                            float v[12], t;
-                            ph__bvh_quad_corners(qb, bl, v);
-                            if (!ph__rs_polygon_t(&rs, v, NULL, 4, &t) || !(t >= rs.tmin && t <= rs.tmax))
+                            if (tblock != bi) {
+                                tok = simd_quad_t(qb, &rs, tq);
+                                tblock = bi;
+                            }
+                            const float t = tq[bl];
+                            if (!(tok >> bl & 1u) || !(t >= rs.tmin && t <= rs.tmax))
                                 continue;
                             h.t = t;
                             h.winding = PH__RS_FRONT_SIGN * wl[l];

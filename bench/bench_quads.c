@@ -1,0 +1,236 @@
+/*
+ * bench_quads.c - polygons traced natively against their fan triangulation:
+ * the same faces, once as polygons (quads and n-gons, each tested by the
+ * crossing rule of the ray-space kernel) and once split into the fan
+ * triangles (0, k+1, k+2), traced with the same rays. Prints Mrays/s of
+ * closest and any hit for both (medians of RUNS alternated runs, one
+ * thread), their ratio, and how many rays name a different face.
+ *
+ *   bench_quads [MESH] [--rays N]
+ *
+ * Without MESH: a bumpy sphere of 600 x 300 quads (a latitude-longitude grid
+ * between the polar caps), made here.
+ */
+#include <polyhit/polyhit.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#define RUNS 5               /* medians of this many runs */
+#define DEFAULT_RAYS 500000  /* rays per kind */
+#define GRID_U 600           /* quads around the default sphere */
+#define GRID_V 300           /* quads from pole cap to pole cap */
+
+static double now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double median(double *v, int n)
+{
+    qsort(v, (size_t)n, sizeof *v, cmp_double);
+    return v[n / 2];
+}
+
+static void *xmalloc(size_t n)
+{
+    void *p = malloc(n ? n : 1);
+    if (!p) {
+        fprintf(stderr, "bench_quads: out of memory\n");
+        exit(1);
+    }
+    return p;
+}
+
+/* The default mesh: quads (a, d, c, b) of a latitude-longitude grid on a
+ * sphere with a few bumps, wound counter-clockwise seen from outside. */
+static void make_quad_sphere(ph_mesh *m)
+{
+    memset(m, 0, sizeof *m);
+    m->vertex_count = (size_t)GRID_U * (GRID_V + 1);
+    m->positions = xmalloc(m->vertex_count * 3 * sizeof(float));
+    for (int j = 0; j <= GRID_V; j++) {
+        const double th = 3.141592653589793 * (0.02 + 0.96 * j / GRID_V);
+        for (int i = 0; i < GRID_U; i++) {
+            const double ph = 6.283185307179586 * i / GRID_U;
+            const double r = 1.0 + 0.05 * sin(7 * ph) * sin(5 * th) + 0.02 * sin(23 * ph + 3 * th);
+            float *p = m->positions + 3 * ((size_t)j * GRID_U + (size_t)i);
+            p[0] = (float)(r * sin(th) * cos(ph));
+            p[1] = (float)(r * sin(th) * sin(ph));
+            p[2] = (float)(r * cos(th));
+        }
+    }
+    m->face_count = (size_t)GRID_U * GRID_V;
+    m->corner_count = 4 * m->face_count;
+    m->face_offsets = xmalloc((m->face_count + 1) * sizeof(uint32_t));
+    m->corner_vertex = xmalloc(m->corner_count * sizeof(uint32_t));
+    size_t f = 0;
+    for (int j = 0; j < GRID_V; j++)
+        for (int i = 0; i < GRID_U; i++, f++) {
+            const uint32_t a = (uint32_t)(j * GRID_U + i), b = (uint32_t)(j * GRID_U + (i + 1) % GRID_U);
+            const uint32_t c = b + GRID_U, d = a + GRID_U;
+            const uint32_t q[4] = { a, d, c, b };
+            m->face_offsets[f] = (uint32_t)(4 * f);
+            memcpy(m->corner_vertex + 4 * f, q, sizeof q);
+        }
+    m->face_offsets[f] = (uint32_t)(4 * f);
+}
+
+/* The fan triangulation of m sharing its positions; tri_face[t]: the face of
+ * triangle t. */
+static void make_fan(const ph_mesh *m, ph_mesh *t, uint32_t **tri_face)
+{
+    size_t n = 0;
+    for (size_t f = 0; f < m->face_count; f++)
+        n += m->face_offsets[f + 1] - m->face_offsets[f] - 2;
+    memset(t, 0, sizeof *t);
+    t->vertex_count = m->vertex_count;
+    t->positions = m->positions;
+    t->face_count = n;
+    t->corner_count = 3 * n;
+    t->face_offsets = xmalloc((n + 1) * sizeof(uint32_t));
+    t->corner_vertex = xmalloc(3 * n * sizeof(uint32_t));
+    *tri_face = xmalloc(n * sizeof(uint32_t));
+    size_t k = 0;
+    for (size_t f = 0; f < m->face_count; f++) {
+        const uint32_t b = m->face_offsets[f], d = m->face_offsets[f + 1] - b;
+        for (uint32_t i = 1; i + 1 < d; i++, k++) {
+            t->face_offsets[k] = (uint32_t)(3 * k);
+            t->corner_vertex[3 * k] = m->corner_vertex[b];
+            t->corner_vertex[3 * k + 1] = m->corner_vertex[b + i];
+            t->corner_vertex[3 * k + 2] = m->corner_vertex[b + i + 1];
+            (*tri_face)[k] = (uint32_t)f;
+        }
+    }
+    t->face_offsets[k] = (uint32_t)(3 * k);
+}
+
+static ph_scene *commit(const ph_mesh *m)
+{
+    ph_scene_options opt;
+    memset(&opt, 0, sizeof opt);
+    opt.thread_count = 1;
+    ph_scene *s = NULL;
+    ph_error err = { 0 };
+    char msg[512];
+    if (ph_scene_create(&opt, &s, &err) != PH_OK || ph_scene_add_mesh(s, m, NULL, &err) != PH_OK ||
+        ph_scene_commit(s, &err) != PH_OK) {
+        fprintf(stderr, "bench_quads: %s\n", ph_error_format(&err, msg, sizeof msg));
+        exit(1);
+    }
+    return s;
+}
+
+/* Mrays/s of one pass; closest hits into hits (face ids) or occlusion. */
+static double trace(const ph_scene *s, const ph_ray *rays, size_t n, int any, uint32_t *face)
+{
+    const double t0 = now_ms();
+    for (size_t i = 0; i < n; i++) {
+        if (any) {
+            face[i] = ph_scene_occluded(s, &rays[i]);
+        } else {
+            ph_hit h;
+            ph_scene_intersect(s, &rays[i], &h);
+            face[i] = h.face_id;
+        }
+    }
+    return (double)n / ((now_ms() - t0) * 1e3);
+}
+
+int main(int argc, char **argv)
+{
+    const char *path = NULL;
+    size_t nrays = DEFAULT_RAYS;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--rays") && i + 1 < argc) {
+            nrays = strtoull(argv[++i], NULL, 10);
+        } else if (argv[i][0] != '-' && !path) {
+            path = argv[i];
+        } else {
+            fprintf(stderr, "usage: bench_quads [MESH] [--rays N]\n");
+            return 2;
+        }
+    }
+    if (nrays == 0) {
+        fprintf(stderr, "bench_quads: --rays must be at least 1\n");
+        return 2;
+    }
+    ph_mesh poly;
+    ph_error err = { 0 };
+    char msg[512];
+    if (path) {
+        if (ph_mesh_load_file(path, NULL, &poly, &err) != PH_OK) {
+            fprintf(stderr, "bench_quads: %s\n", ph_error_format(&err, msg, sizeof msg));
+            return 1;
+        }
+    } else {
+        make_quad_sphere(&poly);
+    }
+    for (size_t f = 0; f < poly.face_count; f++)
+        if (poly.face_offsets[f + 1] - poly.face_offsets[f] < 3) {
+            fprintf(stderr, "bench_quads: face %zu has fewer than 3 corners\n", f);
+            return 1;
+        }
+    ph_mesh fan;
+    uint32_t *tri_face;
+    make_fan(&poly, &fan, &tri_face);
+    ph_scene *sp = commit(&poly), *st = commit(&fan);
+    ph_scene_stats stp, stt;
+    ph_scene_get_stats(sp, &stp, NULL);
+    ph_scene_get_stats(st, &stt, NULL);
+    ph_aabb box = { { INFINITY, INFINITY, INFINITY }, { -INFINITY, -INFINITY, -INFINITY } };
+    for (size_t c = 0; c < poly.corner_count; c++) {
+        const float *p = poly.positions + 3 * (size_t)poly.corner_vertex[c];
+        box.lo.x = fminf(box.lo.x, p[0]); box.lo.y = fminf(box.lo.y, p[1]); box.lo.z = fminf(box.lo.z, p[2]);
+        box.hi.x = fmaxf(box.hi.x, p[0]); box.hi.y = fmaxf(box.hi.y, p[1]); box.hi.z = fmaxf(box.hi.z, p[2]);
+    }
+    printf("mesh: %s, %zu faces (%zu fan triangles); %zu rays per kind, 1 thread, medians of %d runs\n",
+           path ? path : "bumpy quad sphere", poly.face_count, fan.face_count, nrays, RUNS);
+    printf("memory: polygons %.1f MB, fan %.1f MB\n\n", stp.memory_bytes / 1e6, stt.memory_bytes / 1e6);
+    printf("| ray kind | query | polygons Mrays/s | fan Mrays/s | ratio | different face |\n");
+    printf("|---|---|---|---|---|---|\n");
+    ph_ray *rays = xmalloc(nrays * sizeof *rays);
+    uint32_t *fp = xmalloc(nrays * sizeof(uint32_t)), *ft = xmalloc(nrays * sizeof(uint32_t));
+    const ph_ray_kind kinds[3] = { PH_RAYS_PRIMARY, PH_RAYS_RANDOM, PH_RAYS_DIFFUSE };
+    for (int k = 0; k < 3; k++) {
+        if (ph_rays_generate(kinds[k], sp, box, nrays, 1, rays, 1, &err) != PH_OK) {
+            fprintf(stderr, "bench_quads: %s\n", ph_error_format(&err, msg, sizeof msg));
+            return 1;
+        }
+        for (int any = 0; any < 2; any++) {
+            double vp[RUNS], vt[RUNS];
+            for (int r = 0; r < RUNS; r++) {
+                /* Alternate which goes first, as the machine's load drifts. */
+                if (r & 1) {
+                    vt[r] = trace(st, rays, nrays, any, ft);
+                    vp[r] = trace(sp, rays, nrays, any, fp);
+                } else {
+                    vp[r] = trace(sp, rays, nrays, any, fp);
+                    vt[r] = trace(st, rays, nrays, any, ft);
+                }
+            }
+            size_t differ = 0;
+            for (size_t i = 0; i < nrays; i++) {
+                const uint32_t f = any || ft[i] == PH_INDEX_NONE ? ft[i] : tri_face[ft[i]];
+                differ += f != fp[i];
+            }
+            const double mp = median(vp, RUNS), mt = median(vt, RUNS);
+            printf("| %s | %s | %.2f | %.2f | %.2f | %zu |\n", ph_ray_kind_name(kinds[k]),
+                   any ? "any" : "closest", mp, mt, mp / mt, differ);
+        }
+    }
+    ph_scene_destroy(sp);
+    ph_scene_destroy(st);
+    return 0;
+}
