@@ -763,20 +763,24 @@ void ph__bvh_hit_fill(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_hit *
     out->face_id = bh->face_id;
     out->winding = (int8_t)(bh->winding > 127 ? 127 : bh->winding < -127 ? -127 : bh->winding);
     out->reserved = 0;
-    if ((bh->ref & (PH_BVH_HIT_LANE | PH_BVH_HIT_QUAD)) == (PH_BVH_HIT_LANE | PH_BVH_HIT_QUAD)) {
-        /* A blocked quad: its normal and fan weights from its corners, as
-         * the commit and a recorded quad's hit compute them. */
-        const ph_quad_block *blk = &bvh->qblocks[(bh->ref & ~(PH_BVH_HIT_LANE | PH_BVH_HIT_QUAD)) >> 2];
-        float v[12];
-        ph__bvh_quad_corners(blk, bh->ref & 3u, v);
+    if ((bh->ref & (PH_BVH_HIT_LANE | PH_BVH_HIT_POLY)) == (PH_BVH_HIT_LANE | PH_BVH_HIT_POLY)) {
+        /* A blocked polygon: its normal and fan weights from its corners, as
+         * the commit and a recorded polygon's hit compute them. */
+        const uint32_t *blk = ph__poly_block(bvh, (bh->ref & ~(PH_BVH_HIT_LANE | PH_BVH_HIT_POLY)) >> 2);
+        const uint32_t d = blk[0];
+        float v[3 * PH_POLY_MAX_DEGREE];
+        ph__poly_corners(blk, d, bh->ref & 3u, v);
         double nd[3];
         float ng[3];
-        ph__newell_normal_quad_d(v, nd);
+        if (d == 4)
+            ph__newell_normal_quad_d(v, nd);
+        else
+            ph__newell_normal_indexed_d(v, NULL, d, nd);
         ph__bvh_unit_normal(nd, ng);
         out->ng.x = ng[0];
         out->ng.y = ng[1];
         out->ng.z = ng[2];
-        ph__bvh_fan_weights(rs, v, 4, bh->winding, &out->fan, &out->u, &out->v);
+        ph__bvh_fan_weights(rs, v, d, bh->winding, &out->fan, &out->u, &out->v);
         return;
     }
     if (bh->ref & PH_BVH_HIT_LANE) {

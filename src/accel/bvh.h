@@ -86,15 +86,17 @@ typedef struct ph_bvh_source {
 
 /* A child reference. Inner child: the index of its wide node (top bit clear).
  * Leaf: PH_WIDE_LEAF | (PH_WIDE_BLOCKS when its primitives are triangles held
- * in blocks, PH_WIDE_BLOCKS | PH_WIDE_QUADS when they are quads held in quad
- * blocks) | (count - 1) << PH_WIDE_COUNT_SHIFT | index, where index is its
- * first block of that kind, or else its first primitive in leaf order. */
+ * in triangle blocks, PH_WIDE_BLOCKS | PH_WIDE_POLYS when they are polygons of
+ * one degree from 4 to PH_POLY_MAX_DEGREE held in polygon blocks) |
+ * (count - 1) << PH_WIDE_COUNT_SHIFT | index, where index is its first
+ * triangle block, its first polygon block's unit (see ph_bvh.pblocks), or
+ * else its first primitive in leaf order. */
 #define PH_WIDE_LEAF 0x80000000u
 #define PH_WIDE_BLOCKS 0x40000000u
 #define PH_WIDE_COUNT_SHIFT 27
 #define PH_WIDE_COUNT_MASK 7u
-#define PH_WIDE_QUADS 0x04000000u
-#define PH_WIDE_INDEX_MASK 0x03FFFFFFu  /* so at most 2^26 blocks of each kind and records */
+#define PH_WIDE_POLYS 0x04000000u
+#define PH_WIDE_INDEX_MASK 0x03FFFFFFu  /* so at most 2^26 triangle blocks, polygon units and records */
 #define PH_WIDE_EMPTY 0xFFFFFFFFu       /* ref of an unused child slot */
 
 static inline uint32_t ph__wide_ref_count(uint32_t ref)
@@ -123,14 +125,20 @@ typedef struct ph_tri_block {
     uint32_t face_id[PH_WIDE_LANES]; /* has no primitive record */
 } ph_tri_block;
 
-/* Up to PH_WIDE_LANES quads of one leaf, transposed like ph_tri_block:
- * v[corner][axis][lane], corners in the face's order; the only copy of a
- * blocked quad's corners. */
-typedef struct ph_quad_block {
-    float    v[4][3][PH_WIDE_LANES];
-    uint32_t mesh_id[PH_WIDE_LANES];
-    uint32_t face_id[PH_WIDE_LANES];
-} ph_quad_block;
+/* Polygon blocks: up to PH_WIDE_LANES faces of one degree d, 4 <= d <=
+ * PH_POLY_MAX_DEGREE, transposed like ph_tri_block, in ph_bvh.pblocks. A
+ * block starts on a 64-byte unit: word 0 holds d, then the corners from word
+ * 4 (corner c, axis a, lane l at word 4 + 12 c + 4 a + l; corners in the
+ * face's order, bit-identical copies of the mesh's), then the lanes' mesh ids
+ * and face ids, 4 words each; ph__poly_block_units(d) units in all. These are
+ * the only copy of a blocked polygon's corners. */
+#define PH_POLY_MAX_DEGREE 8u
+#define PH_POLY_UNIT_WORDS 16u  /* 64 bytes */
+
+static inline uint32_t ph__poly_block_units(uint32_t d)
+{
+    return (4u + 12u * d + 8u + PH_POLY_UNIT_WORDS - 1u) / PH_POLY_UNIT_WORDS;
+}
 
 struct ph_bvh;
 struct ph_bvh_ray;
@@ -161,10 +169,10 @@ typedef struct ph_bvh {
     void        *blocks_mem; /* the allocation holding `blocks`, of blocks_bytes */
     size_t       blocks_bytes;
     size_t       block_count;
-    ph_quad_block *qblocks;  /* qblock_count quad blocks (PH_WIDE_ALIGN aligned) */
-    void        *qblocks_mem;
-    size_t       qblocks_bytes;
-    size_t       qblock_count;
+    uint32_t    *pblocks;    /* polygon blocks, punit_count units of 64 bytes (PH_WIDE_ALIGN aligned) */
+    void        *pblocks_mem;
+    size_t       pblocks_bytes;
+    size_t       punit_count;
     ph_wide_trace_fn wide_trace; /* the kernel chosen at build for this CPU */
     const char  *kernel_name;
 } ph_bvh;
@@ -242,11 +250,12 @@ typedef struct ph_bvh_hit {
     int      winding;
     float    u, v;
     uint32_t mesh_id, face_id;
-    uint32_t ref;    /* PH_BVH_HIT_LANE [| PH_BVH_HIT_QUAD] | block << 2 | lane, or an index into prims */
+    uint32_t ref;    /* PH_BVH_HIT_LANE | block << 2 | lane (PH_BVH_HIT_LANE | PH_BVH_HIT_POLY | unit << 2
+                        | lane for a polygon block), or an index into prims */
 } ph_bvh_hit;
 
 #define PH_BVH_HIT_LANE 0x80000000u
-#define PH_BVH_HIT_QUAD 0x40000000u /* with PH_BVH_HIT_LANE: a lane of a quad block */
+#define PH_BVH_HIT_POLY 0x40000000u /* with PH_BVH_HIT_LANE: a lane of a polygon block */
 
 /* (t, mesh, face) order of two candidate hits. */
 static inline bool ph__bvh_hit_before(const ph_bvh *bvh, const ph_bvh_hit *a, const ph_bvh_hit *b)
@@ -292,12 +301,33 @@ static inline bool ph__bvh_leaf_test(const ph_bvh *bvh, const ph_rs_ray *rs, uin
     return true;
 }
 
-/* Corners of lane l of a quad block, as the face lists them (12 floats). */
-static inline void ph__bvh_quad_corners(const ph_quad_block *blk, uint32_t l, float v[12])
+/* A polygon block's degree, corners and ids (see ph__poly_block_units). */
+static inline const uint32_t *ph__poly_block(const ph_bvh *bvh, uint32_t unit)
 {
-    for (int c = 0; c < 4; c++)
-        for (int a = 0; a < 3; a++)
-            v[3 * c + a] = blk->v[c][a][l];
+    return bvh->pblocks + (size_t)unit * PH_POLY_UNIT_WORDS;
+}
+
+static inline const float *ph__poly_row(const uint32_t *blk, uint32_t c, uint32_t a)
+{
+    return (const float *)(const void *)(blk + 4u + 12u * c + 4u * a);
+}
+
+static inline uint32_t ph__poly_mesh_id(const uint32_t *blk, uint32_t d, uint32_t l)
+{
+    return blk[4u + 12u * d + l];
+}
+
+static inline uint32_t ph__poly_face_id(const uint32_t *blk, uint32_t d, uint32_t l)
+{
+    return blk[8u + 12u * d + l];
+}
+
+/* Corners of lane l, as the face lists them (3 d floats). */
+static inline void ph__poly_corners(const uint32_t *blk, uint32_t d, uint32_t l, float *v)
+{
+    for (uint32_t c = 0; c < d; c++)
+        for (uint32_t a = 0; a < 3; a++)
+            v[3 * c + a] = ph__poly_row(blk, c, a)[l];
 }
 
 /* The shared watertight kernel on lane l of a triangle block: the same call
@@ -323,24 +353,25 @@ static inline bool ph__bvh_lane_test(const ph_bvh *bvh, uint32_t block, uint32_t
     return true;
 }
 
-/* The shared watertight kernel on lane l of a quad block: the same call as
- * ph__bvh_leaf_test on the same floats. */
-static inline bool ph__bvh_quad_lane_test(const ph_bvh *bvh, uint32_t block, uint32_t l, const ph_rs_ray *rs,
+/* The shared watertight kernel on lane l of the polygon block at `unit`: the
+ * same call as ph__bvh_leaf_test on the same floats. */
+static inline bool ph__bvh_poly_lane_test(const ph_bvh *bvh, uint32_t unit, uint32_t l, const ph_rs_ray *rs,
                                           ph_fill_rule rule, ph_bvh_hit *out)
 {
-    const ph_quad_block *blk = &bvh->qblocks[block];
-    float v[12];
-    ph__bvh_quad_corners(blk, l, v);
+    const uint32_t *blk = ph__poly_block(bvh, unit);
+    const uint32_t d = blk[0];
+    float v[3 * PH_POLY_MAX_DEGREE];
+    ph__poly_corners(blk, d, l, v);
     ph_ray_space_hit h;
-    if (!ph__rs_polygon(rs, v, NULL, 4, rule, &h))
+    if (!ph__rs_polygon(rs, v, NULL, d, rule, &h))
         return false;
     out->t = h.t;
     out->winding = h.winding;
     out->u = h.u;
     out->v = h.v;
-    out->mesh_id = blk->mesh_id[l];
-    out->face_id = blk->face_id[l];
-    out->ref = PH_BVH_HIT_LANE | PH_BVH_HIT_QUAD | block << 2 | l;
+    out->mesh_id = ph__poly_mesh_id(blk, d, l);
+    out->face_id = ph__poly_face_id(blk, d, l);
+    out->ref = PH_BVH_HIT_LANE | PH_BVH_HIT_POLY | unit << 2 | l;
     return true;
 }
 

@@ -60,15 +60,16 @@ typedef struct collapse_ctx {
     ph_wide_node    *wide;       /* the wide nodes while they are made */
     uint32_t       (*work)[2];   /* binary node, wide slot */
     size_t           wp;
-    uint32_t         next_wide, next_block, next_qblock, next_vert, next_prim;
+    uint32_t         next_wide, next_block, next_punit, next_vert, next_prim;
     ph_bvh_prim     *records;    /* the records of the primitives outside blocks */
     const ph_bvh_source *src;
     const uint32_t  *order;
 } collapse_ctx;
 
 /* How a leaf stores its primitives: triangle blocks when all are triangles,
- * quad blocks when all are quads, else records and corner copies. */
-enum { LEAF_RECORDS, LEAF_TRIANGLES, LEAF_QUADS };
+ * polygon blocks when all have one degree from 4 to PH_POLY_MAX_DEGREE, else
+ * records and corner copies. */
+enum { LEAF_RECORDS, LEAF_TRIANGLES, LEAF_POLYGONS };
 
 static int leaf_kind(const ph_bvh *bvh, const ph_bvh_node *c)
 {
@@ -76,32 +77,42 @@ static int leaf_kind(const ph_bvh *bvh, const ph_bvh_node *c)
     for (uint32_t i = 1; i < c->count; i++)
         if (bvh->prims[c->first + i].degree != d)
             return LEAF_RECORDS;
-    return d == 3 ? LEAF_TRIANGLES : d == 4 ? LEAF_QUADS : LEAF_RECORDS;
+    return d == 3 ? LEAF_TRIANGLES : d <= PH_POLY_MAX_DEGREE ? LEAF_POLYGONS : LEAF_RECORDS;
 }
 
 /* Fills the blocks of a leaf whose primitives are prims[first .. first +
- * count), all of `degree` corners (3: triangle blocks, 4: quad blocks). Lanes
- * past the leaf's primitives repeat its last one. */
-static void fill_block_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *order, int degree,
+ * count), all of degree d: triangle blocks from `block` (d = 3) or polygon
+ * blocks from unit `block`. Lanes past the leaf's primitives repeat its last
+ * one. */
+static void fill_block_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *order, uint32_t d,
                             uint32_t block, uint32_t first, uint32_t count)
 {
     for (uint32_t i = 0; i < count; i += PH_WIDE_LANES) {
-        ph_tri_block *tb = degree == 3 ? &bvh->blocks[block + i / PH_WIDE_LANES] : NULL;
-        ph_quad_block *qb = degree == 4 ? &bvh->qblocks[block + i / PH_WIDE_LANES] : NULL;
+        const uint32_t k = i / PH_WIDE_LANES;
+        ph_tri_block *tb = d == 3 ? &bvh->blocks[block + k] : NULL;
+        uint32_t *pb = d == 3 ? NULL
+                              : bvh->pblocks + ((size_t)block + (size_t)k * ph__poly_block_units(d)) * PH_POLY_UNIT_WORDS;
+        if (pb) {
+            memset(pb, 0, ph__poly_block_units(d) * PH_POLY_UNIT_WORDS * sizeof *pb);
+            pb[0] = d;
+        }
         for (uint32_t l = 0; l < PH_WIDE_LANES; l++) {
             const uint32_t p = first + (i + l < count ? i + l : count - 1);
             const ph_bvh_source *s = &src[order[p]];
-            uint32_t *mesh_id = tb ? &tb->mesh_id[l] : &qb->mesh_id[l];
-            uint32_t *face_id = tb ? &tb->face_id[l] : &qb->face_id[l];
-            *mesh_id = bvh->prims[p].mesh_id;
-            *face_id = bvh->prims[p].face_id;
-            for (int c = 0; c < degree; c++) {
+            if (tb) {
+                tb->mesh_id[l] = bvh->prims[p].mesh_id;
+                tb->face_id[l] = bvh->prims[p].face_id;
+            } else {
+                pb[4 + 12 * d + l] = bvh->prims[p].mesh_id;
+                pb[8 + 12 * d + l] = bvh->prims[p].face_id;
+            }
+            for (uint32_t c = 0; c < d; c++) {
                 const float *v = s->pos + 3 * (size_t)s->idx[c];
-                for (int a = 0; a < 3; a++) {
+                for (uint32_t a = 0; a < 3; a++) {
                     if (tb)
                         tb->v[c][a][l] = v[a];
                     else
-                        qb->v[c][a][l] = v[a];
+                        ((float *)(void *)(pb + 4 + 12 * c + 4 * a))[l] = v[a];
                 }
             }
         }
@@ -109,7 +120,7 @@ static void fill_block_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_
 }
 
 /* The reference of a leaf over prims[c->first .. + c->count): triangles and
- * quads go to blocks of their kind; other leaves get records and their
+ * polygons of one degree go to blocks; other leaves get records and their
  * corners copied to the vertex stream. */
 static uint32_t leaf_ref(collapse_ctx *cc, const ph_bvh_node *c)
 {
@@ -121,10 +132,11 @@ static uint32_t leaf_ref(collapse_ctx *cc, const ph_bvh_node *c)
         ref |= PH_WIDE_BLOCKS | cc->next_block;
         fill_block_leaf(bvh, cc->src, cc->order, 3, cc->next_block, c->first, c->count);
         cc->next_block += nblocks;
-    } else if (kind == LEAF_QUADS) {
-        ref |= PH_WIDE_BLOCKS | PH_WIDE_QUADS | cc->next_qblock;
-        fill_block_leaf(bvh, cc->src, cc->order, 4, cc->next_qblock, c->first, c->count);
-        cc->next_qblock += nblocks;
+    } else if (kind == LEAF_POLYGONS) {
+        const uint32_t d = bvh->prims[c->first].degree;
+        ref |= PH_WIDE_BLOCKS | PH_WIDE_POLYS | cc->next_punit;
+        fill_block_leaf(bvh, cc->src, cc->order, d, cc->next_punit, c->first, c->count);
+        cc->next_punit += nblocks * ph__poly_block_units(d);
     } else {
         ref |= cc->next_prim;
         for (uint32_t i = 0; i < c->count; i++) {
@@ -303,19 +315,19 @@ void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a)
         ph__free(a, bvh->wide_mem, bvh->wide_bytes);
     if (bvh->blocks_mem)
         ph__free(a, bvh->blocks_mem, bvh->blocks_bytes);
-    if (bvh->qblocks_mem)
-        ph__free(a, bvh->qblocks_mem, bvh->qblocks_bytes);
+    if (bvh->pblocks_mem)
+        ph__free(a, bvh->pblocks_mem, bvh->pblocks_bytes);
     if (bvh->verts)
         ph__free(a, bvh->verts, bvh->vert_count * 3 * sizeof(float));
     bvh->wide = NULL;
     bvh->wide_mem = NULL;
     bvh->blocks = NULL;
     bvh->blocks_mem = NULL;
-    bvh->qblocks = NULL;
-    bvh->qblocks_mem = NULL;
+    bvh->pblocks = NULL;
+    bvh->pblocks_mem = NULL;
     bvh->verts = NULL;
     bvh->wide_count = bvh->wide_bytes = bvh->block_count = bvh->blocks_bytes = bvh->vert_count = 0;
-    bvh->qblock_count = bvh->qblocks_bytes = 0;
+    bvh->punit_count = bvh->pblocks_bytes = 0;
     bvh->wide_trace = NULL;
 }
 
@@ -369,7 +381,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32
     memset(&cc, 0, sizeof cc);
     void *records_mem = NULL;
     size_t records_bytes = 0;
-    size_t blocks = 0, qblocks = 0, corners = 0, records = 0, wide_nodes = 1;
+    size_t blocks = 0, punits = 0, corners = 0, records = 0, wide_nodes = 1;
     if (!plan)
         goto oom;
     {
@@ -410,8 +422,9 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32
             const int kind = leaf_kind(bvh, &range);
             if (kind == LEAF_TRIANGLES) {
                 blocks += (range.count + PH_WIDE_LANES - 1) / PH_WIDE_LANES;
-            } else if (kind == LEAF_QUADS) {
-                qblocks += (range.count + PH_WIDE_LANES - 1) / PH_WIDE_LANES;
+            } else if (kind == LEAF_POLYGONS) {
+                punits += (range.count + PH_WIDE_LANES - 1) / PH_WIDE_LANES *
+                          ph__poly_block_units(bvh->prims[range.first].degree);
             } else {
                 records += range.count;
                 for (uint32_t k = 0; k < range.count; k++)
@@ -419,7 +432,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32
             }
         }
     }
-    if (blocks > PH_WIDE_INDEX_MASK || qblocks > PH_WIDE_INDEX_MASK || records > PH_WIDE_INDEX_MASK)
+    if (blocks > PH_WIDE_INDEX_MASK || punits > PH_WIDE_INDEX_MASK || records > PH_WIDE_INDEX_MASK)
         goto limit;
     cc.bvh = bvh;
     cc.src = src;
@@ -430,15 +443,15 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_source *src, const uint32
     bvh->blocks = blocks ? ph__bvh_alloc_aligned(a, blocks, sizeof *bvh->blocks, &bvh->blocks_mem, &bvh->blocks_bytes)
                          : NULL;
     bvh->block_count = blocks;
-    bvh->qblocks = qblocks ? ph__bvh_alloc_aligned(a, qblocks, sizeof *bvh->qblocks, &bvh->qblocks_mem,
-                                                   &bvh->qblocks_bytes)
-                           : NULL;
-    bvh->qblock_count = qblocks;
+    bvh->pblocks = punits ? ph__bvh_alloc_aligned(a, punits, PH_POLY_UNIT_WORDS * sizeof(uint32_t),
+                                                  &bvh->pblocks_mem, &bvh->pblocks_bytes)
+                          : NULL;
+    bvh->punit_count = punits;
     bvh->verts = corners ? ph__alloc_array(a, corners, 3 * sizeof(float)) : NULL;
     bvh->vert_count = corners;
     cc.records = records ? ph__bvh_alloc_aligned(a, records, sizeof *cc.records, &records_mem, &records_bytes)
                          : NULL;
-    if (!cc.wide || (blocks && !bvh->blocks) || (qblocks && !bvh->qblocks) || (corners && !bvh->verts) ||
+    if (!cc.wide || (blocks && !bvh->blocks) || (punits && !bvh->pblocks) || (corners && !bvh->verts) ||
         (records && !cc.records))
         goto oom;
     if (root_leaf) {
@@ -482,8 +495,8 @@ limit:
     if (cc.work)
         ph__free(a, cc.work, cap * sizeof *cc.work);
     return ph__error_set(err, PH_ERROR_LIMIT,
-                         "%zu triangle blocks, %zu quad blocks or %zu records exceed the wide BVH limit of %u",
-                         blocks, qblocks, records, (unsigned)PH_WIDE_INDEX_MASK);
+                         "%zu triangle blocks, %zu polygon block units or %zu records exceed the wide BVH limit of %u",
+                         blocks, punits, records, (unsigned)PH_WIDE_INDEX_MASK);
 oom:
     if (plan)
         ph__free(a, plan, bvh->node_count * sizeof *plan);
@@ -537,10 +550,15 @@ static inline bool leaf_each(const ph_bvh *bvh, const ph_rs_ray *rs, uint32_t re
     *tested += count;
     for (uint32_t i = 0; i < count; i++) {
         ph_bvh_hit h;
-        const uint32_t block = index + i / PH_WIDE_LANES, lane = i % PH_WIDE_LANES;
-        const bool hit = !(ref & PH_WIDE_BLOCKS) ? ph__bvh_leaf_test(bvh, rs, index + i, rule, &h)
-                         : ref & PH_WIDE_QUADS   ? ph__bvh_quad_lane_test(bvh, block, lane, rs, rule, &h)
-                                                 : ph__bvh_lane_test(bvh, block, lane, rs, rule, &h);
+        const uint32_t k = i / PH_WIDE_LANES, lane = i % PH_WIDE_LANES;
+        bool hit;
+        if (!(ref & PH_WIDE_BLOCKS))
+            hit = ph__bvh_leaf_test(bvh, rs, index + i, rule, &h);
+        else if (ref & PH_WIDE_POLYS)
+            hit = ph__bvh_poly_lane_test(bvh, index + k * ph__poly_block_units(ph__poly_block(bvh, index)[0]), lane,
+                                         rs, rule, &h);
+        else
+            hit = ph__bvh_lane_test(bvh, index + k, lane, rs, rule, &h);
         if (hit && !fn(user, bvh, &h))
             return false;
     }

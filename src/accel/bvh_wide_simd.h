@@ -182,45 +182,67 @@ SIMD_INLINE __m256i sort8_desc(__m256i v)
 }
 #undef SORT_CX
 
-/* Up to two quad blocks in the 8 lanes of one register (lanes 4-7 the second
- * block's when `two`; otherwise zero and ignored by the caller). */
-SIMD_INLINE __m256 loadq(const ph_quad_block *b, int two, int c, int k)
+/* Row (corner c, axis k) of up to two polygon blocks in the 8 lanes of one
+ * register: lanes 4-7 are the second block's when there is one, else zero
+ * (and ignored by the caller). */
+SIMD_INLINE __m256 loadp(const uint32_t *b0, const uint32_t *b1, uint32_t c, int k)
 {
-    const __m256 lo = _mm256_zextps128_ps256(_mm_loadu_ps(b[0].v[c][k]));
-    return two ? _mm256_insertf128_ps(lo, _mm_loadu_ps(b[1].v[c][k]), 1) : lo;
+    const __m256 lo = _mm256_zextps128_ps256(_mm_loadu_ps(ph__poly_row(b0, c, (uint32_t)k)));
+    return b1 ? _mm256_insertf128_ps(lo, _mm_loadu_ps(ph__poly_row(b1, c, (uint32_t)k)), 1) : lo;
 }
 
-/* The crossing rule of ph__rs_polygon on 8 quads at once: each corner is
- * projected as ph__rs_project projects it, each edge a -> b contributes +1
- * when it crosses the +x axis upward (ay <= 0 < by) with e(a, b) > 0 and -1
- * when it crosses downward (by <= 0 and not ay <= 0) with e(a, b) < 0, as
- * ph__rs_crossing and ph__rs_edge_sign decide, so each lane's winding number
- * is the scalar kernel's. A crossing edge whose float edge function is zero
- * or NaN needs the exact sign: the lane goes to the scalar kernel (*unsure).
- * Returns the other lanes inside under the rule; winding numbers in w[]. */
-SIMD_INLINE unsigned simd_quads(const ph_quad_block *b, int two, int kx, int ky, int kz, __m256 ox, __m256 oy,
-                                __m256 oz, __m256 sx, __m256 sy, ph_fill_rule rule, unsigned *unsure, int w[8])
+/* Corner c of the 8 lanes projected to ray space (x, y), as ph__rs_project. */
+SIMD_INLINE void poly_project(const uint32_t *b0, const uint32_t *b1, uint32_t c, int kx, int ky, int kz,
+                              __m256 ox, __m256 oy, __m256 oz, __m256 sx, __m256 sy, __m256 *x, __m256 *y)
 {
-    __m256 px[4], py[4];
-    for (int c = 0; c < 4; c++) {
-        const __m256 az = _mm256_sub_ps(loadq(b, two, c, kz), oz);
-        const __m256 ax = _mm256_sub_ps(loadq(b, two, c, kx), ox);
-        const __m256 ay = _mm256_sub_ps(loadq(b, two, c, ky), oy);
-        px[c] = _mm256_sub_ps(ax, _mm256_mul_ps(sx, az));
-        py[c] = _mm256_sub_ps(ay, _mm256_mul_ps(sy, az));
-    }
+    const __m256 az = _mm256_sub_ps(loadp(b0, b1, c, kz), oz);
+    *x = _mm256_sub_ps(_mm256_sub_ps(loadp(b0, b1, c, kx), ox), _mm256_mul_ps(sx, az));
+    *y = _mm256_sub_ps(_mm256_sub_ps(loadp(b0, b1, c, ky), oy), _mm256_mul_ps(sy, az));
+}
+
+/* Edge (ax, ay) -> (bx, by) of the 8 lanes: its contribution to the winding
+ * numbers, and whether a crossing needs the exact sign (see simd_polys). */
+SIMD_INLINE void poly_edge(__m256 ax, __m256 ay, __m256 bx, __m256 by, __m256i *wn, __m256 *uns)
+{
     const __m256 zero = _mm256_setzero_ps();
+    const __m256 e = _mm256_sub_ps(_mm256_mul_ps(ax, by), _mm256_mul_ps(ay, bx));
+    const __m256 up = _mm256_and_ps(_mm256_cmp_ps(ay, zero, _CMP_LE_OQ), _mm256_cmp_ps(by, zero, _CMP_GT_OQ));
+    const __m256 dn = _mm256_and_ps(_mm256_cmp_ps(ay, zero, _CMP_NLE_UQ), _mm256_cmp_ps(by, zero, _CMP_LE_OQ));
+    *uns = _mm256_or_ps(*uns, _mm256_and_ps(_mm256_or_ps(up, dn), _mm256_cmp_ps(e, zero, _CMP_EQ_UQ)));
+    *wn = _mm256_sub_epi32(*wn, _mm256_castps_si256(_mm256_and_ps(up, _mm256_cmp_ps(e, zero, _CMP_GT_OQ))));
+    *wn = _mm256_add_epi32(*wn, _mm256_castps_si256(_mm256_and_ps(dn, _mm256_cmp_ps(e, zero, _CMP_LT_OQ))));
+}
+
+/* The crossing rule of ph__rs_polygon on the 8 lanes of up to two polygon
+ * blocks of degree d: each corner is projected as ph__rs_project projects
+ * it, each edge a -> b contributes +1 when it crosses the +x axis upward
+ * (ay <= 0 < by) with e(a, b) > 0 and -1 when it crosses downward (by <= 0
+ * and not ay <= 0) with e(a, b) < 0, as ph__rs_crossing and ph__rs_edge_sign
+ * decide, so each lane's winding number is the scalar kernel's. A crossing
+ * edge whose float edge function is zero or NaN needs the exact sign: the
+ * lane goes to the scalar kernel (*unsure). Returns the other lanes inside
+ * under the rule; winding numbers in w[]. */
+SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, uint32_t d, int kx, int ky, int kz,
+                                __m256 ox, __m256 oy, __m256 oz, __m256 sx, __m256 sy, ph_fill_rule rule,
+                                unsigned *unsure, int w[8])
+{
+    /* Every polygon block has at least 4 corners: those need no loop. */
+    __m256 x[4], y[4];
+    for (uint32_t c = 0; c < 4; c++)
+        poly_project(b0, b1, c, kx, ky, kz, ox, oy, oz, sx, sy, &x[c], &y[c]);
     __m256i wn = _mm256_setzero_si256();
-    __m256 uns = zero;
-    for (int i = 0; i < 4; i++) {
-        const int j = (i + 1) & 3;
-        const __m256 e = _mm256_sub_ps(_mm256_mul_ps(px[i], py[j]), _mm256_mul_ps(py[i], px[j]));
-        const __m256 up = _mm256_and_ps(_mm256_cmp_ps(py[i], zero, _CMP_LE_OQ), _mm256_cmp_ps(py[j], zero, _CMP_GT_OQ));
-        const __m256 dn = _mm256_and_ps(_mm256_cmp_ps(py[i], zero, _CMP_NLE_UQ), _mm256_cmp_ps(py[j], zero, _CMP_LE_OQ));
-        uns = _mm256_or_ps(uns, _mm256_and_ps(_mm256_or_ps(up, dn), _mm256_cmp_ps(e, zero, _CMP_EQ_UQ)));
-        wn = _mm256_sub_epi32(wn, _mm256_castps_si256(_mm256_and_ps(up, _mm256_cmp_ps(e, zero, _CMP_GT_OQ))));
-        wn = _mm256_add_epi32(wn, _mm256_castps_si256(_mm256_and_ps(dn, _mm256_cmp_ps(e, zero, _CMP_LT_OQ))));
+    __m256 uns = _mm256_setzero_ps();
+    for (uint32_t c = 0; c < 3; c++)
+        poly_edge(x[c], y[c], x[c + 1], y[c + 1], &wn, &uns);
+    __m256 px = x[3], py = y[3];
+    for (uint32_t c = 4; c < d; c++) {
+        __m256 qx, qy;
+        poly_project(b0, b1, c, kx, ky, kz, ox, oy, oz, sx, sy, &qx, &qy);
+        poly_edge(px, py, qx, qy, &wn, &uns);
+        px = qx;
+        py = qy;
     }
+    poly_edge(px, py, x[0], y[0], &wn, &uns);
     _mm256_storeu_si256((__m256i *)(void *)w, wn);
     const __m256i out = rule == PH_RULE_NONZERO
                             ? _mm256_cmpeq_epi32(wn, _mm256_setzero_si256())
@@ -229,50 +251,52 @@ SIMD_INLINE unsigned simd_quads(const ph_quad_block *b, int two, int kx, int ky,
     return ~(unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(out)) & 0xFFu & ~*unsure;
 }
 
-/* ph__rs_polygon_t on the 4 quads of a block at once, operation for
- * operation in double (4 lanes a register), so each lane's t is the scalar
- * kernel's: the ray-space Newell normal and centroid from the projected
- * corners (corner 3 first as the previous one), the plane's t at the
- * centroid, clamped to the interval where the ray crosses the face's box.
- * Returns the lanes whose plane is not edge-on (nz != 0); t in t[]. */
-SIMD_INLINE unsigned simd_quad_t(const ph_quad_block *b, const ph_rs_ray *rs, float t[4])
+/* ph__rs_polygon_t on the 4 lanes of a polygon block of degree d at once,
+ * operation for operation in double (4 lanes a register), so each lane's t
+ * is the scalar kernel's: the ray-space Newell normal and centroid of the
+ * projected corners (the last corner first as the previous one), the plane's
+ * t at the centroid, clamped to the interval where the ray crosses the
+ * face's box. Returns the lanes whose plane is not edge-on (nz != 0); t in
+ * t[]. */
+SIMD_INLINE unsigned simd_poly_t(const uint32_t *b, uint32_t d, const ph_rs_ray *rs, float t[4])
 {
     const int kx = rs->kx, ky = rs->ky, kz = rs->kz;
     const __m128 ox = _mm_set1_ps(rs->org[kx]), oy = _mm_set1_ps(rs->org[ky]), oz = _mm_set1_ps(rs->org[kz]);
     const __m128 sx = _mm_set1_ps(rs->sx), sy = _mm_set1_ps(rs->sy), sz = _mm_set1_ps(rs->sz);
-    __m256d qx[4], qy[4], qz[4], lo[3], hi[3];
+    __m256d lo[3], hi[3];
     for (int a = 0; a < 3; a++) {
         lo[a] = _mm256_set1_pd(INFINITY);
         hi[a] = _mm256_set1_pd(-INFINITY);
     }
-    for (int c = 0; c < 4; c++) {
-        const __m128 az = _mm_sub_ps(_mm_loadu_ps(b->v[c][kz]), oz);
-        const __m128 ax = _mm_sub_ps(_mm_loadu_ps(b->v[c][kx]), ox);
-        const __m128 ay = _mm_sub_ps(_mm_loadu_ps(b->v[c][ky]), oy);
-        qx[c] = _mm256_cvtps_pd(_mm_sub_ps(ax, _mm_mul_ps(sx, az)));
-        qy[c] = _mm256_cvtps_pd(_mm_sub_ps(ay, _mm_mul_ps(sy, az)));
-        qz[c] = _mm256_cvtps_pd(_mm_mul_ps(sz, az));
-        for (int a = 0; a < 3; a++) {
-            const __m256d w = _mm256_cvtps_pd(_mm_loadu_ps(b->v[c][a]));
-            lo[a] = _mm256_min_pd(w, lo[a]); /* w < lo ? w : lo, as the scalar loop */
-            hi[a] = _mm256_max_pd(w, hi[a]);
+    __m256d nx = _mm256_setzero_pd(), ny = nx, nz = nx, cx = nx, cy = nx, cz = nx, px = nx, py = nx, pz = nx;
+    for (uint32_t i = 0; i <= d; i++) {
+        /* i == 0: corner d - 1, the previous one of corner 0. */
+        const uint32_t c = i == 0 ? d - 1 : i - 1;
+        const __m128 az = _mm_sub_ps(_mm_loadu_ps(ph__poly_row(b, c, (uint32_t)kz)), oz);
+        const __m128 ax = _mm_sub_ps(_mm_loadu_ps(ph__poly_row(b, c, (uint32_t)kx)), ox);
+        const __m128 ay = _mm_sub_ps(_mm_loadu_ps(ph__poly_row(b, c, (uint32_t)ky)), oy);
+        const __m256d qx = _mm256_cvtps_pd(_mm_sub_ps(ax, _mm_mul_ps(sx, az)));
+        const __m256d qy = _mm256_cvtps_pd(_mm_sub_ps(ay, _mm_mul_ps(sy, az)));
+        const __m256d qz = _mm256_cvtps_pd(_mm_mul_ps(sz, az));
+        if (i > 0) {
+            nx = _mm256_add_pd(nx, _mm256_mul_pd(_mm256_sub_pd(py, qy), _mm256_add_pd(pz, qz)));
+            ny = _mm256_add_pd(ny, _mm256_mul_pd(_mm256_sub_pd(pz, qz), _mm256_add_pd(px, qx)));
+            nz = _mm256_add_pd(nz, _mm256_mul_pd(_mm256_sub_pd(px, qx), _mm256_add_pd(py, qy)));
+            cx = _mm256_add_pd(cx, qx);
+            cy = _mm256_add_pd(cy, qy);
+            cz = _mm256_add_pd(cz, qz);
+            for (int a = 0; a < 3; a++) {
+                const __m256d w = _mm256_cvtps_pd(_mm_loadu_ps(ph__poly_row(b, c, (uint32_t)a)));
+                lo[a] = _mm256_min_pd(w, lo[a]); /* w < lo ? w : lo, as the scalar loop */
+                hi[a] = _mm256_max_pd(w, hi[a]);
+            }
         }
-    }
-    __m256d nx = _mm256_setzero_pd(), ny = nx, nz = nx, cx = nx, cy = nx, cz = nx;
-    __m256d px = qx[3], py = qy[3], pz = qz[3];
-    for (int c = 0; c < 4; c++) {
-        nx = _mm256_add_pd(nx, _mm256_mul_pd(_mm256_sub_pd(py, qy[c]), _mm256_add_pd(pz, qz[c])));
-        ny = _mm256_add_pd(ny, _mm256_mul_pd(_mm256_sub_pd(pz, qz[c]), _mm256_add_pd(px, qx[c])));
-        nz = _mm256_add_pd(nz, _mm256_mul_pd(_mm256_sub_pd(px, qx[c]), _mm256_add_pd(py, qy[c])));
-        cx = _mm256_add_pd(cx, qx[c]);
-        cy = _mm256_add_pd(cy, qy[c]);
-        cz = _mm256_add_pd(cz, qz[c]);
-        px = qx[c];
-        py = qy[c];
-        pz = qz[c];
+        px = qx;
+        py = qy;
+        pz = qz;
     }
     const unsigned ok = (unsigned)_mm256_movemask_pd(_mm256_cmp_pd(nz, _mm256_setzero_pd(), _CMP_NEQ_UQ));
-    const __m256d inv_n = _mm256_set1_pd(1.0 / 4.0);
+    const __m256d inv_n = _mm256_set1_pd(1.0 / (double)d);
     cx = _mm256_mul_pd(cx, inv_n);
     cy = _mm256_mul_pd(cy, inv_n);
     cz = _mm256_mul_pd(cz, inv_n);
@@ -281,8 +305,8 @@ SIMD_INLINE unsigned simd_quad_t(const ph_quad_block *b, const ph_rs_ray *rs, fl
     for (int a = 0; a < 3; a++) {
         if (rs->dir[a] == 0.0f)
             continue;
-        const __m256d o = _mm256_set1_pd((double)rs->org[a]), d = _mm256_set1_pd((double)rs->dir[a]);
-        const __m256d ea = _mm256_div_pd(_mm256_sub_pd(lo[a], o), d), eb = _mm256_div_pd(_mm256_sub_pd(hi[a], o), d);
+        const __m256d o = _mm256_set1_pd((double)rs->org[a]), dd = _mm256_set1_pd((double)rs->dir[a]);
+        const __m256d ea = _mm256_div_pd(_mm256_sub_pd(lo[a], o), dd), eb = _mm256_div_pd(_mm256_sub_pd(hi[a], o), dd);
         enter = _mm256_max_pd(_mm256_min_pd(eb, ea), enter); /* the smaller of the two, then the larger entry */
         leave = _mm256_min_pd(_mm256_max_pd(ea, eb), leave);
     }
@@ -430,27 +454,29 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                     }
                     goto pop;
                 }
-                if (cur & PH_WIDE_QUADS) {
+                if (cur & PH_WIDE_POLYS) {
+                    const uint32_t *b0 = ph__poly_block(bvh, index);
+                    const uint32_t d = b0[0], units = ph__poly_block_units(d);
+                    const uint32_t *b1 = n > PH_WIDE_LANES ? b0 + (size_t)units * PH_POLY_UNIT_WORDS : NULL;
                     unsigned unsure;
                     int wl[8];
                     const unsigned valid = (1u << n) - 1u;
-                    const unsigned in = simd_quads(&bvh->qblocks[index], n > PH_WIDE_LANES, kx, ky, kz, ox, oy, oz,
-                                                   sx, sy, rule, &unsure, wl) & valid;
-                    unsigned m = in | (unsure & valid), tok = 0;
-                    uint32_t tblock = UINT32_MAX;
+                    const unsigned in =
+                        simd_polys(b0, b1, d, kx, ky, kz, ox, oy, oz, sx, sy, rule, &unsure, wl) & valid;
+                    unsigned m = in | (unsure & valid), tok = 0, tblock = 2;
                     float tq[4];
                     while (m) {
                         const uint32_t l = (uint32_t)__builtin_ctz(m);
                         m &= m - 1;
-                        const uint32_t bi = index + l / PH_WIDE_LANES, bl = l % PH_WIDE_LANES;
+                        const uint32_t k = l / PH_WIDE_LANES, bl = l % PH_WIDE_LANES, unit = index + k * units;
+                        const uint32_t *blk = k ? b1 : b0;
                         ph_bvh_hit h;
                         if (in >> l & 1u) {
                             /* Inside: t as ph__rs_polygon finds it, for the
                              * lane's whole block at once. */
-                            const ph_quad_block *qb = &bvh->qblocks[bi];
-                            if (tblock != bi) {
-                                tok = simd_quad_t(qb, &rs, tq);
-                                tblock = bi;
+                            if (tblock != k) {
+                                tok = simd_poly_t(blk, d, &rs, tq);
+                                tblock = k;
                             }
                             const float t = tq[bl];
                             if (!(tok >> bl & 1u) || !(t >= rs.tmin && t <= rs.tmax))
@@ -459,10 +485,10 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                             h.winding = PH__RS_FRONT_SIGN * wl[l];
                             h.u = 0.0f;
                             h.v = 0.0f;
-                            h.mesh_id = qb->mesh_id[bl];
-                            h.face_id = qb->face_id[bl];
-                            h.ref = PH_BVH_HIT_LANE | PH_BVH_HIT_QUAD | bi << 2 | bl;
-                        } else if (!ph__bvh_quad_lane_test(bvh, bi, bl, &rs, rule, &h)) {
+                            h.mesh_id = ph__poly_mesh_id(blk, d, bl);
+                            h.face_id = ph__poly_face_id(blk, d, bl);
+                            h.ref = PH_BVH_HIT_LANE | PH_BVH_HIT_POLY | unit << 2 | bl;
+                        } else if (!ph__bvh_poly_lane_test(bvh, unit, bl, &rs, rule, &h)) {
                             continue;
                         }
                         TAKE_HIT(h);

@@ -283,7 +283,7 @@ ph_status ph_scene_commit(ph_scene *scene, ph_error *err)
     }
     /* The binary nodes are gone by now: only the wide tree is counted. */
     bytes += scene->bvh.prims_bytes + scene->bvh.vert_count * 3 * sizeof(float) + scene->bvh.wide_bytes +
-             scene->bvh.blocks_bytes + scene->bvh.qblocks_bytes;
+             scene->bvh.blocks_bytes + scene->bvh.pblocks_bytes;
     st.memory_bytes = bytes;
     scene->stats = st;
     scene->committed = true;
