@@ -577,12 +577,9 @@ static tree_stats build_node(const build_ctx *c, float *cur, uint32_t node, uint
     double cost = 0.0;
     bvh_bounds lb, rb;
     if (depth < PH_BVH_SAH_DEPTH_LIMIT && sah_split(c, cur, begin, end, &nb, &axis, &bin, &cost, &lb, &rb)) {
-        const double split_cost = area > 0.0
-            ? PH_BVH_TRAVERSAL_COST + PH_BVH_INTERSECT_COST * cost / area
-            : INFINITY;
-        if (n <= PH_BVH_MAX_LEAF_SIZE && !(split_cost < PH_BVH_INTERSECT_COST * leaf_blocks(n))) {
-            return make_leaf(c, cur, nd, begin, end, area, depth);
-        }
+        /* Larger nodes are always split while a split exists: which
+         * subtrees of at most PH_WIDE_MAX_LEAF primitives become leaves the
+         * collapse decides by the SAH over the finished tree (bvh_wide.c). */
         const float ext = nb.chi[axis] - nb.clo[axis];
         const float scale = (float)c->bins / ext;
         mid = partition(cur, other, begin, end, axis, (float)(bin + 1), nb.clo[axis], scale, &lb, &rb);
@@ -676,9 +673,11 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
         corners += src[i].degree;
     if (corners >= UINT32_MAX)
         return ph__error_set(err, PH_ERROR_LIMIT, "%zu corners exceed the BVH limit", corners);
-    if (n > PH_WIDE_INDEX_MASK)
-        return ph__error_set(err, PH_ERROR_LIMIT, "%zu primitives exceed the wide BVH limit of %u", n,
-                             (unsigned)PH_WIDE_INDEX_MASK);
+    /* Each triangle block holds PH_WIDE_LANES faces and a reference can name
+     * PH_WIDE_INDEX_MASK + 1 of them; the collapse checks the other kinds. */
+    if (n > (size_t)PH_WIDE_INDEX_MASK * PH_WIDE_LANES)
+        return ph__error_set(err, PH_ERROR_LIMIT, "%zu primitives exceed the wide BVH limit of %zu", n,
+                             (size_t)PH_WIDE_INDEX_MASK * PH_WIDE_LANES);
 
     const size_t tmp_nodes = 2 * n - 1;
     float *rec = ph__alloc_array(a, n, PH_BVH_REC * sizeof(float));
@@ -906,6 +905,26 @@ void ph__bvh_hit_fill(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_hit *
     out->face_id = bh->face_id;
     out->winding = (int8_t)(bh->winding > 127 ? 127 : bh->winding < -127 ? -127 : bh->winding);
     out->reserved = 0;
+    if ((bh->ref & (PH_BVH_HIT_LANE | PH_BVH_HIT_POLY)) == (PH_BVH_HIT_LANE | PH_BVH_HIT_POLY)) {
+        /* A blocked polygon: its normal and fan weights from its corners, as
+         * the commit and a recorded polygon's hit compute them. */
+        const uint32_t *blk = ph__poly_block(bvh, (bh->ref & ~(PH_BVH_HIT_LANE | PH_BVH_HIT_POLY)) >> 2);
+        const uint32_t d = blk[0];
+        float v[3 * PH_POLY_MAX_DEGREE];
+        ph__poly_corners(blk, d, bh->ref & 3u, v);
+        double nd[3];
+        float ng[3];
+        if (d == 4)
+            ph__newell_normal_quad_d(v, nd);
+        else
+            ph__newell_normal_indexed_d(v, NULL, d, nd);
+        ph__bvh_unit_normal(nd, ng);
+        out->ng.x = ng[0];
+        out->ng.y = ng[1];
+        out->ng.z = ng[2];
+        ph__bvh_fan_weights(rs, v, d, bh->winding, &out->fan, &out->u, &out->v);
+        return;
+    }
     if (bh->ref & PH_BVH_HIT_LANE) {
         /* A blocked triangle: its normal from its corners, as the scene's
          * commit computed it from the same floats. */

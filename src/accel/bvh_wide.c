@@ -2,19 +2,19 @@
  * bvh_wide.c - the 8-wide BVH: collapse of the binary SAH tree, triangle leaf
  * blocks, the scalar reference traversal, and the run-time choice of kernel.
  *
- * Collapse as in Wald, Benthin & Boulos, "Getting Rid of Packets: Efficient
- * SIMD Single-Ray Traversal using Multi-branching BVHs" (IEEE Symposium on
- * Interactive Ray Tracing, 2008): a wide node takes its binary node's two
- * children and repeatedly replaces the inner child of largest surface area by
- * its own two children until it has PH_WIDE children or only leaves. The
- * children's boxes are the binary nodes' padded boxes, so every slab test of
- * the wide tree is the conservative test of bvh.c, lane by lane. Leaves are
- * the binary leaves, unchanged; a leaf of triangles has its triangles
- * transposed into blocks of PH_WIDE_LANES (see bvh_wide_simd.h for the
- * kernels' lane test, bit-identical to the shared scalar kernel). The
- * collapse runs on one thread and only hands out node, block and record
- * slots; the leaves are then filled in a parallel loop, each into its own
- * slots, so the bytes do not depend on the thread count.
+ * Collapse: the binary tree's nodes are grouped into wide nodes by the
+ * SAH-optimal dynamic programme of Ylitie, Karras & Laine (below), which also
+ * makes small binary subtrees single leaves; the binary build therefore
+ * splits down to one block (bvh.c). The children's boxes are the binary
+ * nodes' padded boxes, so every slab test of the wide tree is the
+ * conservative test of bvh.c, lane by lane. A leaf of triangles has its
+ * triangles transposed into blocks of PH_WIDE_LANES, a leaf of polygons of
+ * one degree from 4 to PH_POLY_MAX_DEGREE into polygon blocks (see
+ * bvh_wide_simd.h for the kernels' lane tests, bit-identical to the shared
+ * scalar kernel); other leaves keep records and corner copies. The collapse
+ * runs on one thread and only hands out node, block and record slots; the
+ * leaves are then filled in a parallel loop, each into its own slots, so the
+ * bytes do not depend on the thread count.
  *
  * The scalar reference tests one child box and one primitive at a time with
  * the shared kernels; closest hit visits children nearest first, any hit stops
@@ -69,8 +69,9 @@ static double node_area(const ph_bvh_node *nd)
  * the fill can run over threads and still write the same bytes. */
 typedef struct wide_leaf {
     uint32_t first, count; /* its primitives, leaf-order positions [first, first + count) */
-    uint32_t dst;          /* its first block, or first record when not blocks */
+    uint32_t dst;          /* its first triangle block or polygon unit, or first record */
     uint32_t vstart;       /* first corner in verts (records only); UINT32_MAX for blocks */
+    uint32_t degree;       /* blocks: the corners of each of its faces (3: triangle blocks) */
 } wide_leaf;
 
 typedef struct collapse_ctx {
@@ -79,54 +80,87 @@ typedef struct collapse_ctx {
     ph_wide_node    *wide;       /* the wide nodes while they are made */
     uint32_t       (*work)[2];   /* binary node, wide slot */
     size_t           wp;
-    uint32_t         next_wide, next_block, next_vert, next_prim;
+    uint32_t         next_wide, next_block, next_punit, next_vert, next_prim;
     wide_leaf       *leaves;     /* every leaf with the slots it fills, in collapse order */
     size_t           leaf_count;
 } collapse_ctx;
 
-static bool leaf_is_blocks(const uint32_t *degree, const ph_bvh_node *c)
+/* How a leaf stores its primitives: triangle blocks when all are triangles,
+ * polygon blocks when all have one degree from 4 to PH_POLY_MAX_DEGREE, else
+ * records and corner copies. */
+enum { LEAF_RECORDS, LEAF_TRIANGLES, LEAF_POLYGONS };
+
+static int leaf_kind(const uint32_t *degree, const ph_bvh_node *c)
 {
-    bool tris = true;
-    for (uint32_t i = 0; i < c->count; i++)
-        tris = tris && degree[c->first + i] == 3;
-    return tris;
+    const uint32_t d = degree[c->first];
+    for (uint32_t i = 1; i < c->count; i++)
+        if (degree[c->first + i] != d)
+            return LEAF_RECORDS;
+    return d == 3 ? LEAF_TRIANGLES : d <= PH_POLY_MAX_DEGREE ? LEAF_POLYGONS : LEAF_RECORDS;
 }
 
-/* Fills the blocks of a block leaf whose primitives are at leaf-order
- * positions [first, first + count). */
-static void fill_block_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *order,
+/* Fills the blocks of a block leaf whose primitives, all of degree d, are at
+ * leaf-order positions [first, first + count): triangle blocks from `block`
+ * (d = 3) or polygon blocks from unit `block`. Lanes past the leaf's
+ * primitives repeat its last one. */
+static void fill_block_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *order, uint32_t d,
                             uint32_t block, uint32_t first, uint32_t count)
 {
+    const uint32_t units = d == 3 ? 0 : ph__poly_block_units(d);
     for (uint32_t i = 0; i < count; i += PH_WIDE_LANES) {
-        ph_tri_block *blk = &bvh->blocks[block + i / PH_WIDE_LANES];
+        const uint32_t k = i / PH_WIDE_LANES;
+        ph_tri_block *tb = d == 3 ? &bvh->blocks[block + k] : NULL;
+        uint32_t *pb = d == 3 ? NULL : bvh->pblocks + ((size_t)block + (size_t)k * units) * PH_POLY_UNIT_WORDS;
+        if (pb) {
+            memset(pb, 0, units * PH_POLY_UNIT_WORDS * sizeof *pb);
+            pb[0] = d;
+        }
         for (uint32_t l = 0; l < PH_WIDE_LANES; l++) {
             const uint32_t p = first + (i + l < count ? i + l : count - 1);
             const ph_bvh_source *s = &src[order[p]];
-            blk->mesh_id[l] = s->mesh_id;
-            blk->face_id[l] = s->face_id;
-            for (int c = 0; c < 3; c++) {
+            if (tb) {
+                tb->mesh_id[l] = s->mesh_id;
+                tb->face_id[l] = s->face_id;
+            } else {
+                pb[4 + 12 * d + l] = s->mesh_id;
+                pb[8 + 12 * d + l] = s->face_id;
+            }
+            for (uint32_t c = 0; c < d; c++) {
                 const float *v = s->pos + 3 * (size_t)s->idx[c];
-                for (int a = 0; a < 3; a++)
-                    blk->v[c][a][l] = v[a];
+                for (uint32_t a = 0; a < 3; a++) {
+                    if (tb)
+                        tb->v[c][a][l] = v[a];
+                    else
+                        ((float *)(void *)(pb + 4 + 12 * c + 4 * a))[l] = v[a];
+                }
             }
         }
     }
 }
 
-/* The reference of binary leaf c: its triangles go to blocks when it has
- * only triangles; otherwise its corners get copied to the vertex stream. The
- * copies are made later by fill_leaf; this hands out the slots. */
+/* The reference of a leaf over leaf-order positions [c->first, c->first +
+ * c->count): triangles and polygons of one degree go to blocks; otherwise
+ * its corners get copied to the vertex stream. The copies are made later by
+ * fill_leaf; this hands out the slots. */
 static uint32_t leaf_ref(collapse_ctx *cc, const ph_bvh_node *c)
 {
     uint32_t ref = PH_WIDE_LEAF | (c->count - 1u) << PH_WIDE_COUNT_SHIFT;
     wide_leaf *l = &cc->leaves[cc->leaf_count++];
     l->first = c->first;
     l->count = c->count;
-    if (leaf_is_blocks(cc->degree, c)) {
+    l->degree = cc->degree[c->first];
+    const int kind = leaf_kind(cc->degree, c);
+    const uint32_t nblocks = (c->count + PH_WIDE_LANES - 1) / PH_WIDE_LANES;
+    if (kind == LEAF_TRIANGLES) {
         ref |= PH_WIDE_BLOCKS | cc->next_block;
         l->dst = cc->next_block;
         l->vstart = UINT32_MAX;
-        cc->next_block += (c->count + PH_WIDE_LANES - 1) / PH_WIDE_LANES;
+        cc->next_block += nblocks;
+    } else if (kind == LEAF_POLYGONS) {
+        ref |= PH_WIDE_BLOCKS | PH_WIDE_POLYS | cc->next_punit;
+        l->dst = cc->next_punit;
+        l->vstart = UINT32_MAX;
+        cc->next_punit += nblocks * ph__poly_block_units(l->degree);
     } else {
         ref |= cc->next_prim;
         l->dst = cc->next_prim;
@@ -169,12 +203,12 @@ static inline void prefetch_leaf(const ph_bvh_source *src, const uint32_t *order
     }
 }
 
-/* Copies leaf l's triangles into its blocks, or makes its records and copies
- * their corners. */
+/* Copies leaf l's triangles or polygons into its blocks, or makes its
+ * records and copies their corners. */
 static void fill_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *order, const wide_leaf *l)
 {
     if (l->vstart == UINT32_MAX) {
-        fill_block_leaf(bvh, src, order, l->dst, l->first, l->count);
+        fill_block_leaf(bvh, src, order, l->degree, l->dst, l->first, l->count);
         return;
     }
     uint32_t v = l->vstart;
@@ -211,48 +245,138 @@ static void node_set_box(ph_wide_node *wn, uint32_t k, const ph_bvh_node *c)
     }
 }
 
-/* Fills wide node w from binary inner node b; pushes its inner children on
- * the work stack with the wide slots they will fill. */
-static void collapse_node(collapse_ctx *cc, uint32_t b, uint32_t w)
+/* ------------------------------------------------------------ SAH-optimal collapse
+ *
+ * Which binary nodes become the children of each wide node is chosen by the
+ * dynamic programme of Ylitie, Karras & Laine, "Efficient Incoherent Ray
+ * Traversal on GPUs Through Compressed Wide BVHs" (HPG 2017, section 3.1),
+ * which minimises the wide tree's SAH cost over the ways of collapsing the
+ * binary tree, a binary subtree of at most PH_WIDE_MAX_LEAF primitives also
+ * becoming one leaf. With C(n, i) the least cost of the subtree at n when it
+ * may fill i child slots of its wide parent:
+ *   C(n, 1) = min(leaf(n), A(n) c_node + D(n, PH_WIDE)),
+ *   C(n, i) = min(C(n, i - 1), D(n, i)) for i > 1,
+ *   D(n, j) = min over 0 < k < j of C(left, k) + C(right, j - k),
+ * where leaf(n) = A(n) c_prim blocks(n) (the build's own leaf cost; a binary
+ * leaf is always a leaf). The costs live on the recursion's stack; each
+ * binary node keeps its choices, PH_WIDE + 2 bytes. */
+#define PH_WIDE_MAX_LEAF 8u /* primitives of a leaf: what a child reference can count */
+#define PLAN_LEAF 0         /* plan[n][PLAN_LEAF]: 1 if n in one slot is a leaf */
+#define PLAN_INNER (PH_WIDE + 1) /* plan[n][PLAN_INNER]: slots of n's left child when n is a wide node */
+
+typedef uint8_t collapse_plan[PH_WIDE + 2]; /* [i], 2 <= i <= PH_WIDE: left child's slots when
+                                               n fills i slots (0: n takes one slot) */
+
+static double plan_leaf_cost(double area, uint32_t n)
+{
+    return area * PH_BVH_INTERSECT_COST * (double)((n + PH_WIDE_LANES - 1) / PH_WIDE_LANES);
+}
+
+/* Plans the subtree at binary node b: its choices into plan[b] (and its
+ * descendants'), its costs into cost[i - 1] for i slots, its primitive count
+ * into *count. */
+static void plan_node(const ph_bvh_node *nodes, collapse_plan *plan, uint32_t b, double cost[PH_WIDE],
+                      uint32_t *count)
+{
+    const ph_bvh_node *nd = &nodes[b];
+    const double area = node_area(nd);
+    if (nd->count) {
+        *count = nd->count;
+        plan[b][PLAN_LEAF] = 1;
+        for (uint32_t i = 0; i < PH_WIDE; i++)
+            cost[i] = plan_leaf_cost(area, nd->count);
+        return;
+    }
+    double cl[PH_WIDE], cr[PH_WIDE];
+    uint32_t nl, nr;
+    plan_node(nodes, plan, nd->first, cl, &nl);
+    plan_node(nodes, plan, nd->first + 1, cr, &nr);
+    *count = nl + nr;
+    double dist[PH_WIDE + 1];
+    uint8_t arg[PH_WIDE + 1];
+    for (uint32_t j = 2; j <= PH_WIDE; j++) {
+        dist[j] = INFINITY;
+        arg[j] = 1;
+        for (uint32_t k = 1; k < j; k++) {
+            const double c = cl[k - 1] + cr[j - k - 1];
+            if (c < dist[j]) {
+                dist[j] = c;
+                arg[j] = (uint8_t)k;
+            }
+        }
+    }
+    const double c_inner = area * PH_BVH_TRAVERSAL_COST + dist[PH_WIDE];
+    const double c_leaf = *count <= PH_WIDE_MAX_LEAF ? plan_leaf_cost(area, *count) : INFINITY;
+    uint8_t *p = plan[b];
+    p[PLAN_LEAF] = c_leaf <= c_inner;
+    p[PLAN_INNER] = arg[PH_WIDE];
+    cost[0] = c_leaf <= c_inner ? c_leaf : c_inner;
+    p[1] = 0;
+    for (uint32_t i = 2; i <= PH_WIDE; i++) {
+        if (dist[i] < cost[i - 2]) {
+            cost[i - 1] = dist[i];
+            p[i] = arg[i];
+        } else {
+            cost[i - 1] = cost[i - 2];
+            p[i] = p[i - 1];
+        }
+    }
+}
+
+/* The binary nodes that fill at most `slots` slots for the subtree at b, in
+ * order, into kids[*n ..]; leaf[k]: whether kid k is a leaf. */
+static void plan_gather(const ph_bvh_node *nodes, const collapse_plan *plan, uint32_t b, uint32_t slots,
+                        uint32_t *kids, bool *leaf, uint32_t *n)
+{
+    const uint32_t k = nodes[b].count || slots < 2 ? 0u : plan[b][slots];
+    if (k == 0) {
+        kids[*n] = b;
+        leaf[*n] = plan[b][PLAN_LEAF] != 0;
+        (*n)++;
+        return;
+    }
+    plan_gather(nodes, plan, nodes[b].first, k, kids, leaf, n);
+    plan_gather(nodes, plan, nodes[b].first + 1, slots - k, kids, leaf, n);
+}
+
+/* The first primitive and the number of primitives of the subtree at b
+ * (contiguous in leaf order: the build partitions in place). */
+static void subtree_range(const ph_bvh_node *nodes, uint32_t b, uint32_t *first, uint32_t *count)
+{
+    uint32_t lo = b, hi = b;
+    while (!nodes[lo].count)
+        lo = nodes[lo].first;
+    while (!nodes[hi].count)
+        hi = nodes[hi].first + 1;
+    *first = nodes[lo].first;
+    *count = nodes[hi].first + nodes[hi].count - nodes[lo].first;
+}
+
+/* Fills wide node w from binary inner node b as planned; pushes its inner
+ * children on the work stack with the wide slots they will fill. */
+static void collapse_node(collapse_ctx *cc, const collapse_plan *plan, uint32_t b, uint32_t w)
 {
     const ph_bvh_node *nodes = cc->nodes;
     uint32_t kids[PH_WIDE];
-    double area[PH_WIDE]; /* each kid's area once, or -1 for a leaf (never opened) */
-    uint32_t n = 2;
-    kids[0] = nodes[b].first;
-    kids[1] = nodes[b].first + 1;
-    for (uint32_t k = 0; k < 2; k++)
-        area[k] = nodes[kids[k]].count ? -1.0 : node_area(&nodes[kids[k]]);
-    while (n < PH_WIDE) {
-        int best = -1;
-        double best_area = -1.0;
-        for (uint32_t k = 0; k < n; k++) {
-            if (area[k] > best_area) {
-                best_area = area[k];
-                best = (int)k;
-            }
-        }
-        if (best < 0)
-            break;
-        const uint32_t split = kids[best];
-        kids[best] = nodes[split].first;
-        kids[n] = nodes[split].first + 1;
-        area[best] = nodes[kids[best]].count ? -1.0 : node_area(&nodes[kids[best]]);
-        area[n] = nodes[kids[n]].count ? -1.0 : node_area(&nodes[kids[n]]);
-        n++;
-    }
+    bool leaf[PH_WIDE];
+    uint32_t n = 0;
+    const uint32_t k = plan[b][PLAN_INNER];
+    plan_gather(nodes, plan, nodes[b].first, k, kids, leaf, &n);
+    plan_gather(nodes, plan, nodes[b].first + 1, PH_WIDE - k, kids, leaf, &n);
     ph_wide_node *wn = &cc->wide[w];
     node_clear(wn);
     wn->n = n;
-    for (uint32_t k = 0; k < n; k++) {
-        const ph_bvh_node *c = &nodes[kids[k]];
-        node_set_box(wn, k, c);
-        if (c->count) {
-            wn->ref[k] = leaf_ref(cc, c);
+    for (uint32_t c = 0; c < n; c++) {
+        const ph_bvh_node *kid = &nodes[kids[c]];
+        node_set_box(wn, c, kid);
+        if (leaf[c]) {
+            ph_bvh_node range = *kid;
+            subtree_range(nodes, kids[c], &range.first, &range.count);
+            wn->ref[c] = leaf_ref(cc, &range);
         } else {
             const uint32_t slot = cc->next_wide++;
-            wn->ref[k] = slot;
-            cc->work[cc->wp][0] = kids[k];
+            wn->ref[c] = slot;
+            cc->work[cc->wp][0] = kids[c];
             cc->work[cc->wp][1] = slot;
             cc->wp++;
         }
@@ -265,14 +389,19 @@ void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a)
         ph__free(a, bvh->wide_mem, bvh->wide_bytes);
     if (bvh->blocks_mem)
         ph__free(a, bvh->blocks_mem, bvh->blocks_bytes);
+    if (bvh->pblocks_mem)
+        ph__free(a, bvh->pblocks_mem, bvh->pblocks_bytes);
     if (bvh->verts)
         ph__free(a, bvh->verts, bvh->vert_count * 3 * sizeof(float));
     bvh->wide = NULL;
     bvh->wide_mem = NULL;
     bvh->blocks = NULL;
     bvh->blocks_mem = NULL;
+    bvh->pblocks = NULL;
+    bvh->pblocks_mem = NULL;
     bvh->verts = NULL;
     bvh->wide_count = bvh->wide_bytes = bvh->block_count = bvh->blocks_bytes = bvh->vert_count = 0;
+    bvh->punit_count = bvh->pblocks_bytes = 0;
     bvh->wide_trace = NULL;
 }
 
@@ -321,7 +450,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
     /* Each wide node consumes a binary inner node: a bound on their number. */
     const size_t inner = bvh->node_count - bvh->leaf_count;
     const size_t cap = inner > 0 ? inner : 1;
-    if (cap > PH_WIDE_INDEX_MASK)
+    if (cap >= PH_WIDE_LEAF) /* an inner child's reference is its node's index, top bit clear */
         return ph__error_set(err, PH_ERROR_LIMIT, "%zu BVH nodes exceed the wide BVH limit", cap);
     collapse_ctx cc;
     memset(&cc, 0, sizeof cc);
@@ -331,42 +460,62 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
     cc.wide = ph__alloc_array(a, cap, sizeof *cc.wide);
     cc.work = ph__alloc_array(a, cap, sizeof *cc.work);
     cc.leaves = ph__alloc_array(a, bvh->leaf_count, sizeof *cc.leaves);
-    if (!cc.wide || !cc.work || !cc.leaves)
+    /* The build's tree is sparse: its nodes use slots up to 2 n - 1. */
+    const size_t slots = 2 * bvh->prim_count - 1;
+    collapse_plan *plan = ph__alloc_array(a, slots, sizeof *plan);
+    if (!cc.wide || !cc.work || !cc.leaves || !plan)
         goto oom;
-    if (nodes[0].count) {
+    {
+        double cost[PH_WIDE];
+        uint32_t count;
+        plan_node(nodes, plan, 0, cost, &count);
+    }
+    if (plan[0][PLAN_LEAF]) {
         /* A root leaf: one wide node with one leaf child. */
+        ph_bvh_node range = nodes[0];
+        subtree_range(nodes, 0, &range.first, &range.count);
         node_clear(&cc.wide[0]);
         cc.wide[0].n = 1;
         node_set_box(&cc.wide[0], 0, &nodes[0]);
-        cc.wide[0].ref[0] = leaf_ref(&cc, &nodes[0]);
+        cc.wide[0].ref[0] = leaf_ref(&cc, &range);
     } else {
         cc.work[0][0] = 0;
         cc.work[0][1] = 0;
         cc.wp = 1;
         while (cc.wp) {
             cc.wp--;
-            collapse_node(&cc, cc.work[cc.wp][0], cc.work[cc.wp][1]);
+            collapse_node(&cc, plan, cc.work[cc.wp][0], cc.work[cc.wp][1]);
         }
     }
+    ph__free(a, plan, slots * sizeof *plan);
+    plan = NULL;
     ph__free(a, cc.work, cap * sizeof *cc.work);
     cc.work = NULL;
     /* The collapse has counted the blocks, records and corners. */
-    const size_t blocks = cc.next_block, records = cc.next_prim, corners = cc.next_vert;
-    if (blocks > PH_WIDE_INDEX_MASK) {
+    const size_t blocks = cc.next_block, punits = cc.next_punit, records = cc.next_prim, corners = cc.next_vert;
+    if (blocks > PH_WIDE_INDEX_MASK || punits > PH_WIDE_INDEX_MASK || records > PH_WIDE_INDEX_MASK) {
         ph__free(a, cc.wide, cap * sizeof *cc.wide);
         ph__free(a, cc.leaves, bvh->leaf_count * sizeof *cc.leaves);
-        return ph__error_set(err, PH_ERROR_LIMIT, "%zu triangle blocks exceed the wide BVH limit", blocks);
+        return ph__error_set(err, PH_ERROR_LIMIT,
+                             "%zu triangle blocks, %zu polygon block units or %zu records exceed the wide BVH "
+                             "limit of %u",
+                             blocks, punits, records, (unsigned)PH_WIDE_INDEX_MASK);
     }
     bvh->blocks = blocks ? ph__bvh_alloc_aligned(a, blocks, sizeof *bvh->blocks, &bvh->blocks_mem, &bvh->blocks_bytes)
                          : NULL;
     bvh->block_count = blocks;
+    bvh->pblocks = punits ? ph__bvh_alloc_aligned(a, punits, PH_POLY_UNIT_WORDS * sizeof(uint32_t),
+                                                  &bvh->pblocks_mem, &bvh->pblocks_bytes)
+                          : NULL;
+    bvh->punit_count = punits;
     bvh->verts = corners ? ph__alloc_array(a, corners, 3 * sizeof(float)) : NULL;
     bvh->vert_count = corners;
     bvh->prims = records ? ph__bvh_alloc_aligned(a, records, sizeof *bvh->prims, &bvh->prims_mem, &bvh->prims_bytes)
                          : NULL;
     /* The exact number of nodes, on cache-line boundaries. */
     bvh->wide = ph__bvh_alloc_aligned(a, cc.next_wide, sizeof(ph_wide_node), &bvh->wide_mem, &bvh->wide_bytes);
-    if ((blocks && !bvh->blocks) || (corners && !bvh->verts) || (records && !bvh->prims) || !bvh->wide)
+    if ((blocks && !bvh->blocks) || (punits && !bvh->pblocks) || (corners && !bvh->verts) ||
+        (records && !bvh->prims) || !bvh->wide)
         goto oom;
     memcpy(bvh->wide, cc.wide, cc.next_wide * sizeof *cc.wide);
     bvh->wide_count = cc.next_wide;
@@ -399,6 +548,8 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
         ph__bvh_select_kernel(bvh, "avx2");
     return PH_OK;
 oom:
+    if (plan)
+        ph__free(a, plan, slots * sizeof *plan);
     if (cc.leaves)
         ph__free(a, cc.leaves, bvh->leaf_count * sizeof *cc.leaves);
     if (cc.wide)
@@ -451,9 +602,15 @@ static inline bool leaf_each(const ph_bvh *bvh, const ph_rs_ray *rs, uint32_t re
     *tested += count;
     for (uint32_t i = 0; i < count; i++) {
         ph_bvh_hit h;
-        const bool hit = ref & PH_WIDE_BLOCKS
-            ? ph__bvh_lane_test(bvh, index + i / PH_WIDE_LANES, i % PH_WIDE_LANES, rs, rule, &h)
-            : ph__bvh_leaf_test(bvh, rs, index + i, rule, &h);
+        const uint32_t k = i / PH_WIDE_LANES, lane = i % PH_WIDE_LANES;
+        bool hit;
+        if (!(ref & PH_WIDE_BLOCKS))
+            hit = ph__bvh_leaf_test(bvh, rs, index + i, rule, &h);
+        else if (ref & PH_WIDE_POLYS)
+            hit = ph__bvh_poly_lane_test(bvh, index + k * ph__poly_block_units(ph__poly_block(bvh, index)[0]), lane,
+                                         rs, rule, &h);
+        else
+            hit = ph__bvh_lane_test(bvh, index + k, lane, rs, rule, &h);
         if (hit && !fn(user, bvh, &h))
             return false;
     }
