@@ -323,6 +323,72 @@ SIMD_INLINE __m256 row_at(const ph_wide_node *wn, size_t off)
     return _mm256_load_ps((const float *)(const void *)((const char *)wn->b + off));
 }
 
+/* A leaf of polygon blocks at unit `index` with n faces, for the kernel
+ * below; out of line, so that the triangle path keeps its registers. Any hit
+ * returns POLY_LEAF_DONE with it in *best; a closest hit nearer than *best
+ * (or the first) replaces it, narrows rs->tmax and returns POLY_LEAF_CLOSER. */
+enum { POLY_LEAF_NONE, POLY_LEAF_CLOSER, POLY_LEAF_DONE };
+
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_ray *rs, ph_fill_rule rule,
+                          int any, ph_bvh_hit *best, bool *found)
+{
+    const int kx = rs->kx, ky = rs->ky, kz = rs->kz;
+    const __m256 ox = _mm256_set1_ps(rs->org[kx]), oy = _mm256_set1_ps(rs->org[ky]), oz = _mm256_set1_ps(rs->org[kz]);
+    const __m256 sx = _mm256_set1_ps(rs->sx), sy = _mm256_set1_ps(rs->sy);
+    const uint32_t *b0 = ph__poly_block(bvh, index);
+    const uint32_t d = b0[0], units = ph__poly_block_units(d);
+    const uint32_t *b1 = n > PH_WIDE_LANES ? b0 + (size_t)units * PH_POLY_UNIT_WORDS : NULL;
+    unsigned unsure;
+    int wl[8];
+    const unsigned valid = (1u << n) - 1u;
+    const unsigned in = simd_polys(b0, b1, d, kx, ky, kz, ox, oy, oz, sx, sy, rule, &unsure, wl) & valid;
+    unsigned m = in | (unsure & valid), tok = 0, tblock = 2;
+    float tq[4];
+    int result = POLY_LEAF_NONE;
+    while (m) {
+        const uint32_t l = (uint32_t)__builtin_ctz(m);
+        m &= m - 1;
+        const uint32_t k = l / PH_WIDE_LANES, bl = l % PH_WIDE_LANES, unit = index + k * units;
+        const uint32_t *blk = k ? b1 : b0;
+        ph_bvh_hit h;
+        if (in >> l & 1u) {
+            /* Inside: t as ph__rs_polygon finds it, for the lane's whole
+             * block at once. */
+            if (tblock != k) {
+                tok = simd_poly_t(blk, d, rs, tq);
+                tblock = k;
+            }
+            const float t = tq[bl];
+            if (!(tok >> bl & 1u) || !(t >= rs->tmin && t <= rs->tmax))
+                continue;
+            h.t = t;
+            h.winding = PH__RS_FRONT_SIGN * wl[l];
+            h.u = 0.0f;
+            h.v = 0.0f;
+            h.mesh_id = ph__poly_mesh_id(blk, d, bl);
+            h.face_id = ph__poly_face_id(blk, d, bl);
+            h.ref = PH_BVH_HIT_LANE | PH_BVH_HIT_POLY | unit << 2 | bl;
+        } else if (!ph__bvh_poly_lane_test(bvh, unit, bl, rs, rule, &h)) {
+            continue;
+        }
+        if (any) {
+            *best = h;
+            *found = true;
+            return POLY_LEAF_DONE;
+        }
+        if (!*found || ph__bvh_hit_before(bvh, &h, best)) {
+            *best = h;
+            *found = true;
+            rs->tmax = h.t;
+            result = POLY_LEAF_CLOSER;
+        }
+    }
+    return result;
+}
+
 /* A candidate hit h of the kernel below: any hit ends the search; the
  * closest so far narrows the interval and the culling distance. */
 #define TAKE_HIT(h)                                                        \
@@ -455,43 +521,13 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                     goto pop;
                 }
                 if (cur & PH_WIDE_POLYS) {
-                    const uint32_t *b0 = ph__poly_block(bvh, index);
-                    const uint32_t d = b0[0], units = ph__poly_block_units(d);
-                    const uint32_t *b1 = n > PH_WIDE_LANES ? b0 + (size_t)units * PH_POLY_UNIT_WORDS : NULL;
-                    unsigned unsure;
-                    int wl[8];
-                    const unsigned valid = (1u << n) - 1u;
-                    const unsigned in =
-                        simd_polys(b0, b1, d, kx, ky, kz, ox, oy, oz, sx, sy, rule, &unsure, wl) & valid;
-                    unsigned m = in | (unsure & valid), tok = 0, tblock = 2;
-                    float tq[4];
-                    while (m) {
-                        const uint32_t l = (uint32_t)__builtin_ctz(m);
-                        m &= m - 1;
-                        const uint32_t k = l / PH_WIDE_LANES, bl = l % PH_WIDE_LANES, unit = index + k * units;
-                        const uint32_t *blk = k ? b1 : b0;
-                        ph_bvh_hit h;
-                        if (in >> l & 1u) {
-                            /* Inside: t as ph__rs_polygon finds it, for the
-                             * lane's whole block at once. */
-                            if (tblock != k) {
-                                tok = simd_poly_t(blk, d, &rs, tq);
-                                tblock = k;
-                            }
-                            const float t = tq[bl];
-                            if (!(tok >> bl & 1u) || !(t >= rs.tmin && t <= rs.tmax))
-                                continue;
-                            h.t = t;
-                            h.winding = PH__RS_FRONT_SIGN * wl[l];
-                            h.u = 0.0f;
-                            h.v = 0.0f;
-                            h.mesh_id = ph__poly_mesh_id(blk, d, bl);
-                            h.face_id = ph__poly_face_id(blk, d, bl);
-                            h.ref = PH_BVH_HIT_LANE | PH_BVH_HIT_POLY | unit << 2 | bl;
-                        } else if (!ph__bvh_poly_lane_test(bvh, unit, bl, &rs, rule, &h)) {
-                            continue;
-                        }
-                        TAKE_HIT(h);
+                    const int r = simd_poly_leaf(bvh, index, n, &rs, rule, any, &best, &found);
+                    if (r == POLY_LEAF_DONE)
+                        goto done;
+                    if (r == POLY_LEAF_CLOSER) {
+                        cull_tmax = rs.tmax + fabsf(rs.tmax) * PH_BVH_CULL_SLACK;
+                        vtmax = _mm256_set1_ps(cull_tmax);
+                        ttmax = _mm256_set1_ps(rs.tmax);
                     }
                     goto pop;
                 }
