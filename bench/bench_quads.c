@@ -6,10 +6,11 @@
  * closest and any hit for both (medians of RUNS alternated runs, one
  * thread), their ratio, and how many rays name a different face.
  *
- *   bench_quads [MESH] [--rays N]
+ *   bench_quads [MESH | --hexagons] [--rays N]
  *
  * Without MESH: a bumpy sphere of 600 x 300 quads (a latitude-longitude grid
- * between the polar caps), made here.
+ * between the polar caps), made here; with --hexagons the same grid with each
+ * pair of neighbouring quads in a row as one hexagon (300 x 300 faces).
  */
 #include <polyhit/polyhit.h>
 
@@ -54,8 +55,9 @@ static void *xmalloc(size_t n)
 }
 
 /* The default mesh: quads (a, d, c, b) of a latitude-longitude grid on a
- * sphere with a few bumps, wound counter-clockwise seen from outside. */
-static void make_quad_sphere(ph_mesh *m)
+ * sphere with a few bumps, wound counter-clockwise seen from outside; or, with
+ * `hexagons`, each two quads of a row as one hexagon. */
+static void make_quad_sphere(ph_mesh *m, int hexagons)
 {
     memset(m, 0, sizeof *m);
     m->vertex_count = (size_t)GRID_U * (GRID_V + 1);
@@ -71,20 +73,24 @@ static void make_quad_sphere(ph_mesh *m)
             p[2] = (float)(r * cos(th));
         }
     }
-    m->face_count = (size_t)GRID_U * GRID_V;
-    m->corner_count = 4 * m->face_count;
+    const int step = hexagons ? 2 : 1;
+    const uint32_t degree = hexagons ? 6 : 4;
+    m->face_count = (size_t)(GRID_U / step) * GRID_V;
+    m->corner_count = degree * m->face_count;
     m->face_offsets = xmalloc((m->face_count + 1) * sizeof(uint32_t));
     m->corner_vertex = xmalloc(m->corner_count * sizeof(uint32_t));
     size_t f = 0;
     for (int j = 0; j < GRID_V; j++)
-        for (int i = 0; i < GRID_U; i++, f++) {
-            const uint32_t a = (uint32_t)(j * GRID_U + i), b = (uint32_t)(j * GRID_U + (i + 1) % GRID_U);
-            const uint32_t c = b + GRID_U, d = a + GRID_U;
-            const uint32_t q[4] = { a, d, c, b };
-            m->face_offsets[f] = (uint32_t)(4 * f);
-            memcpy(m->corner_vertex + 4 * f, q, sizeof q);
+        for (int i = 0; i < GRID_U; i += step, f++) {
+            /* Row j's vertex i is a(i), row j + 1's is d(i). */
+            const uint32_t a0 = (uint32_t)(j * GRID_U + i), a1 = (uint32_t)(j * GRID_U + (i + 1) % GRID_U);
+            const uint32_t a2 = (uint32_t)(j * GRID_U + (i + 2) % GRID_U);
+            const uint32_t q[4] = { a0, a0 + GRID_U, a1 + GRID_U, a1 };
+            const uint32_t h[6] = { a0, a0 + GRID_U, a1 + GRID_U, a2 + GRID_U, a2, a1 };
+            m->face_offsets[f] = (uint32_t)(degree * f);
+            memcpy(m->corner_vertex + degree * f, hexagons ? h : q, degree * sizeof(uint32_t));
         }
-    m->face_offsets[f] = (uint32_t)(4 * f);
+    m->face_offsets[f] = (uint32_t)(degree * f);
 }
 
 /* The fan triangulation of m sharing its positions; tri_face[t]: the face of
@@ -152,13 +158,16 @@ int main(int argc, char **argv)
 {
     const char *path = NULL;
     size_t nrays = DEFAULT_RAYS;
+    int hexagons = 0;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--rays") && i + 1 < argc) {
             nrays = strtoull(argv[++i], NULL, 10);
+        } else if (!strcmp(argv[i], "--hexagons")) {
+            hexagons = 1;
         } else if (argv[i][0] != '-' && !path) {
             path = argv[i];
         } else {
-            fprintf(stderr, "usage: bench_quads [MESH] [--rays N]\n");
+            fprintf(stderr, "usage: bench_quads [MESH | --hexagons] [--rays N]\n");
             return 2;
         }
     }
@@ -175,7 +184,7 @@ int main(int argc, char **argv)
             return 1;
         }
     } else {
-        make_quad_sphere(&poly);
+        make_quad_sphere(&poly, hexagons);
     }
     for (size_t f = 0; f < poly.face_count; f++)
         if (poly.face_offsets[f + 1] - poly.face_offsets[f] < 3) {
@@ -196,7 +205,7 @@ int main(int argc, char **argv)
         box.hi.x = fmaxf(box.hi.x, p[0]); box.hi.y = fmaxf(box.hi.y, p[1]); box.hi.z = fmaxf(box.hi.z, p[2]);
     }
     printf("mesh: %s, %zu faces (%zu fan triangles); %zu rays per kind, 1 thread, medians of %d runs\n",
-           path ? path : "bumpy quad sphere", poly.face_count, fan.face_count, nrays, RUNS);
+           path ? path : hexagons ? "bumpy hexagon sphere" : "bumpy quad sphere", poly.face_count, fan.face_count, nrays, RUNS);
     printf("memory: polygons %.1f MB, fan %.1f MB\n\n", stp.memory_bytes / 1e6, stt.memory_bytes / 1e6);
     printf("| ray kind | query | polygons Mrays/s | fan Mrays/s | ratio | different face |\n");
     printf("|---|---|---|---|---|---|\n");
