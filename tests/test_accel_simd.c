@@ -369,12 +369,76 @@ static void test_triangle_normal_matches_newell(void)
     }
 }
 
+/* A soup of n polygons whose degrees cycle through degrees[0 .. nd): star-
+ * shaped (every third one concave; every fifth of odd degree a
+ * self-intersecting star like the pentagram), slightly non-planar, at random
+ * places and orientations. */
+static void polygon_soup(tm_mesh *m, int n, const uint32_t *degrees, int nd, unsigned long long seed)
+{
+    tm_init(m);
+    for (int i = 0; i < n; i++) {
+        const uint32_t d = degrees[i % nd];
+        float c[3], u[3], v[3], w[3];
+        for (int a = 0; a < 3; a++) {
+            c[a] = (float)test_rng_uniform(&seed, -1.0, 1.0);
+            u[a] = (float)test_rng_uniform(&seed, -1.0, 1.0);
+            w[a] = (float)test_rng_uniform(&seed, -1.0, 1.0);
+        }
+        /* v = w x u, then w = u x v: an orthogonal frame (not normalised). */
+        v[0] = w[1] * u[2] - w[2] * u[1];
+        v[1] = w[2] * u[0] - w[0] * u[2];
+        v[2] = w[0] * u[1] - w[1] * u[0];
+        const float lu = sqrtf(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+        const float lv = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        if (!(lu > 1e-3f && lv > 1e-3f)) {
+            i--;
+            continue;
+        }
+        const float r = (float)test_rng_uniform(&seed, 0.05, 0.25);
+        uint32_t idx[16];
+        for (uint32_t k = 0; k < d; k++) {
+            const double step = i % 5 == 4 && d % 2 ? 2.0 : 1.0; /* an odd star visits every other corner */
+            const double ang = 6.283185307179586 * step * k / d;
+            const double rr = r * (i % 3 == 2 && k % 2 ? 0.4 : 1.0);
+            const float x = (float)(rr * cos(ang)), y = (float)(rr * sin(ang));
+            const float z = (float)test_rng_uniform(&seed, -0.02, 0.02);
+            float p[3];
+            for (int a = 0; a < 3; a++)
+                p[a] = c[a] + x * u[a] / lu + y * v[a] / lv + z * w[a];
+            idx[k] = tm_vertex(m, p[0], p[1], p[2]);
+        }
+        tm_face(m, idx, d);
+    }
+}
+
+/* Polygon blocks of every degree they hold (4 to 8), alone and mixed with
+ * triangles and with faces too large for a block (9 and 12 corners, which
+ * keep records): the SIMD kernels agree with the scalar kernel on every ray
+ * (see check_mesh). */
+static void test_polygon_degrees(void)
+{
+    for (uint32_t d = 4; d <= 9; d++) {
+        tm_mesh m;
+        polygon_soup(&m, 600, &d, 1, 100 + d);
+        char name[32];
+        snprintf(name, sizeof name, "%u-gon soup", (unsigned)d);
+        check_mesh(name, &m, NULL, 0, 200 + d);
+        tm_free(&m);
+    }
+    const uint32_t mixed[] = { 3, 4, 5, 6, 7, 8, 12 };
+    tm_mesh m;
+    polygon_soup(&m, 1400, mixed, 7, 77);
+    check_mesh("mixed-degree soup", &m, NULL, 0, 78);
+    tm_free(&m);
+}
+
 int main(void)
 {
     RUN(test_ray_prepare_matches_reference);
     RUN(test_triangle_normal_matches_newell);
     RUN(test_triangles);
     RUN(test_polygons);
+    RUN(test_polygon_degrees);
     RUN(test_soup);
     RUN(test_parallel_build_same_tree);
     return test_report();

@@ -11,11 +11,13 @@
  *     rows of 8 floats, then 8 child references;
  *   - a leaf of triangles is a run of blocks of 4 transposed triangles that
  *     also hold their lanes' (mesh, face) ids: the only copy of those
- *     triangles. Other leaves (quads, n-gons, or mixed) keep a 32-byte record
- *     per primitive (ids, normal, degree) and their corners copied, in order,
- *     into the vertex stream `verts`. Copies are bit-identical to the mesh's
- *     positions, so faces sharing a vertex still project it identically and
- *     the ray-space test stays watertight.
+ *     triangles; a leaf of polygons of one degree from 4 to
+ *     PH_POLY_MAX_DEGREE is a run of polygon blocks, the same for 4 faces of
+ *     that degree. Other leaves (larger faces, or mixed degrees) keep a
+ *     32-byte record per primitive (ids, normal, degree) and their corners
+ *     copied, in order, into the vertex stream `verts`. Copies are
+ *     bit-identical to the mesh's positions, so faces sharing a vertex still
+ *     project it identically and the ray-space test stays watertight.
  */
 #ifndef PH_ACCEL_BVH_H
 #define PH_ACCEL_BVH_H

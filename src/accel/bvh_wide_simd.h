@@ -35,6 +35,14 @@
  * bit for bit. No FMA: these files are compiled without -mfma and with
  * -ffp-contract=off, and the intrinsics are separate multiplies and
  * subtractions.
+ *
+ * Polygons: a leaf of up to 8 faces of one degree d, 4 <= d <= 8, tests all
+ * of them in one register by the crossing rule of ph__rs_polygon (every edge
+ * of every lane; a crossing edge with a zero or NaN edge function sends the
+ * lane to the scalar kernel, which decides it exactly), and a lane inside
+ * gets its t from ph__rs_polygon_t's operations run in double on the block's
+ * 4 lanes at once. That leaf code is out of line, so that the triangle path
+ * keeps its registers.
  */
 #ifndef PH_WIDE_SIMD_NAME
 #  error "define PH_WIDE_SIMD_NAME before including bvh_wide_simd.h"
