@@ -9,6 +9,8 @@
  */
 #include <polyhit/polyhit.h>
 
+#include "bench_util.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -17,13 +19,6 @@
 
 #define RAYS 20000
 #define RUNS 3
-
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 static unsigned long long rng = 12345;
 static double uniform(void)
@@ -119,9 +114,9 @@ static double time_rays(const ph_scene *s, const ph_ray *r, ph_hit *h)
 {
     double best = 1e300;
     for (int run = 0; run < RUNS; run++) {
-        const double t0 = now_ms();
+        const double t0 = bench_now_ms();
         ph_scene_intersect_batch(s, r, RAYS, h, 1);
-        const double t = now_ms() - t0;
+        const double t = bench_now_ms() - t0;
         if (t < best)
             best = t;
     }

@@ -14,6 +14,8 @@
  */
 #include <polyhit/polyhit.h>
 
+#include "bench_util.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -24,25 +26,6 @@
 #define DEFAULT_RAYS 500000  /* rays per kind */
 #define GRID_U 600           /* quads around the default sphere */
 #define GRID_V 300           /* quads from pole cap to pole cap */
-
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
-    return v[n / 2];
-}
 
 static void *xmalloc(size_t n)
 {
@@ -141,7 +124,7 @@ static ph_scene *commit(const ph_mesh *m)
 /* Mrays/s of one pass; closest hits into hits (face ids) or occlusion. */
 static double trace(const ph_scene *s, const ph_ray *rays, size_t n, int any, uint32_t *face)
 {
-    const double t0 = now_ms();
+    const double t0 = bench_now_ms();
     for (size_t i = 0; i < n; i++) {
         if (any) {
             face[i] = ph_scene_occluded(s, &rays[i]);
@@ -151,7 +134,7 @@ static double trace(const ph_scene *s, const ph_ray *rays, size_t n, int any, ui
             face[i] = h.face_id;
         }
     }
-    return (double)n / ((now_ms() - t0) * 1e3);
+    return (double)n / ((bench_now_ms() - t0) * 1e3);
 }
 
 int main(int argc, char **argv)
@@ -234,7 +217,7 @@ int main(int argc, char **argv)
                 const uint32_t f = any || ft[i] == PH_INDEX_NONE ? ft[i] : tri_face[ft[i]];
                 differ += f != fp[i];
             }
-            const double mp = median(vp, RUNS), mt = median(vt, RUNS);
+            const double mp = bench_median(vp, RUNS), mt = bench_median(vt, RUNS);
             printf("| %s | %s | %.2f | %.2f | %.2f | %zu |\n", ph_ray_kind_name(kinds[k]),
                    any ? "any" : "closest", mp, mt, mp / mt, differ);
         }

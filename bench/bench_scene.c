@@ -9,6 +9,8 @@
  */
 #include <polyhit/polyhit.h>
 
+#include "bench_util.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -17,25 +19,6 @@
 
 #define RUNS 5             /* medians of this many runs */
 #define RAY_COUNT 1000000  /* rays per run */
-
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
-    return v[n / 2];
-}
 
 static unsigned long long rng_state = 12345;
 
@@ -125,25 +108,25 @@ int main(int argc, char **argv)
                 fprintf(stderr, "bench_scene: %s\n", ph_error_format(&err, msg, sizeof msg));
                 return 1;
             }
-            double t0 = now_ms();
+            double t0 = bench_now_ms();
             if (ph_scene_commit(scene, &err) != PH_OK) {
                 fprintf(stderr, "bench_scene: %s\n", ph_error_format(&err, msg, sizeof msg));
                 return 1;
             }
-            build[run] = now_ms() - t0;
-            t0 = now_ms();
+            build[run] = bench_now_ms() - t0;
+            t0 = bench_now_ms();
             ph_scene_intersect_batch(scene, rays, RAY_COUNT, hits, threads);
-            closest[run] = RAY_COUNT / ((now_ms() - t0) * 1e3);
-            t0 = now_ms();
+            closest[run] = RAY_COUNT / ((bench_now_ms() - t0) * 1e3);
+            t0 = bench_now_ms();
             ph_scene_occluded_batch(scene, rays, RAY_COUNT, occ, threads);
-            occluded[run] = RAY_COUNT / ((now_ms() - t0) * 1e3);
+            occluded[run] = RAY_COUNT / ((bench_now_ms() - t0) * 1e3);
             hit_count = 0;
             for (size_t i = 0; i < RAY_COUNT; i++)
                 hit_count += hits[i].t < INFINITY;
             ph_scene_destroy(scene);
         }
-        printf("%7d  %8.1f  %13.2f  %14.2f  %8.3f\n", threads, median(build, RUNS),
-               median(closest, RUNS), median(occluded, RUNS), (double)hit_count / RAY_COUNT);
+        printf("%7d  %8.1f  %13.2f  %14.2f  %8.3f\n", threads, bench_median(build, RUNS),
+               bench_median(closest, RUNS), bench_median(occluded, RUNS), (double)hit_count / RAY_COUNT);
     }
     free(mesh.positions);
     free(mesh.face_offsets);

@@ -27,6 +27,8 @@
  */
 #include <polyhit/polyhit.h>
 
+#include "bench_util.h"
+
 #include <embree3/rtcore.h>
 
 #include <math.h>
@@ -44,27 +46,6 @@
 #define MAX_THREADS 8     /* thread counts on the command line */
 #define MAX_REPEATS 31
 #define PARITY_RAYS 7     /* rays that must agree that a point is inside */
-
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double median(const double *v, int n)
-{
-    double tmp[MAX_REPEATS];
-    memcpy(tmp, v, (size_t)n * sizeof *v);
-    qsort(tmp, (size_t)n, sizeof *tmp, cmp_double);
-    return n % 2 ? tmp[n / 2] : 0.5 * (tmp[n / 2 - 1] + tmp[n / 2]);
-}
 
 /* ------------------------------------------------------------ Embree side */
 
@@ -211,7 +192,7 @@ typedef struct run_ctx {
 static double run(const run_ctx *c, int engine, int query, int threads)
 {
     const ptrdiff_t n = (ptrdiff_t)c->n;
-    const double t0 = now_ms();
+    const double t0 = bench_now_ms();
     if (query == QUERY_PACKET8 && engine == ENGINE_POLYHIT) {
         /* polyhit's batch query on groups of 8 (each ray traced on its own:
          * polyhit has no packet path). */
@@ -253,7 +234,7 @@ static double run(const run_ctx *c, int engine, int query, int threads)
         for (ptrdiff_t i = 0; i < n; i++)
             c->occ[i] = emb_occluded(c->emb, &c->rays[i]);
     }
-    return now_ms() - t0;
+    return bench_now_ms() - t0;
 }
 
 /* ------------------------------------------------------------ watertightness */
@@ -432,24 +413,24 @@ int main(int argc, char **argv)
             opt.thread_count = th;
             ph_scene_destroy(sc);
             sc = NULL;
-            double t0 = now_ms();
+            double t0 = bench_now_ms();
             ph_scene_create(&opt, &sc, NULL);
             ph_scene_add_mesh(sc, &mesh, NULL, NULL);
             ph_scene_commit(sc, NULL);
-            b_ph[r] = now_ms() - t0;
+            b_ph[r] = bench_now_ms() - t0;
             if (emb)
                 rtcReleaseScene(emb);
             atomic_store(&emb_bytes, 0);
             atomic_store(&emb_peak, 0);
-            t0 = now_ms();
+            t0 = bench_now_ms();
             emb = emb_build(dev, &soup, false);
-            b_emb[r] = now_ms() - t0;
+            b_emb[r] = bench_now_ms() - t0;
             emb_mem = atomic_load(&emb_bytes);
         }
         ph_scene_stats st;
         ph_scene_get_stats(sc, &st, NULL);
         ph_mem = st.memory_bytes;
-        const double bp = median(b_ph, repeats), be = median(b_emb, repeats);
+        const double bp = bench_median(b_ph, repeats), be = bench_median(b_emb, repeats);
         printf("\n%d thread%s: build polyhit %.1f ms, Embree %.1f ms (polyhit/Embree time %.2f); memory polyhit %.1f MB "
                "(%.0f B/face), Embree %.1f MB (%.0f B/triangle)\n",
                th, th > 1 ? "s" : "", bp, be, bp / be, (double)ph_mem / 1e6, (double)ph_mem / (double)mesh.face_count,
@@ -481,8 +462,8 @@ int main(int argc, char **argv)
                 dis_a += occ_ph[i] != occ_emb[i];
                 hits += face_ph[i] != PH_INDEX_NONE;
             }
-            const double mc[2] = { median(tc[0], repeats), median(tc[1], repeats) };
-            const double ma[2] = { median(ta[0], repeats), median(ta[1], repeats) };
+            const double mc[2] = { bench_median(tc[0], repeats), bench_median(tc[1], repeats) };
+            const double ma[2] = { bench_median(ta[0], repeats), bench_median(ta[1], repeats) };
             const double rc[2] = { nrays / mc[0] / 1e3, nrays / mc[1] / 1e3 };
             const double ra[2] = { nrays / ma[0] / 1e3, nrays / ma[1] / 1e3 };
             printf("| %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.0f%% | %zu / %zu |\n",
@@ -504,7 +485,7 @@ int main(int argc, char **argv)
                 size_t dis_p = 0;
                 for (size_t i = 0; i < nrays; i++)
                     dis_p += face_ph[i] != face_emb[i];
-                const double rp = nrays / median(tp, repeats) / 1e3, rq = nrays / median(tq, repeats) / 1e3;
+                const double rp = nrays / bench_median(tp, repeats) / 1e3, rq = nrays / bench_median(tq, repeats) / 1e3;
                 printf("| primary, packets of 8: polyhit batch / rtcIntersect8 | %.2f | %.2f | %.2f | | | | | %zu |\n",
                        rq, rp, rq / rp, dis_p);
                 printf("csv,packet8,%s,%d,%.4f,%.4f\n", name, th, rq, rp);
