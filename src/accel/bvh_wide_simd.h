@@ -555,6 +555,12 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                 }
                 const unsigned valid = (1u << n) - 1u;
                 hm &= valid;
+                if (any && !hit && hm) {
+                    /* An occlusion query needs no more than that a lane hits:
+                     * not its ids, which may sit on another cache line. */
+                    found = true;
+                    goto done;
+                }
                 unsigned m = hm | (unsure & valid);
                 while (m) {
                     const uint32_t l = (uint32_t)__builtin_ctz(m);
