@@ -578,7 +578,7 @@ static tree_stats build_node(const build_ctx *c, float *cur, uint32_t node, uint
     bvh_bounds lb, rb;
     if (depth < PH_BVH_SAH_DEPTH_LIMIT && sah_split(c, cur, begin, end, &nb, &axis, &bin, &cost, &lb, &rb)) {
         /* Larger nodes are always split while a split exists: which
-         * subtrees of at most PH_WIDE_MAX_LEAF primitives become leaves the
+         * subtrees of at most PH_BVH_MAX_LEAF_SIZE primitives become leaves the
          * collapse decides by the SAH over the finished tree (bvh_wide.c). */
         const float ext = nb.chi[axis] - nb.clo[axis];
         const float scale = (float)c->bins / ext;

@@ -32,7 +32,8 @@
 #define PH_BVH_BINS_DEFAULT 16       /* bins per axis, default build */
 #define PH_BVH_BINS_HIGH 32          /* bins per axis, high-quality build */
 #define PH_BVH_BINS_MAX 32           /* the largest of the three */
-#define PH_BVH_MAX_LEAF_SIZE 8       /* a node with more primitives is always split */
+#define PH_BVH_MAX_LEAF_SIZE 8       /* the largest leaf (a child reference counts up to 8): of the
+                                        collapse's choice, or of centroids that all coincide */
 #define PH_BVH_MIN_LEAF_SIZE 1       /* a node with this many primitives is never split */
 #define PH_BVH_TRAVERSAL_COST 1.0    /* SAH cost of visiting an inner node ... */
 #define PH_BVH_INTERSECT_COST 1.0    /* ... relative to testing one primitive */

@@ -251,7 +251,7 @@ static void node_set_box(ph_wide_node *wn, uint32_t k, const ph_bvh_node *c)
  * dynamic programme of Ylitie, Karras & Laine, "Efficient Incoherent Ray
  * Traversal on GPUs Through Compressed Wide BVHs" (HPG 2017, section 3.1),
  * which minimises the wide tree's SAH cost over the ways of collapsing the
- * binary tree, a binary subtree of at most PH_WIDE_MAX_LEAF primitives also
+ * binary tree, a binary subtree of at most PH_BVH_MAX_LEAF_SIZE primitives also
  * becoming one leaf. With C(n, i) the least cost of the subtree at n when it
  * may fill i child slots of its wide parent:
  *   C(n, 1) = min(leaf(n), A(n) c_node + D(n, PH_WIDE)),
@@ -260,7 +260,6 @@ static void node_set_box(ph_wide_node *wn, uint32_t k, const ph_bvh_node *c)
  * where leaf(n) = A(n) c_prim blocks(n) (the build's own leaf cost; a binary
  * leaf is always a leaf). The costs live on the recursion's stack; each
  * binary node keeps its choices, PH_WIDE + 2 bytes. */
-#define PH_WIDE_MAX_LEAF 8u /* primitives of a leaf: what a child reference can count */
 #define PLAN_LEAF 0         /* plan[n][PLAN_LEAF]: 1 if n in one slot is a leaf */
 #define PLAN_INNER (PH_WIDE + 1) /* plan[n][PLAN_INNER]: slots of n's left child when n is a wide node */
 
@@ -306,7 +305,7 @@ static void plan_node(const ph_bvh_node *nodes, collapse_plan *plan, uint32_t b,
         }
     }
     const double c_inner = area * PH_BVH_TRAVERSAL_COST + dist[PH_WIDE];
-    const double c_leaf = *count <= PH_WIDE_MAX_LEAF ? plan_leaf_cost(area, *count) : INFINITY;
+    const double c_leaf = *count <= PH_BVH_MAX_LEAF_SIZE ? plan_leaf_cost(area, *count) : INFINITY;
     uint8_t *p = plan[b];
     p[PLAN_LEAF] = c_leaf <= c_inner;
     p[PLAN_INNER] = arg[PH_WIDE];
