@@ -21,7 +21,7 @@
  * the order of the distances (closest and any hit alike). Popped entries
  * farther than the current best hit are skipped.
  *
- * Triangles: the 4 lanes of a block (or the 8 lanes of a leaf's two blocks,
+ * Triangles: the lanes of a leaf's one or two blocks (4 triangles each, all
  * in one 256-bit register) are projected exactly as ph__rs_project
  * and their edge functions evaluated exactly as ph__rs_edge. A lane whose
  * three edge functions are non-zero has exact signs (rounding is monotonic):
@@ -59,77 +59,35 @@
 #  define SIMD_INLINE static inline
 #endif
 
-/* The lanes of a block: returns the lanes that hit within [tmin, tmax] on
- * the kernel's float path (t, u, v in t[], u[], v[]; *front: the lanes whose
- * reported winding is -1, the others +1), and in *unsure the lanes that the
- * scalar kernel must decide. */
-SIMD_INLINE unsigned simd_block(const ph_tri_block *b, int kx, int ky, int kz, __m128 ox, __m128 oy,
-                                __m128 oz, __m128 sx, __m128 sy, __m128 sz, __m128 tmin, __m128 tmax,
-                                unsigned *unsure, unsigned *pos_out, float t[4], float u[4], float v[4])
+/* A row of 4 lanes of a leaf's first block and, when there is a second
+ * block (r1 not NULL), its row in lanes 4-7; else those lanes are zero (and
+ * the callers ignore them). */
+SIMD_INLINE __m256 load_rows(const float *r0, const float *r1)
 {
-    __m128 px[3], py[3], az[3];
-    for (int c = 0; c < 3; c++) {
-        az[c] = _mm_sub_ps(_mm_loadu_ps(b->v[c][kz]), oz);
-        const __m128 ax = _mm_sub_ps(_mm_loadu_ps(b->v[c][kx]), ox);
-        const __m128 ay = _mm_sub_ps(_mm_loadu_ps(b->v[c][ky]), oy);
-        px[c] = _mm_sub_ps(ax, _mm_mul_ps(sx, az[c]));
-        py[c] = _mm_sub_ps(ay, _mm_mul_ps(sy, az[c]));
-    }
-    const __m128 zero = _mm_setzero_ps();
-    const __m128 ea = _mm_sub_ps(_mm_mul_ps(px[1], py[2]), _mm_mul_ps(py[1], px[2]));
-    const __m128 eb = _mm_sub_ps(_mm_mul_ps(px[2], py[0]), _mm_mul_ps(py[2], px[0]));
-    const __m128 ec = _mm_sub_ps(_mm_mul_ps(px[0], py[1]), _mm_mul_ps(py[0], px[1]));
-    const __m128 pos = _mm_and_ps(_mm_and_ps(_mm_cmp_ps(ea, zero, _CMP_GT_OQ), _mm_cmp_ps(eb, zero, _CMP_GT_OQ)),
-                                  _mm_cmp_ps(ec, zero, _CMP_GT_OQ));
-    const __m128 neg = _mm_and_ps(_mm_and_ps(_mm_cmp_ps(ea, zero, _CMP_LT_OQ), _mm_cmp_ps(eb, zero, _CMP_LT_OQ)),
-                                  _mm_cmp_ps(ec, zero, _CMP_LT_OQ));
-    const __m128 zer = _mm_or_ps(_mm_or_ps(_mm_cmp_ps(ea, zero, _CMP_EQ_UQ), _mm_cmp_ps(eb, zero, _CMP_EQ_UQ)),
-                                 _mm_cmp_ps(ec, zero, _CMP_EQ_UQ));
-    const unsigned m_zero = (unsigned)_mm_movemask_ps(zer);
-    const unsigned m_in = (unsigned)_mm_movemask_ps(_mm_or_ps(pos, neg));
-    *unsure = m_zero;
-    if (!m_in)
-        return 0;
-    /* The float path of ph__rs_triangle needs a finite, non-zero determinant. */
-    const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
-    const __m128 det = _mm_add_ps(_mm_add_ps(ea, eb), ec);
-    const __m128 fast = _mm_and_ps(_mm_cmp_ps(_mm_and_ps(det, abs_mask), _mm_set1_ps(INFINITY), _CMP_LT_OQ),
-                                   _mm_cmp_ps(det, zero, _CMP_NEQ_UQ));
-    const unsigned m_fast = (unsigned)_mm_movemask_ps(fast);
-    *unsure |= m_in & ~m_fast;
-    const __m128 inv = _mm_div_ps(_mm_set1_ps(1.0f), det);
-    const __m128 tt = _mm_mul_ps(
-        _mm_add_ps(_mm_add_ps(_mm_mul_ps(ea, _mm_mul_ps(sz, az[0])), _mm_mul_ps(eb, _mm_mul_ps(sz, az[1]))),
-                   _mm_mul_ps(ec, _mm_mul_ps(sz, az[2]))),
-        inv);
-    const __m128 in_range = _mm_and_ps(_mm_cmp_ps(tt, tmin, _CMP_GE_OQ), _mm_cmp_ps(tt, tmax, _CMP_LE_OQ));
-    const unsigned hits = m_in & m_fast & (unsigned)_mm_movemask_ps(in_range);
-    if (hits) {
-        _mm_storeu_ps(t, tt);
-        _mm_storeu_ps(u, _mm_mul_ps(eb, inv));
-        _mm_storeu_ps(v, _mm_mul_ps(ec, inv));
-        *pos_out = (unsigned)_mm_movemask_ps(pos);
-    }
-    return hits;
+    const __m256 lo = _mm256_zextps128_ps256(_mm_loadu_ps(r0));
+    return r1 ? _mm256_insertf128_ps(lo, _mm_loadu_ps(r1), 1) : lo;
 }
 
-/* Two consecutive blocks (a leaf of 5 to 8 triangles) in the 8 lanes of one
- * 256-bit register: lanes 0-3 are the first block's, 4-7 the second's. The
- * same operations as simd_block, lane by lane. */
-SIMD_INLINE __m256 load2(const ph_tri_block *b, int c, int k)
+/* Row (corner c, axis k) of a leaf's one or two triangle blocks. */
+SIMD_INLINE __m256 loadt(const ph_tri_block *b0, const ph_tri_block *b1, int c, int k)
 {
-    return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(b[0].v[c][k])), _mm_loadu_ps(b[1].v[c][k]), 1);
+    return load_rows(b0->v[c][k], b1 ? b1->v[c][k] : NULL);
 }
 
-SIMD_INLINE unsigned simd_block2(const ph_tri_block *b, int kx, int ky, int kz, __m256 ox, __m256 oy, __m256 oz,
-                                 __m256 sx, __m256 sy, __m256 sz, __m256 tmin, __m256 tmax, unsigned *unsure,
-                                 unsigned *pos_out, float t[8], float u[8], float v[8])
+/* The lanes `valid` of a leaf's one or two triangle blocks: returns the lanes
+ * that hit within [tmin, tmax] on the kernel's float path (t, u, v in t[],
+ * u[], v[]; *front: the lanes whose reported winding is -1, the others +1),
+ * and in *unsure the lanes that the scalar kernel must decide. */
+SIMD_INLINE unsigned simd_blocks(const ph_tri_block *b0, const ph_tri_block *b1, unsigned valid, int kx, int ky,
+                                 int kz, __m256 ox, __m256 oy, __m256 oz, __m256 sx, __m256 sy, __m256 sz,
+                                 __m256 tmin, __m256 tmax, unsigned *unsure, unsigned *pos_out, float t[8],
+                                 float u[8], float v[8])
 {
     __m256 px[3], py[3], az[3];
     for (int c = 0; c < 3; c++) {
-        az[c] = _mm256_sub_ps(load2(b, c, kz), oz);
-        const __m256 ax = _mm256_sub_ps(load2(b, c, kx), ox);
-        const __m256 ay = _mm256_sub_ps(load2(b, c, ky), oy);
+        az[c] = _mm256_sub_ps(loadt(b0, b1, c, kz), oz);
+        const __m256 ax = _mm256_sub_ps(loadt(b0, b1, c, kx), ox);
+        const __m256 ay = _mm256_sub_ps(loadt(b0, b1, c, ky), oy);
         px[c] = _mm256_sub_ps(ax, _mm256_mul_ps(sx, az[c]));
         py[c] = _mm256_sub_ps(ay, _mm256_mul_ps(sy, az[c]));
     }
@@ -146,10 +104,11 @@ SIMD_INLINE unsigned simd_block2(const ph_tri_block *b, int kx, int ky, int kz, 
     const __m256 zer = _mm256_or_ps(
         _mm256_or_ps(_mm256_cmp_ps(ea, zero, _CMP_EQ_UQ), _mm256_cmp_ps(eb, zero, _CMP_EQ_UQ)),
         _mm256_cmp_ps(ec, zero, _CMP_EQ_UQ));
-    const unsigned m_in = (unsigned)_mm256_movemask_ps(_mm256_or_ps(pos, neg));
-    *unsure = (unsigned)_mm256_movemask_ps(zer);
+    const unsigned m_in = (unsigned)_mm256_movemask_ps(_mm256_or_ps(pos, neg)) & valid;
+    *unsure = (unsigned)_mm256_movemask_ps(zer) & valid;
     if (!m_in)
         return 0;
+    /* The float path of ph__rs_triangle needs a finite, non-zero determinant. */
     const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
     const __m256 det = _mm256_add_ps(_mm256_add_ps(ea, eb), ec);
     const __m256 fast = _mm256_and_ps(
@@ -190,13 +149,10 @@ SIMD_INLINE __m256i sort8_desc(__m256i v)
 }
 #undef SORT_CX
 
-/* Row (corner c, axis k) of up to two polygon blocks in the 8 lanes of one
- * register: lanes 4-7 are the second block's when there is one, else zero
- * (and ignored by the caller). */
+/* Row (corner c, axis k) of a leaf's one or two polygon blocks. */
 SIMD_INLINE __m256 loadp(const uint32_t *b0, const uint32_t *b1, uint32_t c, int k)
 {
-    const __m256 lo = _mm256_zextps128_ps256(_mm_loadu_ps(ph__poly_row(b0, c, (uint32_t)k)));
-    return b1 ? _mm256_insertf128_ps(lo, _mm_loadu_ps(ph__poly_row(b1, c, (uint32_t)k)), 1) : lo;
+    return load_rows(ph__poly_row(b0, c, (uint32_t)k), b1 ? ph__poly_row(b1, c, (uint32_t)k) : NULL);
 }
 
 /* Corner c of the 8 lanes projected to ray space (x, y), as ph__rs_project. */
@@ -540,28 +496,19 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                     goto pop;
                 }
                 const ph_tri_block *blk = &bvh->blocks[index];
-                unsigned unsure, pos = 0, hm;
+                unsigned unsure, pos = 0;
                 float lt[8], lu[8], lv[8];
-                if (n > PH_WIDE_LANES) {
-                    /* Lanes l < 4 are the first block's, l >= 4 the second's. */
-                    hm = simd_block2(blk, kx, ky, kz, ox, oy, oz, sx, sy, sz, ttmin, ttmax,
-                                     &unsure, &pos, lt, lu, lv);
-                } else {
-                    hm = simd_block(blk, kx, ky, kz, _mm256_castps256_ps128(ox), _mm256_castps256_ps128(oy),
-                                    _mm256_castps256_ps128(oz), _mm256_castps256_ps128(sx), _mm256_castps256_ps128(sy),
-                                    _mm256_castps256_ps128(sz), _mm256_castps256_ps128(ttmin),
-                                    _mm256_castps256_ps128(ttmax), &unsure, &pos, lt, lu,
-                                    lv);
-                }
+                /* Lanes l < 4 are the first block's, l >= 4 the second's. */
                 const unsigned valid = (1u << n) - 1u;
-                hm &= valid;
+                const unsigned hm = simd_blocks(blk, n > PH_WIDE_LANES ? blk + 1 : NULL, valid, kx, ky, kz, ox, oy, oz,
+                                                sx, sy, sz, ttmin, ttmax, &unsure, &pos, lt, lu, lv);
                 if (any && !hit && hm) {
                     /* An occlusion query needs no more than that a lane hits:
                      * not its ids, which may sit on another cache line. */
                     found = true;
                     goto done;
                 }
-                unsigned m = hm | (unsure & valid);
+                unsigned m = hm | unsure;
                 while (m) {
                     const uint32_t l = (uint32_t)__builtin_ctz(m);
                     m &= m - 1;
