@@ -63,8 +63,8 @@ static answer trace(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule)
     if (!ph__rs_setup(ray, &rs))
         return a;
     ph__bvh_ray_setup(ray, &br);
-    a.hit = ph__bvh_closest(bvh, &rs, &br, rule, &a.h, NULL);
-    a.any = ph__bvh_any(bvh, &rs, &br, rule, NULL, NULL);
+    a.hit = ph__bvh_trace(bvh, &rs, &br, rule, 0, &a.h, NULL);
+    a.any = ph__bvh_trace(bvh, &rs, &br, rule, 1, NULL, NULL);
     a.face = a.hit ? a.h.face_id : 0;
     a.all = ph__bvh_all(bvh, &rs, &br, rule, NULL, 0);
     return a;

@@ -960,26 +960,14 @@ void ph__bvh_hit_fill(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_hit *
     }
 }
 
-PH_FLATTEN bool ph__bvh_closest(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
-                                ph_fill_rule rule, ph_bvh_hit *hit, ph_trace_stats *stats)
+PH_FLATTEN bool ph__bvh_trace(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, ph_fill_rule rule,
+                              int any, ph_bvh_hit *hit, ph_trace_stats *stats)
 {
     if (!bvh->wide_trace) {
-        if (stats)
-            stats->rays++;
+        ph__bvh_stats_add(stats, 0, 0, 0);
         return false;
     }
-    return bvh->wide_trace(bvh, rs, br, rule, 0, hit, stats);
-}
-
-PH_FLATTEN bool ph__bvh_any(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
-                            ph_fill_rule rule, ph_bvh_hit *hit, ph_trace_stats *stats)
-{
-    if (!bvh->wide_trace) {
-        if (stats)
-            stats->rays++;
-        return false;
-    }
-    return bvh->wide_trace(bvh, rs, br, rule, 1, hit, stats);
+    return bvh->wide_trace(bvh, rs, br, rule, any, hit, stats);
 }
 
 typedef struct all_ctx {

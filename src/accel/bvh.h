@@ -389,34 +389,22 @@ static inline bool ph__bvh_poly_lane_test(const ph_bvh *bvh, uint32_t unit, uint
  * next float (1 + 4 ulp): Ize 2013, section 3. */
 #define PH_SLAB_FAR_SCALE (1.0f + 4.0f * 0x1p-23f)
 
-/* The conservative slab test of bvh.c on the root's box. */
-static inline bool ph__bvh_slab_root(const ph_bvh *bvh, const ph_bvh_ray *br, float tmin, float tmax,
-                                     float *tnear)
+/* Adds one query's counts to *stats (may be NULL). */
+static inline void ph__bvh_stats_add(ph_trace_stats *stats, uint64_t visited, uint64_t boxes, uint64_t tested)
 {
-    float tn = tmin, tf = INFINITY;
-    for (int a = 0; a < 3; a++) {
-        const bool neg = signbit(br->inv[a]);
-        float t0 = ((neg ? bvh->root_hi[a] : bvh->root_lo[a]) - br->org[a]) * br->inv[a];
-        float t1 = ((neg ? bvh->root_lo[a] : bvh->root_hi[a]) - br->org[a]) * br->inv[a];
-        t0 *= 1.0f - copysignf(br->slack[a], t0); /* as slab_lane in bvh_wide.c */
-        t1 *= 1.0f + copysignf(br->slack[a], t1);
-        tn = t0 > tn ? t0 : tn;
-        tf = t1 < tf ? t1 : tf;
-    }
-    tf *= PH_SLAB_FAR_SCALE;
-    tf = tmax < tf ? tmax : tf;
-    *tnear = tn;
-    return tn <= tf;
+    if (!stats)
+        return;
+    stats->rays++;
+    stats->nodes_visited += visited;
+    stats->boxes_tested += boxes;
+    stats->primitives_tested += tested;
 }
 
-/* Closest hit within [rs->tmin, rs->tmax]; ties go to the smallest (mesh, face).
- * stats may be NULL. */
-bool ph__bvh_closest(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
-                     ph_fill_rule rule, ph_bvh_hit *hit, ph_trace_stats *stats);
-
-/* Any hit within the interval; fills *hit (may be NULL) with the one found. */
-bool ph__bvh_any(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
-                 ph_fill_rule rule, ph_bvh_hit *hit, ph_trace_stats *stats);
+/* The closest hit within [rs->tmin, rs->tmax] (any == 0; ties go to the
+ * smallest (mesh, face)), or any hit there (any == 1), through the scene's
+ * kernel; *hit (may be NULL) receives it, stats may be NULL. */
+bool ph__bvh_trace(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, ph_fill_rule rule, int any,
+                   ph_bvh_hit *hit, ph_trace_stats *stats);
 
 /* Every hit: keeps the `capacity` nearest, sorted by (t, mesh, face), in
  * hits[] and returns the total count. */

@@ -561,16 +561,15 @@ oom:
 
 /* ------------------------------------------------------------ scalar reference */
 
-/* The slab test of bvh.c on child k of a wide node. */
-static inline bool slab_lane(const ph_bvh_ray *br, const ph_wide_node *wn, uint32_t k, float tmin,
-                             float tmax, float *tnear)
+/* The conservative slab test of bvh.c on the box [lo, hi]. */
+static inline bool slab_box(const ph_bvh_ray *br, const float lo[3], const float hi[3], float tmin, float tmax,
+                            float *tnear)
 {
     float tn = tmin, tf = INFINITY;
     for (int a = 0; a < 3; a++) {
         const bool neg = signbit(br->inv[a]);
-        const float lo = wn->b[2 * a][k], hi = wn->b[2 * a + 1][k];
-        float t0 = ((neg ? hi : lo) - br->org[a]) * br->inv[a];
-        float t1 = ((neg ? lo : hi) - br->org[a]) * br->inv[a];
+        float t0 = ((neg ? hi[a] : lo[a]) - br->org[a]) * br->inv[a];
+        float t1 = ((neg ? lo[a] : hi[a]) - br->org[a]) * br->inv[a];
         /* t0 - |t0| slack and t1 + |t1| slack, written as products so that the
          * +-inf of an axis the ray is parallel to (slack 0) stays +-inf instead
          * of becoming inf * 0 = NaN, which the comparisons would ignore and the
@@ -584,6 +583,14 @@ static inline bool slab_lane(const ph_bvh_ray *br, const ph_wide_node *wn, uint3
     tf = tmax < tf ? tmax : tf;
     *tnear = tn;
     return tn <= tf;
+}
+
+/* The slab test on child k of a wide node. */
+static inline bool slab_lane(const ph_bvh_ray *br, const ph_wide_node *wn, uint32_t k, float tmin,
+                             float tmax, float *tnear)
+{
+    const float lo[3] = { wn->b[0][k], wn->b[2][k], wn->b[4][k] }, hi[3] = { wn->b[1][k], wn->b[3][k], wn->b[5][k] };
+    return slab_box(br, lo, hi, tmin, tmax, tnear);
 }
 
 typedef struct wide_item {
@@ -656,7 +663,7 @@ bool ph__wide_trace_scalar(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh
     float tn;
     const float cull_tmin = c.rs.tmin - fabsf(c.rs.tmin) * PH_BVH_CULL_SLACK;
     c.cull_tmax = c.rs.tmax + fabsf(c.rs.tmax) * PH_BVH_CULL_SLACK;
-    if (!wide || !ph__bvh_slab_root(bvh, br, cull_tmin, c.cull_tmax, &tn))
+    if (!wide || !slab_box(br, bvh->root_lo, bvh->root_hi, cull_tmin, c.cull_tmax, &tn))
         goto done;
     stack[sp].ref = 0;
     stack[sp].tnear = tn;
@@ -692,12 +699,7 @@ bool ph__wide_trace_scalar(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh
             stack[sp++] = kids[j];
     }
 done:
-    if (stats) {
-        stats->rays++;
-        stats->nodes_visited += visited;
-        stats->boxes_tested += boxes;
-        stats->primitives_tested += tested;
-    }
+    ph__bvh_stats_add(stats, visited, boxes, tested);
     if (c.found && hit)
         *hit = c.best;
     return c.found;
@@ -730,7 +732,7 @@ size_t ph__bvh_visit(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *b
     float tn;
     const float cull_tmin = rs->tmin - fabsf(rs->tmin) * PH_BVH_CULL_SLACK;
     const float cull_tmax = rs->tmax + fabsf(rs->tmax) * PH_BVH_CULL_SLACK;
-    if (!wide || !ph__bvh_slab_root(bvh, br, cull_tmin, cull_tmax, &tn))
+    if (!wide || !slab_box(br, bvh->root_lo, bvh->root_hi, cull_tmin, cull_tmax, &tn))
         return 0;
     stack[sp++] = 0;
     while (sp) {

@@ -541,12 +541,7 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
         }
     }
 done:
-    if (stats) {
-        stats->rays++;
-        stats->nodes_visited += visited;
-        stats->boxes_tested += boxes;
-        stats->primitives_tested += tested;
-    }
+    ph__bvh_stats_add(stats, visited, boxes, tested);
     if (found && hit)
         *hit = best;
     return found;

@@ -327,14 +327,10 @@ bool ph_scene_intersect_ex(const ph_scene *scene, const ph_ray *ray, unsigned fl
     ph_bvh_ray br;
     ph_bvh_hit bh;
     bool found = false;
-    if (ph__scene_ray_prepare(scene, ray, &rs, &br)) {
-        if (flags & PH_TRACE_ANY)
-            found = ph__bvh_any(&scene->bvh, &rs, &br, scene->rule, &bh, stats);
-        else
-            found = ph__bvh_closest(&scene->bvh, &rs, &br, scene->rule, &bh, stats);
-    } else if (stats) {
-        stats->rays++;
-    }
+    if (ph__scene_ray_prepare(scene, ray, &rs, &br))
+        found = ph__bvh_trace(&scene->bvh, &rs, &br, scene->rule, (flags & PH_TRACE_ANY) ? 1 : 0, &bh, stats);
+    else
+        ph__bvh_stats_add(stats, 0, 0, 0);
     if (hit) {
         if (found)
             ph__bvh_hit_fill(&scene->bvh, &rs, &bh, hit);
@@ -355,7 +351,7 @@ bool ph_scene_occluded(const ph_scene *scene, const ph_ray *ray)
     ph_bvh_ray br;
     if (!ph__scene_ray_prepare(scene, ray, &rs, &br))
         return false;
-    return ph__bvh_any(&scene->bvh, &rs, &br, scene->rule, NULL, NULL);
+    return ph__bvh_trace(&scene->bvh, &rs, &br, scene->rule, 1, NULL, NULL);
 }
 
 size_t ph_scene_intersect_all(const ph_scene *scene, const ph_ray *ray, ph_hit *hits,
