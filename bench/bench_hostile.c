@@ -23,11 +23,7 @@
 static unsigned long long rng = 12345;
 static double uniform(void)
 {
-    unsigned long long z = (rng += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    z ^= z >> 31;
-    return (double)(z >> 11) * (1.0 / 9007199254740992.0) * 2.0 - 1.0;
+    return bench_rng_uniform(&rng, -1.0, 1.0);
 }
 
 static ph_scene *make_scene(int hostile_faces)

@@ -24,10 +24,7 @@ static unsigned long long rng_state = 12345;
 
 static double rnd(void)
 {
-    unsigned long long z = (rng_state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return (double)((z ^ (z >> 31)) >> 11) * (1.0 / 9007199254740992.0);
+    return bench_rng_uniform(&rng_state, 0.0, 1.0);
 }
 
 /* Unshared vertices: 3 per triangle (the scene copies positions anyway). */

@@ -26,6 +26,8 @@
  */
 #include <polyhit/polyhit.h>
 
+#include "bench_util.h"
+
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -48,19 +50,6 @@ typedef struct ref {
     int g;
     uint32_t *start, *items; /* CSR: cell c holds items[start[c] .. start[c + 1]) */
 } ref;
-
-static unsigned long long rng_next(unsigned long long *s)
-{
-    unsigned long long z = (*s += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-}
-
-static double rng_uniform(unsigned long long *s, double lo, double hi)
-{
-    return lo + (hi - lo) * (double)(rng_next(s) >> 11) * (1.0 / 9007199254740992.0);
-}
 
 static int cell_of(const ref *r, int axis, double v)
 {
@@ -236,14 +225,14 @@ int main(int argc, char **argv)
         for (size_t i = 0; i < n; i++) {
             float p[3];
             if (near) {
-                const size_t v = (size_t)(rng_next(&seed) % mesh.vertex_count);
+                const size_t v = (size_t)(bench_rng_next(&seed) % mesh.vertex_count);
                 for (int a = 0; a < 3; a++)
                     p[a] = (float)(mesh.positions[3 * v + a] +
-                                   rng_uniform(&seed, -1, 1) * NEAR_OFFSET * diag);
+                                   bench_rng_uniform(&seed, -1, 1) * NEAR_OFFSET * diag);
             } else {
                 for (int a = 0; a < 3; a++) {
                     const double g = 0.05 * (hi[a] - lo[a]);
-                    p[a] = (float)rng_uniform(&seed, lo[a] - g, hi[a] + g);
+                    p[a] = (float)bench_rng_uniform(&seed, lo[a] - g, hi[a] + g);
                 }
             }
             pts[i] = (ph_vec3){ p[0], p[1], p[2] };
