@@ -115,23 +115,17 @@ static void fill_block_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_
             memset(pb, 0, units * PH_POLY_UNIT_WORDS * sizeof *pb);
             pb[0] = d;
         }
+        uint32_t *mesh_id = tb ? tb->mesh_id : pb + 4 + 12 * d, *face_id = tb ? tb->face_id : pb + 8 + 12 * d;
         for (uint32_t l = 0; l < PH_WIDE_LANES; l++) {
             const uint32_t p = first + (i + l < count ? i + l : count - 1);
             const ph_bvh_source *s = &src[order[p]];
-            if (tb) {
-                tb->mesh_id[l] = s->mesh_id;
-                tb->face_id[l] = s->face_id;
-            } else {
-                pb[4 + 12 * d + l] = s->mesh_id;
-                pb[8 + 12 * d + l] = s->face_id;
-            }
+            mesh_id[l] = s->mesh_id;
+            face_id[l] = s->face_id;
             for (uint32_t c = 0; c < d; c++) {
                 const float *v = s->pos + 3 * (size_t)s->idx[c];
                 for (uint32_t a = 0; a < 3; a++) {
-                    if (tb)
-                        tb->v[c][a][l] = v[a];
-                    else
-                        ((float *)(void *)(pb + 4 + 12 * c + 4 * a))[l] = v[a];
+                    float *row = tb ? tb->v[c][a] : (float *)(void *)(pb + 4 + 12 * c + 4 * a);
+                    row[l] = v[a];
                 }
             }
         }
@@ -605,6 +599,9 @@ static inline bool leaf_each(const ph_bvh *bvh, const ph_rs_ray *rs, uint32_t re
                              uint64_t *tested)
 {
     const uint32_t count = ph__wide_ref_count(ref), index = ref & PH_WIDE_INDEX_MASK;
+    const uint32_t units = (ref & PH_WIDE_BLOCKS) && (ref & PH_WIDE_POLYS)
+                               ? ph__poly_block_units(ph__poly_block(bvh, index)[0])
+                               : 0; /* a polygon leaf's block stride */
     *tested += count;
     for (uint32_t i = 0; i < count; i++) {
         ph_bvh_hit h;
@@ -613,8 +610,7 @@ static inline bool leaf_each(const ph_bvh *bvh, const ph_rs_ray *rs, uint32_t re
         if (!(ref & PH_WIDE_BLOCKS))
             hit = ph__bvh_leaf_test(bvh, rs, index + i, rule, &h);
         else if (ref & PH_WIDE_POLYS)
-            hit = ph__bvh_poly_lane_test(bvh, index + k * ph__poly_block_units(ph__poly_block(bvh, index)[0]), lane,
-                                         rs, rule, &h);
+            hit = ph__bvh_poly_lane_test(bvh, index + k * units, lane, rs, rule, &h);
         else
             hit = ph__bvh_lane_test(bvh, index + k, lane, rs, rule, &h);
         if (hit && !fn(user, bvh, &h))
