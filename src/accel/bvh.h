@@ -287,6 +287,19 @@ static inline void ph__bvh_unit_normal(const double nd[3], float ng[3])
         ng[k] = (float)(nd[k] / len);
 }
 
+/* A candidate from the shared kernel's answer h and the face's ids. */
+static inline void ph__bvh_hit_set(ph_bvh_hit *out, const ph_ray_space_hit *h, uint32_t mesh_id, uint32_t face_id,
+                                   uint32_t ref)
+{
+    out->t = h->t;
+    out->winding = h->winding;
+    out->u = h->u;
+    out->v = h->v;
+    out->mesh_id = mesh_id;
+    out->face_id = face_id;
+    out->ref = ref;
+}
+
 /* The shared watertight kernel on primitive k (leaf order). */
 static inline bool ph__bvh_leaf_test(const ph_bvh *bvh, const ph_rs_ray *rs, uint32_t k,
                                      ph_fill_rule rule, ph_bvh_hit *out)
@@ -301,13 +314,7 @@ static inline bool ph__bvh_leaf_test(const ph_bvh *bvh, const ph_rs_ray *rs, uin
         hit = ph__rs_polygon(rs, v, NULL, p->degree, rule, &h);
     if (!hit)
         return false;
-    out->t = h.t;
-    out->winding = h.winding;
-    out->u = h.u;
-    out->v = h.v;
-    out->mesh_id = p->mesh_id;
-    out->face_id = p->face_id;
-    out->ref = k;
+    ph__bvh_hit_set(out, &h, p->mesh_id, p->face_id, k);
     return true;
 }
 
@@ -353,13 +360,7 @@ static inline bool ph__bvh_lane_test(const ph_bvh *bvh, uint32_t block, uint32_t
     ph_ray_space_hit h;
     if (!ph__rs_triangle(rs, v, v + 3, v + 6, rule, &h))
         return false;
-    out->t = h.t;
-    out->winding = h.winding;
-    out->u = h.u;
-    out->v = h.v;
-    out->mesh_id = blk->mesh_id[l];
-    out->face_id = blk->face_id[l];
-    out->ref = PH_BVH_HIT_LANE | block << 2 | l;
+    ph__bvh_hit_set(out, &h, blk->mesh_id[l], blk->face_id[l], PH_BVH_HIT_LANE | block << 2 | l);
     return true;
 }
 
@@ -375,13 +376,8 @@ static inline bool ph__bvh_poly_lane_test(const ph_bvh *bvh, uint32_t unit, uint
     ph_ray_space_hit h;
     if (!ph__rs_polygon(rs, v, NULL, d, rule, &h))
         return false;
-    out->t = h.t;
-    out->winding = h.winding;
-    out->u = h.u;
-    out->v = h.v;
-    out->mesh_id = ph__poly_mesh_id(blk, d, l);
-    out->face_id = ph__poly_face_id(blk, d, l);
-    out->ref = PH_BVH_HIT_LANE | PH_BVH_HIT_POLY | unit << 2 | l;
+    ph__bvh_hit_set(out, &h, ph__poly_mesh_id(blk, d, l), ph__poly_face_id(blk, d, l),
+                    PH_BVH_HIT_LANE | PH_BVH_HIT_POLY | unit << 2 | l);
     return true;
 }
 
