@@ -970,6 +970,18 @@ PH_FLATTEN bool ph__bvh_trace(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_b
     return bvh->wide_trace(bvh, rs, br, rule, any, hit, stats);
 }
 
+unsigned ph__bvh_trace8(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, unsigned ok,
+                        ph_fill_rule rule, int any, ph_bvh_hit *hits)
+{
+    if (bvh->wide_trace8)
+        return bvh->wide_trace8(bvh, rs, br, ok, rule, any, hits);
+    unsigned found = 0;
+    for (int i = 0; i < 8; i++)
+        if ((ok >> i & 1u) && ph__bvh_trace(bvh, &rs[i], &br[i], rule, any, hits ? &hits[i] : NULL, NULL))
+            found |= 1u << i;
+    return found;
+}
+
 typedef struct all_ctx {
     const ph_rs_ray *rs;
     ph_hit          *all;

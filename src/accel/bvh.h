@@ -153,6 +153,11 @@ struct ph_bvh_hit;
 typedef bool (*ph_wide_trace_fn)(const struct ph_bvh *bvh, const ph_rs_ray *rs,
                                  const struct ph_bvh_ray *br, ph_fill_rule rule, int any,
                                  struct ph_bvh_hit *hit, ph_trace_stats *stats);
+/* Up to 8 rays at once: the lanes `ok` of rs[] and br[] (prepared rays);
+ * returns the lanes that hit, their hits in hits[] (NULL: an occlusion query,
+ * any == 1). Each lane's answer is the single-ray kernel's. */
+typedef unsigned (*ph_wide_trace8_fn)(const struct ph_bvh *bvh, const ph_rs_ray *rs, const struct ph_bvh_ray *br,
+                                      unsigned ok, ph_fill_rule rule, int any, struct ph_bvh_hit *hits);
 
 typedef struct ph_bvh {
     ph_bvh_node *nodes;      /* NULL once built: the wide tree is collapsed from the build's own nodes */
@@ -180,6 +185,7 @@ typedef struct ph_bvh {
     size_t       pblocks_bytes;
     size_t       punit_count;
     ph_wide_trace_fn wide_trace; /* the kernel chosen at build for this CPU */
+    ph_wide_trace8_fn wide_trace8; /* its 8-ray form; NULL for the scalar kernel (rays one by one) */
     const char  *kernel_name;
 } ph_bvh;
 
@@ -248,6 +254,11 @@ bool ph__wide_trace_avx2(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ra
                          ph_fill_rule rule, int any, struct ph_bvh_hit *hit, ph_trace_stats *stats);
 bool ph__wide_trace_avx512(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
                            ph_fill_rule rule, int any, struct ph_bvh_hit *hit, ph_trace_stats *stats);
+
+unsigned ph__wide_trace8_avx2(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, unsigned ok,
+                              ph_fill_rule rule, int any, struct ph_bvh_hit *hits);
+unsigned ph__wide_trace8_avx512(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, unsigned ok,
+                                ph_fill_rule rule, int any, struct ph_bvh_hit *hits);
 
 /* Selects a kernel by name for tests ("scalar", "avx2", "avx512"); returns
  * false, leaving the choice as it was, when that kernel cannot run here. */
@@ -401,6 +412,13 @@ static inline void ph__bvh_stats_add(ph_trace_stats *stats, uint64_t visited, ui
  * kernel; *hit (may be NULL) receives it, stats may be NULL. */
 bool ph__bvh_trace(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, ph_fill_rule rule, int any,
                    ph_bvh_hit *hit, ph_trace_stats *stats);
+
+/* ph__bvh_trace on the lanes `ok` of up to 8 prepared rays at once, through
+ * the kernel's 8-ray form (coherent rays as a packet): returns the lanes that
+ * hit, with their hits in hits[] (NULL: occlusion, any == 1), each the one
+ * ph__bvh_trace gives. */
+unsigned ph__bvh_trace8(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, unsigned ok,
+                        ph_fill_rule rule, int any, ph_bvh_hit *hits);
 
 /* Every hit: keeps the `capacity` nearest, sorted by (t, mesh, face), in
  * hits[] and returns the total count. */

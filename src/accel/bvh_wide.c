@@ -396,6 +396,7 @@ void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a)
     bvh->wide_count = bvh->wide_bytes = bvh->block_count = bvh->blocks_bytes = bvh->vert_count = 0;
     bvh->punit_count = bvh->pblocks_bytes = 0;
     bvh->wide_trace = NULL;
+    bvh->wide_trace8 = NULL;
 }
 
 static bool env_forces_scalar(void)
@@ -414,6 +415,7 @@ bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name)
         return false;
     if (!strcmp(name, "scalar")) {
         bvh->wide_trace = ph__wide_trace_scalar;
+        bvh->wide_trace8 = NULL;
         bvh->kernel_name = "scalar";
         return true;
     }
@@ -421,12 +423,14 @@ bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name)
     __builtin_cpu_init();
     if (!strcmp(name, "avx2") && __builtin_cpu_supports("avx2")) {
         bvh->wide_trace = ph__wide_trace_avx2;
+        bvh->wide_trace8 = ph__wide_trace8_avx2;
         bvh->kernel_name = "avx2";
         return true;
     }
     if (!strcmp(name, "avx512") && __builtin_cpu_supports("avx512f") &&
         __builtin_cpu_supports("avx512vl")) {
         bvh->wide_trace = ph__wide_trace_avx512;
+        bvh->wide_trace8 = ph__wide_trace8_avx512;
         bvh->kernel_name = "avx512";
         return true;
     }
@@ -535,8 +539,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
     }
     ph__free(a, cc.leaves, bvh->leaf_count * sizeof *cc.leaves);
     /* Only the primitives outside blocks have a record. */
-    bvh->wide_trace = ph__wide_trace_scalar;
-    bvh->kernel_name = "scalar";
+    ph__bvh_select_kernel(bvh, "scalar");
     if (!env_forces_scalar() && !ph__bvh_select_kernel(bvh, "avx512"))
         ph__bvh_select_kernel(bvh, "avx2");
     return PH_OK;

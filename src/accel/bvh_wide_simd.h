@@ -2,7 +2,8 @@
  * accel/bvh_wide_simd.h - the SIMD traversal of the wide BVH, written once
  * and compiled once per instruction set (bvh_wide_avx2.c, bvh_wide_avx512.c,
  * each built for its own target; the layout follows libdeflate's per-ISA
- * implementation headers). The including file defines PH_WIDE_SIMD_NAME.
+ * implementation headers). The including file defines PH_WIDE_SIMD_NAME (the
+ * single-ray kernel) and PH_WIDE_SIMD_NAME8 (the 8-ray one, see "packets").
  *
  * Boxes: the 8 children of a node are tested at once with the folded slab
  * test of ph__bvh_ray_setup: per axis, the entry plane's row is picked once
@@ -44,8 +45,8 @@
  * 4 lanes at once. That leaf code is out of line, so that the triangle path
  * keeps its registers.
  */
-#ifndef PH_WIDE_SIMD_NAME
-#  error "define PH_WIDE_SIMD_NAME before including bvh_wide_simd.h"
+#if !defined(PH_WIDE_SIMD_NAME) || !defined(PH_WIDE_SIMD_NAME8)
+#  error "define PH_WIDE_SIMD_NAME and PH_WIDE_SIMD_NAME8 before including bvh_wide_simd.h"
 #endif
 
 #include "accel/bvh.h"
@@ -287,12 +288,31 @@ SIMD_INLINE __m256 row_at(const ph_wide_node *wn, size_t off)
     return _mm256_load_ps((const float *)(const void *)((const char *)wn->b + off));
 }
 
-/* A leaf of polygon blocks at unit `index` with n faces, for the kernel
- * below; out of line, so that the triangle path keeps its registers. Any hit
- * returns POLY_LEAF_DONE with it in *best; a closest hit nearer than *best
- * (or the first) replaces it, narrows rs->tmax and returns POLY_LEAF_CLOSER. */
-enum { POLY_LEAF_NONE, POLY_LEAF_CLOSER, POLY_LEAF_DONE };
+/* What a leaf did for one ray: nothing, found a closest hit nearer than the
+ * best so far (or the first; it replaced *best and narrowed rs->tmax), or
+ * ended the search (any hit: *best holds it). */
+enum { LEAF_NONE = 0, LEAF_CLOSER = 1, LEAF_DONE = 2 };
 
+/* Candidate h against the best so far, as above. */
+SIMD_INLINE int take_hit(const ph_bvh *bvh, const ph_bvh_hit *h, ph_rs_ray *rs, int any, ph_bvh_hit *best,
+                         bool *found)
+{
+    if (any) {
+        *best = *h;
+        *found = true;
+        return LEAF_DONE;
+    }
+    if (!*found || ph__bvh_hit_before(bvh, h, best)) {
+        *best = *h;
+        *found = true;
+        rs->tmax = h->t;
+        return LEAF_CLOSER;
+    }
+    return LEAF_NONE;
+}
+
+/* A leaf of polygon blocks at unit `index` with n faces, for simd_leaf; out
+ * of line, so that the triangle path keeps its registers. */
 #if defined(__GNUC__)
 __attribute__((noinline))
 #endif
@@ -311,7 +331,7 @@ static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_r
     const unsigned in = simd_polys(b0, b1, d, kx, ky, kz, ox, oy, oz, sx, sy, rule, &unsure, wl) & valid;
     unsigned m = in | (unsure & valid), tok = 0, tblock = 2;
     float tq[4];
-    int result = POLY_LEAF_NONE;
+    int result = LEAF_NONE;
     while (m) {
         const uint32_t l = (uint32_t)__builtin_ctz(m);
         m &= m - 1;
@@ -338,41 +358,118 @@ static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_r
         } else if (!ph__bvh_poly_lane_test(bvh, unit, bl, rs, rule, &h)) {
             continue;
         }
-        if (any) {
-            *best = h;
-            *found = true;
-            return POLY_LEAF_DONE;
-        }
-        if (!*found || ph__bvh_hit_before(bvh, &h, best)) {
-            *best = h;
-            *found = true;
-            rs->tmax = h.t;
-            result = POLY_LEAF_CLOSER;
-        }
+        const int r = take_hit(bvh, &h, rs, any, best, found);
+        if (r == LEAF_DONE)
+            return r;
+        result |= r;
     }
     return result;
 }
 
-/* A candidate hit h of the kernel below: any hit ends the search; the
- * closest so far narrows the interval and the culling distance. */
-#define TAKE_HIT(h)                                                        \
-    do {                                                                   \
-        if (any) {                                                         \
-            best = (h);                                                    \
-            found = true;                                                  \
-            goto done;                                                     \
-        }                                                                  \
-        if (!found || ph__bvh_hit_before(bvh, &(h), &best)) {              \
-            best = (h);                                                    \
-            found = true;                                                  \
-            rs.tmax = (h).t;                                               \
-            cull_tmax = (h).t + fabsf((h).t) * PH_BVH_CULL_SLACK;          \
-            vtmax = _mm256_set1_ps(cull_tmax);                             \
-            ttmax = _mm256_set1_ps((h).t);                                 \
-        }                                                                  \
-    } while (0)
+/* A ray's leaf-test operands, broadcast once per ray: its origin on the
+ * ray-space axes (kx, ky, kz), its shear and its interval (tmax follows
+ * rs->tmax: the caller updates it after LEAF_CLOSER). */
+typedef struct leaf_ray {
+    __m256 ox, oy, oz, sx, sy, sz, tmin, tmax;
+    int    kx, ky, kz;
+} leaf_ray;
 
-/* The kernel; `any` and `count` are constants at each call site. */
+SIMD_INLINE void leaf_ray_init(const ph_rs_ray *rs, leaf_ray *lr)
+{
+    lr->ox = _mm256_set1_ps(rs->org[rs->kx]);
+    lr->oy = _mm256_set1_ps(rs->org[rs->ky]);
+    lr->oz = _mm256_set1_ps(rs->org[rs->kz]);
+    lr->sx = _mm256_set1_ps(rs->sx);
+    lr->sy = _mm256_set1_ps(rs->sy);
+    lr->sz = _mm256_set1_ps(rs->sz);
+    lr->tmin = _mm256_set1_ps(rs->tmin);
+    lr->tmax = _mm256_set1_ps(rs->tmax);
+    lr->kx = rs->kx;
+    lr->ky = rs->ky;
+    lr->kz = rs->kz;
+}
+
+/* The leaf `cur` (a child reference) for one ray, within [rs->tmin,
+ * rs->tmax]. `occlusion` (an any-hit query that wants no hit record) stops
+ * at the first lane that the SIMD test decides, without reading its ids,
+ * which may sit on another cache line; *best is then not written. */
+SIMD_INLINE int simd_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, const leaf_ray *lr, ph_fill_rule rule,
+                          int any, int occlusion, ph_bvh_hit *best, bool *found)
+{
+    const uint32_t n = ph__wide_ref_count(cur), index = cur & PH_WIDE_INDEX_MASK;
+    int result = LEAF_NONE;
+    if (!(cur & PH_WIDE_BLOCKS)) {
+        for (uint32_t p = index; p < index + n; p++) {
+            ph_bvh_hit h;
+            if (!ph__bvh_leaf_test(bvh, rs, p, rule, &h))
+                continue;
+            const int r = take_hit(bvh, &h, rs, any, best, found);
+            if (r == LEAF_DONE)
+                return r;
+            result |= r;
+        }
+        return result;
+    }
+    if (cur & PH_WIDE_POLYS)
+        return simd_poly_leaf(bvh, index, n, rs, rule, any, best, found);
+    const ph_tri_block *blk = &bvh->blocks[index];
+    unsigned unsure, pos = 0;
+    float lt[8], lu[8], lv[8];
+    /* Lanes l < 4 are the first block's, l >= 4 the second's. */
+    const unsigned valid = (1u << n) - 1u;
+    const unsigned hm = simd_blocks(blk, n > PH_WIDE_LANES ? blk + 1 : NULL, valid, lr->kx, lr->ky, lr->kz, lr->ox,
+                                    lr->oy, lr->oz, lr->sx, lr->sy, lr->sz, lr->tmin, lr->tmax,
+                                    &unsure, &pos, lt, lu, lv);
+    if (occlusion && hm) {
+        *found = true;
+        return LEAF_DONE;
+    }
+    unsigned m = hm | unsure;
+    while (m) {
+        const uint32_t l = (uint32_t)__builtin_ctz(m);
+        m &= m - 1;
+        const uint32_t bi = index + l / PH_WIDE_LANES, bl = l % PH_WIDE_LANES;
+        ph_bvh_hit h;
+        if (hm >> l & 1u) {
+            h.t = lt[l];
+            h.u = lu[l];
+            h.v = lv[l];
+            h.winding = pos >> l & 1u ? PH__RS_FRONT_SIGN : -PH__RS_FRONT_SIGN;
+            h.mesh_id = bvh->blocks[bi].mesh_id[bl];
+            h.face_id = bvh->blocks[bi].face_id[bl];
+            h.ref = PH_BVH_HIT_LANE | bi << 2 | bl;
+        } else if (!ph__bvh_lane_test(bvh, bi, bl, rs, rule, &h)) {
+            continue;
+        }
+        const int r = take_hit(bvh, &h, rs, any, best, found);
+        if (r == LEAF_DONE)
+            return r;
+        result |= r;
+    }
+    return result;
+}
+
+/* The keys that order a node's hit children (mask `hitv`, entry distances
+ * tn >= 0), and the lane of the nearest. A hit lane's key is its entry
+ * distance's bits (ordered as integers, being >= 0) with the lane in the low
+ * three bits, a miss's 0, so that sort8_desc puts the hits first, farthest
+ * first; the nearest comes from a shorter minimum of the keys, misses as the
+ * largest, so that the next node's load does not wait for the network. */
+SIMD_INLINE __m256i child_keys(__m256 tn, __m256 hitv, uint32_t *nearest)
+{
+    const __m256i key = _mm256_and_si256(
+        _mm256_or_si256(_mm256_and_si256(_mm256_castps_si256(tn), _mm256_set1_epi32(0x7FFFFFF8)),
+                        _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)),
+        _mm256_castps_si256(hitv));
+    __m256i kmin = _mm256_or_si256(key, _mm256_xor_si256(_mm256_castps_si256(hitv), _mm256_set1_epi32(-1)));
+    kmin = _mm256_min_epu32(kmin, _mm256_shuffle_epi32(kmin, _MM_SHUFFLE(2, 3, 0, 1)));
+    kmin = _mm256_min_epu32(kmin, _mm256_shuffle_epi32(kmin, _MM_SHUFFLE(1, 0, 3, 2)));
+    kmin = _mm256_min_epu32(kmin, _mm256_permute2x128_si256(kmin, kmin, 1));
+    *nearest = (uint32_t)_mm256_cvtsi256_si32(kmin) & 7u;
+    return key;
+}
+
+/* The single-ray kernel; `any` and `count` are constants at each call site. */
 SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br,
                             ph_fill_rule rule, const int any, ph_bvh_hit *hit, ph_trace_stats *stats,
                             const int count)
@@ -399,13 +496,8 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
             invf[a] = _mm256_set1_ps(br->inv_far[a]);
             rn[a] = (size_t)br->near_row[a] * sizeof(float[PH_WIDE]);
         }
-        const int kx = rs.kx, ky = rs.ky, kz = rs.kz;
-        /* The leaf test's ray, broadcast once; a 4-lane block uses the
-         * registers' lower halves. */
-        const __m256 ox = _mm256_set1_ps(rs.org[kx]), oy = _mm256_set1_ps(rs.org[ky]), oz = _mm256_set1_ps(rs.org[kz]);
-        const __m256 sx = _mm256_set1_ps(rs.sx), sy = _mm256_set1_ps(rs.sy), sz = _mm256_set1_ps(rs.sz);
-        const __m256 ttmin = _mm256_set1_ps(rs.tmin);
-        __m256 ttmax = _mm256_set1_ps(rs.tmax);
+        leaf_ray lr;
+        leaf_ray_init(&rs, &lr);
         const __m256 vtmin = _mm256_set1_ps(cull_tmin);
         __m256 vtmax = _mm256_set1_ps(cull_tmax);
         /* PH_WIDE more than the bound: a node's children are written before
@@ -442,90 +534,31 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                 /* Two or more: the nearest is taken, the others pushed so
                  * that the nearer are popped first (any hit too: a near
                  * child is likelier to end the search), sorted without
-                 * branches, whose outcome only the data decide. A hit lane's
-                 * key is its entry distance's bits (>= 0, so ordered as
-                 * integers) with the lane in the low three bits, a miss's 0;
-                 * the network puts the hits first, farthest first, and the
-                 * keys' lanes permute the exact distances and the references
+                 * branches, whose outcome only the data decide; the keys'
+                 * lanes permute the exact distances and the references
                  * alike. */
-                const __m256i key = _mm256_and_si256(
-                    _mm256_or_si256(_mm256_and_si256(_mm256_castps_si256(tn), _mm256_set1_epi32(0x7FFFFFF8)),
-                                    _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)),
-                    _mm256_castps_si256(hitv));
-                const __m256i idx = _mm256_and_si256(sort8_desc(key), _mm256_set1_epi32(7));
+                uint32_t nearest;
+                const __m256i idx = _mm256_and_si256(sort8_desc(child_keys(tn, hitv, &nearest)), _mm256_set1_epi32(7));
                 _mm256_storeu_ps(&st[sp], _mm256_permutevar8x32_ps(tn, idx));
                 _mm256_storeu_si256((__m256i *)(void *)&sref[sp],
                                     _mm256_permutevar8x32_epi32(
                                         _mm256_load_si256((const __m256i *)(const void *)wn->ref), idx));
-                /* The nearest (the sorted run's last hit, not pushed) comes
-                 * from a shorter minimum of the keys, misses as the largest,
-                 * so the next node's load does not wait for the network. */
-                __m256i kmin = _mm256_or_si256(key, _mm256_castps_si256(_mm256_cmp_ps(tn, tf, _CMP_NLE_UQ)));
-                kmin = _mm256_min_epu32(kmin, _mm256_shuffle_epi32(kmin, _MM_SHUFFLE(2, 3, 0, 1)));
-                kmin = _mm256_min_epu32(kmin, _mm256_shuffle_epi32(kmin, _MM_SHUFFLE(1, 0, 3, 2)));
-                kmin = _mm256_min_epu32(kmin, _mm256_permute2x128_si256(kmin, kmin, 1));
                 sp += (size_t)__builtin_popcount(m) - 1u;
-                cur = wn->ref[(uint32_t)_mm256_cvtsi256_si32(kmin) & 7u];
+                cur = wn->ref[nearest];
                 continue;
             }
-            /* A leaf. */
+            if (count) {
+                visited++;
+                tested += ph__wide_ref_count(cur);
+            }
             {
-                const uint32_t n = ph__wide_ref_count(cur), index = cur & PH_WIDE_INDEX_MASK;
-                if (count) {
-                    visited++;
-                    tested += n;
-                }
-                if (!(cur & PH_WIDE_BLOCKS)) {
-                    for (uint32_t p = index; p < index + n; p++) {
-                        ph_bvh_hit h;
-                        if (!ph__bvh_leaf_test(bvh, &rs, p, rule, &h))
-                            continue;
-                        TAKE_HIT(h);
-                    }
-                    goto pop;
-                }
-                if (cur & PH_WIDE_POLYS) {
-                    const int r = simd_poly_leaf(bvh, index, n, &rs, rule, any, &best, &found);
-                    if (r == POLY_LEAF_DONE)
-                        goto done;
-                    if (r == POLY_LEAF_CLOSER) {
-                        cull_tmax = rs.tmax + fabsf(rs.tmax) * PH_BVH_CULL_SLACK;
-                        vtmax = _mm256_set1_ps(cull_tmax);
-                        ttmax = _mm256_set1_ps(rs.tmax);
-                    }
-                    goto pop;
-                }
-                const ph_tri_block *blk = &bvh->blocks[index];
-                unsigned unsure, pos = 0;
-                float lt[8], lu[8], lv[8];
-                /* Lanes l < 4 are the first block's, l >= 4 the second's. */
-                const unsigned valid = (1u << n) - 1u;
-                const unsigned hm = simd_blocks(blk, n > PH_WIDE_LANES ? blk + 1 : NULL, valid, kx, ky, kz, ox, oy, oz,
-                                                sx, sy, sz, ttmin, ttmax, &unsure, &pos, lt, lu, lv);
-                if (any && !hit && hm) {
-                    /* An occlusion query needs no more than that a lane hits:
-                     * not its ids, which may sit on another cache line. */
-                    found = true;
+                const int r = simd_leaf(bvh, cur, &rs, &lr, rule, any, any && !hit, &best, &found);
+                if (r == LEAF_DONE)
                     goto done;
-                }
-                unsigned m = hm | unsure;
-                while (m) {
-                    const uint32_t l = (uint32_t)__builtin_ctz(m);
-                    m &= m - 1;
-                    const uint32_t bi = index + l / PH_WIDE_LANES, bl = l % PH_WIDE_LANES;
-                    ph_bvh_hit h;
-                    if (hm >> l & 1u) {
-                        h.t = lt[l];
-                        h.u = lu[l];
-                        h.v = lv[l];
-                        h.winding = pos >> l & 1u ? PH__RS_FRONT_SIGN : -PH__RS_FRONT_SIGN;
-                        h.mesh_id = bvh->blocks[bi].mesh_id[bl];
-                        h.face_id = bvh->blocks[bi].face_id[bl];
-                        h.ref = PH_BVH_HIT_LANE | bi << 2 | bl;
-                    } else if (!ph__bvh_lane_test(bvh, bi, bl, &rs, rule, &h)) {
-                        continue;
-                    }
-                    TAKE_HIT(h);
+                if (r == LEAF_CLOSER) {
+                    cull_tmax = rs.tmax + fabsf(rs.tmax) * PH_BVH_CULL_SLACK;
+                    vtmax = _mm256_set1_ps(cull_tmax);
+                    lr.tmax = _mm256_set1_ps(rs.tmax);
                 }
             }
         pop:
@@ -555,4 +588,270 @@ bool PH_WIDE_SIMD_NAME(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray 
     return any ? simd_trace(bvh, rs, br, rule, 1, hit, NULL, 0) : simd_trace(bvh, rs, br, rule, 0, hit, NULL, 0);
 }
 
-#undef TAKE_HIT
+/* ---------------------------------------------------------------- packets
+ *
+ * Up to 8 coherent rays (a camera's neighbouring pixels) traced together:
+ * each node is fetched once per packet and its 8 children are tested against
+ * the whole packet at once by interval arithmetic over the packet's rays
+ * (Wald, Boulos & Shirley, "Ray tracing deformable scenes using dynamic
+ * bounding volume hierarchies", ACM TOG 26(1), 2007: the packet's origins and
+ * reciprocal directions as intervals bound every ray's slab distances), so an
+ * inner node costs about what it costs one ray. A leaf child that the packet
+ * meets is tested against each ray of the packet on its own (the single-ray
+ * slab test, 8 rays in one register), and each ray that meets it runs the
+ * single-ray leaf test. The bounds are conservative for every ray of the
+ * packet (see packet_trace), so each ray tests every leaf that its own
+ * traversal would, and its closest hit, the exact minimum over them, is the
+ * single-ray kernel's bit for bit; any hit finds a hit exactly when the
+ * single-ray query does. */
+#define PACKET_MAX_SPREAD 0x1p-4f /* largest |unit direction - the leader's| per axis */
+
+/* The lanes of a packet's rays (a per-ray register: rays as lanes) that meet
+ * child c of node wn: the single-ray kernel's slab test, lane by lane. */
+SIMD_INLINE unsigned packet_box(const ph_wide_node *wn, uint32_t c, const size_t rn[3], const __m256 po[3],
+                                const __m256 pn[3], const __m256 pf[3], __m256 ptmin, __m256 ptmax)
+{
+    __m256 tn = ptmin, tf = ptmax;
+    for (int a = 2; a >= 0; a--) {
+        const float *near = (const float *)(const void *)((const char *)wn->b + rn[a]);
+        const float *far = (const float *)(const void *)((const char *)wn->b + (rn[a] ^ sizeof(float[PH_WIDE])));
+        tn = _mm256_max_ps(_mm256_mul_ps(_mm256_sub_ps(_mm256_broadcast_ss(near + c), po[a]), pn[a]), tn);
+        tf = _mm256_min_ps(_mm256_mul_ps(_mm256_sub_ps(_mm256_broadcast_ss(far + c), po[a]), pf[a]), tf);
+    }
+    return (unsigned)_mm256_movemask_ps(_mm256_cmp_ps(tn, tf, _CMP_LE_OQ));
+}
+
+/* Traces the rays `act` (at least two; all with the folded test, tmin's
+ * culling bound >= 0, finite reciprocals and the same entry rows) as one
+ * packet; closest hit (any == 0) or any hit, occlusion as in simd_leaf.
+ * Returns the rays that hit, their hits in best[]. */
+SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br, unsigned act,
+                                  ph_fill_rule rule, const int any, const int occlusion, ph_bvh_hit best[8])
+{
+    const ph_wide_node *wide = bvh->wide;
+    const uint32_t lead = (uint32_t)__builtin_ctz(act);
+    ph_rs_ray rs[8];
+    leaf_ray lr[8];
+    bool fnd[8];
+    /* Per ray (lanes), lanes outside the packet holding the leader's values. */
+    float o[3][8], vn[3][8], vf[3][8], ctmin[8], ctmax[8];
+    for (uint32_t i = 0; i < 8; i++) {
+        const uint32_t k = act >> i & 1u ? i : lead;
+        for (int a = 0; a < 3; a++) {
+            o[a][i] = br[k].org[a];
+            vn[a][i] = br[k].inv_near[a];
+            vf[a][i] = br[k].inv_far[a];
+        }
+        ctmin[i] = rs0[k].tmin - fabsf(rs0[k].tmin) * PH_BVH_CULL_SLACK;
+        ctmax[i] = rs0[k].tmax + fabsf(rs0[k].tmax) * PH_BVH_CULL_SLACK;
+        fnd[i] = false;
+        if (act >> i & 1u) {
+            rs[i] = rs0[i];
+            leaf_ray_init(&rs[i], &lr[i]);
+        }
+    }
+    /* The packet's intervals. A ray's entry distance to a plane b is
+     * fl(fl(b - org) * inv_near), which rounding keeps monotonic in org (not
+     * increasing) and in inv_near for a fixed sign of b - org. All rays of
+     * the packet share the signs of inv_near (their entry rows), so with
+     * inv_near > 0 it is smallest at the largest org, and there at one of the
+     * ends of the inv_near interval: min(fl(x * lo), fl(x * hi)) with x =
+     * fl(b - max org) bounds every ray's entry distance from below; with
+     * inv_near < 0 the smallest org takes that place. Exit distances are
+     * bounded from above alike. The packet's entry bound is the largest of
+     * the three axes' bounds and of the smallest culling tmin, its exit bound
+     * the smallest of the axes' and of the largest culling tmax: if any ray
+     * meets a box, so does the packet. */
+    __m256 on[3], of[3], nlo[3], nhi[3], flo[3], fhi[3], po[3], pn[3], pf[3];
+    size_t rn[3];
+    float ptmin = ctmin[lead], ptmax = ctmax[lead];
+    for (int a = 0; a < 3; a++) {
+        float olo = o[a][lead], ohi = olo, nl = vn[a][lead], nh = nl, fl = vf[a][lead], fh = fl;
+        for (uint32_t i = 0; i < 8; i++) {
+            olo = fminf(olo, o[a][i]);
+            ohi = fmaxf(ohi, o[a][i]);
+            nl = fminf(nl, vn[a][i]);
+            nh = fmaxf(nh, vn[a][i]);
+            fl = fminf(fl, vf[a][i]);
+            fh = fmaxf(fh, vf[a][i]);
+        }
+        const bool pos = vn[a][lead] > 0.0f;
+        on[a] = _mm256_set1_ps(pos ? ohi : olo);
+        of[a] = _mm256_set1_ps(pos ? olo : ohi);
+        nlo[a] = _mm256_set1_ps(nl);
+        nhi[a] = _mm256_set1_ps(nh);
+        flo[a] = _mm256_set1_ps(fl);
+        fhi[a] = _mm256_set1_ps(fh);
+        po[a] = _mm256_loadu_ps(o[a]);
+        pn[a] = _mm256_loadu_ps(vn[a]);
+        pf[a] = _mm256_loadu_ps(vf[a]);
+        rn[a] = (size_t)br[lead].near_row[a] * sizeof(float[PH_WIDE]);
+    }
+    for (uint32_t i = 0; i < 8; i++) {
+        ptmin = fminf(ptmin, ctmin[i]);
+        ptmax = fmaxf(ptmax, ctmax[i]);
+    }
+    const __m256 vtmin = _mm256_set1_ps(ptmin), rtmin = _mm256_loadu_ps(ctmin);
+    __m256 vtmax = _mm256_set1_ps(ptmax);
+    const __m256i lane_bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+    uint32_t sref[PH_WIDE_STACK_SIZE + PH_WIDE], smask[PH_WIDE_STACK_SIZE + PH_WIDE];
+    float st[PH_WIDE_STACK_SIZE + PH_WIDE];
+    size_t sp = 0;
+    uint32_t cur = 0;
+    unsigned cm = act, done = 0;
+    for (;;) {
+        if (!(cur & PH_WIDE_LEAF)) {
+            const ph_wide_node *wn = &wide[cur];
+            __m256 tn = vtmin, tf = vtmax;
+            for (int a = 2; a >= 0; a--) {
+                const __m256 xn = _mm256_sub_ps(row_at(wn, rn[a]), on[a]);
+                const __m256 xf = _mm256_sub_ps(row_at(wn, rn[a] ^ sizeof(float[PH_WIDE])), of[a]);
+                tn = _mm256_max_ps(_mm256_min_ps(_mm256_mul_ps(xn, nlo[a]), _mm256_mul_ps(xn, nhi[a])), tn);
+                tf = _mm256_min_ps(_mm256_max_ps(_mm256_mul_ps(xf, flo[a]), _mm256_mul_ps(xf, fhi[a])), tf);
+            }
+            unsigned m = (unsigned)_mm256_movemask_ps(_mm256_cmp_ps(tn, tf, _CMP_LE_OQ));
+            if (!m)
+                goto pop;
+            /* The packet's rays for each child: its own for inner children,
+             * those that meet the box for leaves. */
+            uint32_t cmask[8];
+            _mm256_storeu_si256((__m256i *)(void *)cmask, _mm256_set1_epi32((int)cm));
+            const __m256i refs = _mm256_load_si256((const __m256i *)(const void *)wn->ref);
+            const __m256 rtmax = _mm256_loadu_ps(ctmax);
+            for (unsigned lm = m & (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(refs)); lm; lm &= lm - 1) {
+                const uint32_t c = (uint32_t)__builtin_ctz(lm);
+                cmask[c] = cm & packet_box(wn, c, rn, po, pn, pf, rtmin, rtmax);
+                if (!cmask[c])
+                    m &= ~(1u << c);
+            }
+            if (!m)
+                goto pop;
+            if ((m & (m - 1)) == 0) {
+                const uint32_t c = (uint32_t)__builtin_ctz(m);
+                cur = wn->ref[c];
+                cm = cmask[c];
+                continue;
+            }
+            /* Ordered as in the single-ray kernel, by the packet's entry
+             * bounds. */
+            const __m256 hitv = _mm256_castsi256_ps(
+                _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32((int)m), lane_bit), lane_bit));
+            uint32_t nearest;
+            const __m256i idx = _mm256_and_si256(sort8_desc(child_keys(tn, hitv, &nearest)), _mm256_set1_epi32(7));
+            _mm256_storeu_ps(&st[sp], _mm256_permutevar8x32_ps(tn, idx));
+            _mm256_storeu_si256((__m256i *)(void *)&sref[sp], _mm256_permutevar8x32_epi32(refs, idx));
+            _mm256_storeu_si256((__m256i *)(void *)&smask[sp],
+                                _mm256_permutevar8x32_epi32(_mm256_loadu_si256((const __m256i *)(const void *)cmask), idx));
+            sp += (size_t)__builtin_popcount(m) - 1u;
+            cur = wn->ref[nearest];
+            cm = cmask[nearest];
+            continue;
+        }
+        {
+            bool closer = false;
+            for (unsigned rm = cm & ~done; rm; rm &= rm - 1) {
+                const uint32_t i = (uint32_t)__builtin_ctz(rm);
+                const int r = simd_leaf(bvh, cur, &rs[i], &lr[i], rule, any, occlusion, &best[i], &fnd[i]);
+                if (r == LEAF_DONE) {
+                    done |= 1u << i;
+                } else if (r == LEAF_CLOSER) {
+                    ctmax[i] = rs[i].tmax + fabsf(rs[i].tmax) * PH_BVH_CULL_SLACK;
+                    lr[i].tmax = _mm256_set1_ps(rs[i].tmax);
+                    closer = true;
+                }
+            }
+            if (any && done == act)
+                break;
+            if (closer) {
+                /* The packet's culling bound: the largest of its rays'. */
+                float t = -INFINITY;
+                for (unsigned rm = act & ~done; rm; rm &= rm - 1)
+                    t = fmaxf(t, ctmax[__builtin_ctz(rm)]);
+                vtmax = _mm256_set1_ps(t);
+            }
+        }
+    pop:
+        for (;;) {
+            if (sp == 0)
+                goto end;
+            sp--;
+            /* The rays whose own bound the entry bound does not exceed. */
+            const unsigned m = smask[sp] & ~done &
+                               (unsigned)_mm256_movemask_ps(_mm256_cmp_ps(_mm256_set1_ps(st[sp]), _mm256_loadu_ps(ctmax), _CMP_LE_OQ));
+            if (m) {
+                cur = sref[sp];
+                cm = m;
+                break;
+            }
+        }
+    }
+end:;
+    unsigned found = 0;
+    for (uint32_t i = 0; i < 8; i++)
+        found |= (unsigned)fnd[i] << i;
+    return found;
+}
+
+/* The rays of `ok` (prepared) that can join a packet: see packet_trace. */
+SIMD_INLINE unsigned packet_members(const ph_rs_ray *rs, const ph_bvh_ray *br, unsigned ok)
+{
+    unsigned fit = 0;
+    for (unsigned m = ok; m; m &= m - 1) {
+        const uint32_t i = (uint32_t)__builtin_ctz(m);
+        bool f = br[i].folded && rs[i].tmin - fabsf(rs[i].tmin) * PH_BVH_CULL_SLACK >= 0.0f;
+        for (int a = 0; a < 3; a++)
+            f = f && fabsf(br[i].inv_near[a]) < INFINITY && fabsf(br[i].inv_far[a]) < INFINITY;
+        fit |= (unsigned)f << i;
+    }
+    if (!fit)
+        return 0;
+    /* The leader's entry rows and direction; coherent rays only, because
+     * the packet's bounds are as loose as its rays are spread. */
+    const uint32_t lead = (uint32_t)__builtin_ctz(fit);
+    float u0[3], n0 = 0.0f;
+    for (int a = 0; a < 3; a++)
+        n0 += rs[lead].dir[a] * rs[lead].dir[a];
+    n0 = 1.0f / sqrtf(n0);
+    for (int a = 0; a < 3; a++)
+        u0[a] = rs[lead].dir[a] * n0;
+    unsigned mem = 1u << lead;
+    for (unsigned m = fit & (fit - 1); m; m &= m - 1) {
+        const uint32_t i = (uint32_t)__builtin_ctz(m);
+        float n = 0.0f;
+        for (int a = 0; a < 3; a++)
+            n += rs[i].dir[a] * rs[i].dir[a];
+        n = 1.0f / sqrtf(n);
+        bool f = true;
+        for (int a = 0; a < 3; a++)
+            f = f && br[i].near_row[a] == br[lead].near_row[a] && br[i].org[a] == br[lead].org[a] &&
+                fabsf(rs[i].dir[a] * n - u0[a]) <= PACKET_MAX_SPREAD;
+        mem |= (unsigned)f << i;
+    }
+    return mem;
+}
+
+/* The 8-ray entry: packet members together, the other rays of `ok` one by
+ * one. `hits` may be NULL for occlusion. */
+SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, unsigned ok,
+                                 ph_fill_rule rule, const int any, ph_bvh_hit *hits)
+{
+    ph_bvh_hit tmp[8];
+    ph_bvh_hit *out = hits ? hits : tmp;
+    unsigned mem = packet_members(rs, br, ok), found = 0;
+    if (mem & (mem - 1))
+        found = packet_trace(bvh, rs, br, mem, rule, any, any && !hits, out);
+    else
+        mem = 0;
+    for (unsigned m = ok & ~mem; m; m &= m - 1) {
+        const uint32_t i = (uint32_t)__builtin_ctz(m);
+        if (simd_trace(bvh, &rs[i], &br[i], rule, any, hits ? &out[i] : NULL, NULL, 0))
+            found |= 1u << i;
+    }
+    return found;
+}
+
+unsigned PH_WIDE_SIMD_NAME8(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, unsigned ok,
+                            ph_fill_rule rule, int any, ph_bvh_hit *hits)
+{
+    return any ? simd_trace8(bvh, rs, br, ok, rule, 1, hits) : simd_trace8(bvh, rs, br, ok, rule, 0, hits);
+}

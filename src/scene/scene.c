@@ -383,6 +383,52 @@ int ph__scene_batch_threads(const ph_scene *scene, int thread_count)
 #endif
 }
 
+/* Up to 8 rays of a batch through the scene's 8-ray kernel (coherent rays as
+ * one packet): closest hits into hits[], or, with hits NULL, occlusion into
+ * occluded[]. Each answer is the single-ray query's. */
+static void batch8(const ph_scene *scene, const ph_ray *rays, size_t n, ph_hit *hits, uint8_t *occluded)
+{
+    ph_rs_ray rs[8];
+    ph_bvh_ray br[8];
+    ph_bvh_hit bh[8];
+    unsigned ok = 0;
+    for (size_t k = 0; k < n; k++)
+        if (ph__scene_ray_prepare(scene, &rays[k], &rs[k], &br[k]))
+            ok |= 1u << k;
+    const unsigned found = ok ? ph__bvh_trace8(&scene->bvh, rs, br, ok, scene->rule, hits ? 0 : 1, hits ? bh : NULL) : 0;
+    for (size_t k = 0; k < n; k++) {
+        if (!hits)
+            occluded[k] = (uint8_t)(found >> k & 1u);
+        else if (found >> k & 1u)
+            ph__bvh_hit_fill(&scene->bvh, &rs[k], &bh[k], &hits[k]);
+        else
+            hit_clear(&hits[k]);
+    }
+}
+
+/* A batch as groups of 8 consecutive rays, on `threads` threads. */
+static void batch(const ph_scene *scene, const ph_ray *rays, size_t count, ph_hit *hits, uint8_t *occluded,
+                  int threads)
+{
+    const ptrdiff_t groups = (ptrdiff_t)((count + 7) / 8);
+    /* A parallel region costs about a microsecond even when its if() clause
+     * keeps it on one thread: small batches (a renderer's tile of camera
+     * rays) skip it. */
+    if (count < PH_BATCH_MIN_PARALLEL || threads <= 1) {
+        for (size_t i = 0; i < count; i += 8)
+            batch8(scene, rays + i, count - i < 8 ? count - i : 8, hits ? hits + i : NULL, occluded ? occluded + i : NULL);
+        return;
+    }
+#if defined(PH_HAVE_OPENMP)
+#  pragma omp parallel for schedule(static, PH_BATCH_CHUNK / 8) num_threads(threads) \
+      default(none) shared(scene, rays, hits, occluded, count, groups)
+#endif
+    for (ptrdiff_t g = 0; g < groups; g++) {
+        const size_t i = (size_t)g * 8;
+        batch8(scene, rays + i, count - i < 8 ? count - i : 8, hits ? hits + i : NULL, occluded ? occluded + i : NULL);
+    }
+}
+
 void ph_scene_intersect_batch(const ph_scene *scene, const ph_ray *rays, size_t count, ph_hit *hits,
                               int thread_count)
 {
@@ -393,22 +439,7 @@ void ph_scene_intersect_batch(const ph_scene *scene, const ph_ray *rays, size_t 
             hit_clear(&hits[i]);
         return;
     }
-    const int threads = ph__scene_batch_threads(scene, thread_count);
-    const ptrdiff_t n = (ptrdiff_t)count;
-    /* A parallel region costs about a microsecond even when its if() clause
-     * keeps it on one thread: small batches (a renderer's packet of camera
-     * rays) skip it. */
-    if (n < PH_BATCH_MIN_PARALLEL || threads <= 1) {
-        for (ptrdiff_t i = 0; i < n; i++)
-            ph_scene_intersect(scene, &rays[i], &hits[i]);
-        return;
-    }
-#if defined(PH_HAVE_OPENMP)
-#  pragma omp parallel for schedule(static, PH_BATCH_CHUNK) num_threads(threads) \
-      default(none) shared(scene, rays, hits, n)
-#endif
-    for (ptrdiff_t i = 0; i < n; i++)
-        ph_scene_intersect(scene, &rays[i], &hits[i]);
+    batch(scene, rays, count, hits, NULL, ph__scene_batch_threads(scene, thread_count));
 }
 
 void ph_scene_occluded_batch(const ph_scene *scene, const ph_ray *rays, size_t count,
@@ -420,17 +451,5 @@ void ph_scene_occluded_batch(const ph_scene *scene, const ph_ray *rays, size_t c
         memset(occluded, 0, count);
         return;
     }
-    const int threads = ph__scene_batch_threads(scene, thread_count);
-    const ptrdiff_t n = (ptrdiff_t)count;
-    if (n < PH_BATCH_MIN_PARALLEL || threads <= 1) {
-        for (ptrdiff_t i = 0; i < n; i++)
-            occluded[i] = ph_scene_occluded(scene, &rays[i]) ? 1u : 0u;
-        return;
-    }
-#if defined(PH_HAVE_OPENMP)
-#  pragma omp parallel for schedule(static, PH_BATCH_CHUNK) num_threads(threads) \
-      default(none) shared(scene, rays, occluded, n)
-#endif
-    for (ptrdiff_t i = 0; i < n; i++)
-        occluded[i] = ph_scene_occluded(scene, &rays[i]) ? 1u : 0u;
+    batch(scene, rays, count, NULL, occluded, ph__scene_batch_threads(scene, thread_count));
 }
