@@ -232,7 +232,9 @@ static ph_scene *big_scene(int threads, tm_mesh *a, tm_mesh *b)
 }
 
 /* The same tree for 1, 2 and 4 build threads, and the same answers from
- * batches over 1, 2 and 4 threads as from single queries. */
+ * batches over 1, 2 and 4 threads as from single queries: random rays, and
+ * camera rays (a grid of pixels from one eye, row by row), which batches
+ * trace as packets of 8. */
 static void test_threads_do_not_change_answers(void)
 {
     tm_mesh a, b;
@@ -253,7 +255,15 @@ static void test_threads_do_not_change_answers(void)
     uint8_t *occ_ref = malloc(n), *occ = malloc(n);
     unsigned long long seed = 11;
     for (size_t i = 0; i < n; i++) {
-        rays[i] = tm_random_ray(&seed, 3.0f);
+        if (i < n / 2) {
+            rays[i] = tm_random_ray(&seed, 3.0f);
+        } else {
+            const size_t px = (i - n / 2) % 100, py = (i - n / 2) / 100;
+            const ph_ray cam = { { 0.3f, 0.2f, 3.0f }, 0.0f,
+                                 { -1.2f + 0.024f * (float)px - 0.3f, -1.2f + 0.024f * (float)py - 0.2f, -3.0f },
+                                 INFINITY };
+            rays[i] = cam;
+        }
         ph_scene_intersect(s1, &rays[i], &ref[i]);
         occ_ref[i] = ph_scene_occluded(s1, &rays[i]);
     }

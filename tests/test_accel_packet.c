@@ -1,0 +1,236 @@
+/*
+ * test_accel_packet.c - the 8-ray form of the traversal (ph__bvh_trace8:
+ * coherent rays as one packet, the others one by one) against the single-ray
+ * scalar reference. On triangle, quad, hexagon and soup meshes, under both
+ * fill rules and for every kernel this CPU can run, each lane of a group of
+ * 8 gets the closest hit (t, face, u, v, winding) and the any-hit answer that
+ * the scalar kernel gives that ray alone, bit for bit:
+ *   - camera rows of 8 neighbouring directions from a common eye (packets);
+ *   - rows that cross an axis plane, so the packet's rays differ in their
+ *     entry rows (the packet splits);
+ *   - from inside closed meshes, rows aimed exactly at consecutive vertices
+ *     and edge midpoints (none may escape);
+ *   - rows in which single lanes have tmin < 0, a zero direction component,
+ *     a NaN origin, a tmax short of their hit, a tmin beyond the nearest
+ *     faces, or another origin;
+ *   - groups of fewer than 8 rays.
+ */
+#include "scene_meshes.h"
+
+#include "accel/bvh.h"
+
+#include <math.h>
+
+static const char *const kernels[] = { "scalar", "avx2", "avx512" };
+#define KERNELS 3
+
+static void bvh_of(const tm_mesh *m, ph_bvh *bvh)
+{
+    ph_bvh_source *src = calloc(m->nf ? m->nf : 1, sizeof *src);
+    for (size_t f = 0; f < m->nf; f++) {
+        ph_bvh_source *s = &src[f];
+        s->pos = m->pos;
+        s->idx = m->idx + m->off[f];
+        s->degree = m->off[f + 1] - m->off[f];
+        s->mesh_id = 0;
+        s->face_id = (uint32_t)f;
+        s->ng[0] = s->ng[1] = 0.0f;
+        s->ng[2] = 1.0f;
+    }
+    ph_bvh_params params = { PH_BUILD_QUALITY_DEFAULT, 1 };
+    ph_error err = { 0 };
+    CHECK_EQ_INT(ph__bvh_build(bvh, src, m->nf, &params, NULL, &err), PH_OK);
+    free(src);
+}
+
+static uint32_t bits(float f)
+{
+    uint32_t u;
+    memcpy(&u, &f, sizeof u);
+    return u;
+}
+
+static bool same_hit(const ph_bvh_hit *a, const ph_bvh_hit *b)
+{
+    return bits(a->t) == bits(b->t) && bits(a->u) == bits(b->u) && bits(a->v) == bits(b->v) &&
+           a->winding == b->winding && a->mesh_id == b->mesh_id && a->face_id == b->face_id;
+}
+
+typedef struct tally {
+    long rays, hits, mismatches, escapes;
+} tally;
+
+/* A group of n <= 8 rays on every kernel against the scalar kernel ray by
+ * ray; with must_hit, every prepared ray must hit. */
+static void check_group(ph_bvh *bvh, const ph_ray *rays, int n, ph_fill_rule rule, bool must_hit, tally *t)
+{
+    ph_rs_ray rs[8];
+    ph_bvh_ray br[8];
+    unsigned ok = 0;
+    for (int i = 0; i < n; i++)
+        if (ph__bvh_ray_prepare(&rays[i], &rs[i], &br[i]))
+            ok |= 1u << i;
+    ph_wide_trace_fn saved = bvh->wide_trace;
+    ph_wide_trace8_fn saved8 = bvh->wide_trace8;
+    ph_bvh_hit ref[8];
+    bool ref_hit[8], ref_any[8];
+    CHECK(ph__bvh_select_kernel(bvh, "scalar"));
+    for (int i = 0; i < n; i++) {
+        ref_hit[i] = (ok >> i & 1u) && ph__bvh_trace(bvh, &rs[i], &br[i], rule, 0, &ref[i], NULL);
+        ref_any[i] = (ok >> i & 1u) && ph__bvh_trace(bvh, &rs[i], &br[i], rule, 1, NULL, NULL);
+        t->rays++;
+        t->hits += ref_hit[i];
+        if (must_hit && (ok >> i & 1u) && !ref_hit[i])
+            t->escapes++;
+    }
+    for (int k = 0; k < KERNELS; k++) {
+        if (!ph__bvh_select_kernel(bvh, kernels[k]))
+            continue;
+        ph_bvh_hit got[8];
+        const unsigned closest = ph__bvh_trace8(bvh, rs, br, ok, rule, 0, got);
+        const unsigned any = ph__bvh_trace8(bvh, rs, br, ok, rule, 1, NULL);
+        for (int i = 0; i < n; i++) {
+            const bool c = closest >> i & 1u, a = any >> i & 1u;
+            if (c != ref_hit[i] || a != ref_any[i] || (c && !same_hit(&got[i], &ref[i])))
+                t->mismatches++;
+        }
+        if ((closest | any) & ~ok)
+            t->mismatches++;
+    }
+    bvh->wide_trace = saved;
+    bvh->wide_trace8 = saved8;
+}
+
+static ph_ray ray_to(ph_vec3 o, const float *p)
+{
+    ph_ray r = { o, 0.0f, { p[0] - o.x, p[1] - o.y, p[2] - o.z }, INFINITY };
+    return r;
+}
+
+static void check_mesh(const char *name, const tm_mesh *m, const ph_vec3 *inside, int ninside,
+                       unsigned long long seed)
+{
+    ph_bvh bvh;
+    bvh_of(m, &bvh);
+    for (int r = 0; r < 2; r++) {
+        const ph_fill_rule rule = r ? PH_RULE_NONZERO : PH_RULE_EVEN_ODD;
+        tally t = { 0, 0, 0, 0 };
+        ph_ray g[8];
+        /* Camera rows: an eye outside, 8 neighbouring pixels of a row, the
+         * pixel step from coarse to fine. */
+        for (int i = 0; i < 400; i++) {
+            const ph_vec3 eye = { (float)test_rng_uniform(&seed, -3, 3), (float)test_rng_uniform(&seed, -3, 3),
+                                  (float)test_rng_uniform(&seed, 2.5, 3.5) * (i % 2 ? 1.0f : -1.0f) };
+            const float step = (float)(i % 3 == 0 ? 1e-2 : i % 3 == 1 ? 1e-3 : 1e-5);
+            float p[3] = { (float)test_rng_uniform(&seed, -1, 1), (float)test_rng_uniform(&seed, -1, 1),
+                           (float)test_rng_uniform(&seed, -1, 1) };
+            for (int l = 0; l < 8; l++) {
+                const float q[3] = { p[0] + step * (float)l, p[1], p[2] - 0.5f * step * (float)l };
+                g[l] = ray_to(eye, q);
+            }
+            check_group(&bvh, g, 8, rule, false, &t);
+            /* The same row across the plane x = eye.x: the direction's x
+             * changes sign inside the packet (and is exactly 0 in lane 3). */
+            for (int l = 0; l < 8; l++) {
+                const float q[3] = { eye.x + step * (float)(l - 3), p[1], p[2] };
+                g[l] = ray_to(eye, q);
+            }
+            check_group(&bvh, g, 8, rule, false, &t);
+            /* Lanes that cannot join the packet or that end early. */
+            for (int l = 0; l < 8; l++) {
+                const float q[3] = { p[0] + step * (float)l, p[1] + step * (float)(l % 2), p[2] };
+                g[l] = ray_to(eye, q);
+            }
+            const int odd = i % 8;
+            switch (i % 7) {
+            case 0: g[odd].tmin = -0.25f; break;
+            case 1: g[odd].dir.y = 0.0f; break;
+            case 2: g[odd].org.x = NAN; break;
+            case 3: g[odd].tmax = 0.5f * sqrtf(eye.x * eye.x + eye.y * eye.y + eye.z * eye.z) /
+                                  sqrtf(ph_vec3_dot(g[odd].dir, g[odd].dir)); break;
+            case 4: g[odd].tmin = 1.0f; break;
+            case 5: g[odd].org.z += 0.125f; break;
+            default: g[odd].dir.x = (fabsf(g[odd].dir.y) + fabsf(g[odd].dir.z)) * 0x1p-23f; break;
+            }
+            check_group(&bvh, g, 8, rule, false, &t);
+            /* A short group. */
+            check_group(&bvh, g, 1 + i % 7, rule, false, &t);
+        }
+        /* From inside, rows aimed exactly at consecutive vertices and edge
+         * midpoints: every ray hits. */
+        for (int q = 0; q < ninside; q++) {
+            for (size_t v = 0; v < m->nv; v += 8) {
+                const int n = m->nv - v < 8 ? (int)(m->nv - v) : 8;
+                for (int l = 0; l < n; l++)
+                    g[l] = ray_to(inside[q], m->pos + 3 * (v + (size_t)l));
+                check_group(&bvh, g, n, rule, true, &t);
+            }
+            int n = 0;
+            for (size_t f = 0; f < m->nf; f++) {
+                const uint32_t b = m->off[f], d = m->off[f + 1] - b;
+                for (uint32_t c = 0; c < d; c++) {
+                    const float *p = m->pos + 3 * (size_t)m->idx[b + c];
+                    const float *s = m->pos + 3 * (size_t)m->idx[b + (c + 1) % d];
+                    const float mid[3] = { 0.5f * (p[0] + s[0]), 0.5f * (p[1] + s[1]), 0.5f * (p[2] + s[2]) };
+                    g[n++] = ray_to(inside[q], mid);
+                    if (n == 8) {
+                        check_group(&bvh, g, n, rule, true, &t);
+                        n = 0;
+                    }
+                }
+            }
+            if (n)
+                check_group(&bvh, g, n, rule, true, &t);
+        }
+        if (t.mismatches || t.escapes)
+            fprintf(stderr, "%s (%s): %ld rays, %ld mismatches, %ld escapes\n", name, r ? "nonzero" : "even-odd",
+                    t.rays, t.mismatches, t.escapes);
+        CHECK(t.hits > t.rays / 8);
+        CHECK_EQ_INT(t.mismatches, 0);
+        CHECK_EQ_INT(t.escapes, 0);
+    }
+    ph__bvh_free(&bvh, NULL);
+}
+
+static const ph_vec3 centre[2] = { { 0.0f, 0.0f, 0.0f }, { 0.1f, -0.05f, 0.07f } };
+
+static void test_triangles(void)
+{
+    tm_mesh m;
+    tm_uv_sphere(&m, 20, 32, 1.0f);
+    check_mesh("uv sphere", &m, centre, 2, 1);
+    tm_free(&m);
+    /* An integer lattice: many edge functions exactly zero. */
+    tm_octa_sphere(&m, 10);
+    check_mesh("octahedral sphere", &m, centre, 2, 2);
+    tm_free(&m);
+}
+
+static void test_polygons(void)
+{
+    tm_mesh m, tri;
+    tm_cube(&m, 7, 0);
+    check_mesh("quad cube", &m, centre, 2, 3);
+    tm_free(&m);
+    tm_octa_sphere(&tri, 6);
+    tm_dual(&tri, &m);
+    check_mesh("hexagon sphere", &m, centre, 2, 5);
+    tm_free(&m);
+    tm_free(&tri);
+}
+
+static void test_soup(void)
+{
+    tm_mesh m;
+    tm_soup(&m, 3000, 99);
+    check_mesh("triangle soup", &m, NULL, 0, 7);
+    tm_free(&m);
+}
+
+int main(void)
+{
+    RUN(test_triangles);
+    RUN(test_polygons);
+    RUN(test_soup);
+    return test_report();
+}
