@@ -621,34 +621,53 @@ SIMD_INLINE unsigned packet_box(const ph_wide_node *wn, uint32_t c, const size_t
     return (unsigned)_mm256_movemask_ps(_mm256_cmp_ps(tn, tf, _CMP_LE_OQ));
 }
 
+/* The 8 lanes' minimum (maximum) in every lane. */
+SIMD_INLINE __m256 hmin8(__m256 v)
+{
+    v = _mm256_min_ps(v, _mm256_permute2f128_ps(v, v, 1));
+    v = _mm256_min_ps(v, _mm256_shuffle_ps(v, v, _MM_SHUFFLE(1, 0, 3, 2)));
+    return _mm256_min_ps(v, _mm256_shuffle_ps(v, v, _MM_SHUFFLE(2, 3, 0, 1)));
+}
+
+SIMD_INLINE __m256 hmax8(__m256 v)
+{
+    v = _mm256_max_ps(v, _mm256_permute2f128_ps(v, v, 1));
+    v = _mm256_max_ps(v, _mm256_shuffle_ps(v, v, _MM_SHUFFLE(1, 0, 3, 2)));
+    return _mm256_max_ps(v, _mm256_shuffle_ps(v, v, _MM_SHUFFLE(2, 3, 0, 1)));
+}
+
+/* All lanes of a lane mask m (bit i: lane i) as a register mask. */
+SIMD_INLINE __m256 lanes_of(unsigned m)
+{
+    const __m256i bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+    return _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32((int)m), bit), bit));
+}
+
+/* The slab-test operands of up to 8 rays, one register per quantity, rays
+ * as lanes; lanes outside the packet hold its leader's values, so that they
+ * widen no bound. ctmin and ctmax are the culling interval of each ray (the
+ * single-ray kernel's cull_tmin and cull_tmax). */
+typedef struct packet_rays {
+    __m256 org[3], inv_near[3], inv_far[3], ctmin, ctmax;
+} packet_rays;
+
 /* Traces the rays `act` (at least two; all with the folded test, tmin's
- * culling bound >= 0, finite reciprocals and the same entry rows) as one
- * packet; closest hit (any == 0) or any hit, occlusion as in simd_leaf.
- * Returns the rays that hit, their hits in best[]. */
-SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br, unsigned act,
-                                  ph_fill_rule rule, const int any, const int occlusion, ph_bvh_hit best[8])
+ * culling bound >= 0, finite reciprocals, the same entry rows and the same
+ * origin) as one packet; closest hit (any == 0) or any hit, occlusion as in
+ * simd_leaf. Returns the rays that hit, their hits in best[]. */
+SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br,
+                                  const packet_rays *pr, unsigned act, ph_fill_rule rule, const int any,
+                                  const int occlusion, ph_bvh_hit best[8])
 {
     const ph_wide_node *wide = bvh->wide;
     const uint32_t lead = (uint32_t)__builtin_ctz(act);
     ph_rs_ray rs[8];
     leaf_ray lr[8];
-    bool fnd[8];
-    /* Per ray (lanes), lanes outside the packet holding the leader's values. */
-    float o[3][8], vn[3][8], vf[3][8], ctmin[8], ctmax[8];
-    for (uint32_t i = 0; i < 8; i++) {
-        const uint32_t k = act >> i & 1u ? i : lead;
-        for (int a = 0; a < 3; a++) {
-            o[a][i] = br[k].org[a];
-            vn[a][i] = br[k].inv_near[a];
-            vf[a][i] = br[k].inv_far[a];
-        }
-        ctmin[i] = rs0[k].tmin - fabsf(rs0[k].tmin) * PH_BVH_CULL_SLACK;
-        ctmax[i] = rs0[k].tmax + fabsf(rs0[k].tmax) * PH_BVH_CULL_SLACK;
-        fnd[i] = false;
-        if (act >> i & 1u) {
-            rs[i] = rs0[i];
-            leaf_ray_init(&rs[i], &lr[i]);
-        }
+    bool fnd[8] = { false, false, false, false, false, false, false, false };
+    for (unsigned m = act; m; m &= m - 1) {
+        const uint32_t i = (uint32_t)__builtin_ctz(m);
+        rs[i] = rs0[i];
+        leaf_ray_init(&rs[i], &lr[i]);
     }
     /* The packet's intervals. A ray's entry distance to a plane b is
      * fl(fl(b - org) * inv_near), which rounding keeps monotonic in org (not
@@ -661,39 +680,25 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
      * bounded from above alike. The packet's entry bound is the largest of
      * the three axes' bounds and of the smallest culling tmin, its exit bound
      * the smallest of the axes' and of the largest culling tmax: if any ray
-     * meets a box, so does the packet. */
-    __m256 on[3], of[3], nlo[3], nhi[3], flo[3], fhi[3], po[3], pn[3], pf[3];
+     * meets a box, so does the packet. (The origins are one point today;
+     * the bounds do not need it.) */
+    __m256 on[3], of[3], nlo[3], nhi[3], flo[3], fhi[3];
     size_t rn[3];
-    float ptmin = ctmin[lead], ptmax = ctmax[lead];
     for (int a = 0; a < 3; a++) {
-        float olo = o[a][lead], ohi = olo, nl = vn[a][lead], nh = nl, fl = vf[a][lead], fh = fl;
-        for (uint32_t i = 0; i < 8; i++) {
-            olo = fminf(olo, o[a][i]);
-            ohi = fmaxf(ohi, o[a][i]);
-            nl = fminf(nl, vn[a][i]);
-            nh = fmaxf(nh, vn[a][i]);
-            fl = fminf(fl, vf[a][i]);
-            fh = fmaxf(fh, vf[a][i]);
-        }
-        const bool pos = vn[a][lead] > 0.0f;
-        on[a] = _mm256_set1_ps(pos ? ohi : olo);
-        of[a] = _mm256_set1_ps(pos ? olo : ohi);
-        nlo[a] = _mm256_set1_ps(nl);
-        nhi[a] = _mm256_set1_ps(nh);
-        flo[a] = _mm256_set1_ps(fl);
-        fhi[a] = _mm256_set1_ps(fh);
-        po[a] = _mm256_loadu_ps(o[a]);
-        pn[a] = _mm256_loadu_ps(vn[a]);
-        pf[a] = _mm256_loadu_ps(vf[a]);
+        const bool pos = br[lead].inv[a] > 0.0f;
+        const __m256 olo = hmin8(pr->org[a]), ohi = hmax8(pr->org[a]);
+        on[a] = pos ? ohi : olo;
+        of[a] = pos ? olo : ohi;
+        nlo[a] = hmin8(pr->inv_near[a]);
+        nhi[a] = hmax8(pr->inv_near[a]);
+        flo[a] = hmin8(pr->inv_far[a]);
+        fhi[a] = hmax8(pr->inv_far[a]);
         rn[a] = (size_t)br[lead].near_row[a] * sizeof(float[PH_WIDE]);
     }
-    for (uint32_t i = 0; i < 8; i++) {
-        ptmin = fminf(ptmin, ctmin[i]);
-        ptmax = fmaxf(ptmax, ctmax[i]);
-    }
-    const __m256 vtmin = _mm256_set1_ps(ptmin), rtmin = _mm256_loadu_ps(ctmin);
-    __m256 vtmax = _mm256_set1_ps(ptmax);
-    const __m256i lane_bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+    const __m256 vtmin = hmin8(pr->ctmin), act_lanes = lanes_of(act);
+    __m256 vtmax = hmax8(pr->ctmax);
+    float ctmax[8];
+    _mm256_storeu_ps(ctmax, pr->ctmax);
     uint32_t sref[PH_WIDE_STACK_SIZE + PH_WIDE], smask[PH_WIDE_STACK_SIZE + PH_WIDE];
     float st[PH_WIDE_STACK_SIZE + PH_WIDE];
     size_t sp = 0;
@@ -720,7 +725,7 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
             const __m256 rtmax = _mm256_loadu_ps(ctmax);
             for (unsigned lm = m & (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(refs)); lm; lm &= lm - 1) {
                 const uint32_t c = (uint32_t)__builtin_ctz(lm);
-                cmask[c] = cm & packet_box(wn, c, rn, po, pn, pf, rtmin, rtmax);
+                cmask[c] = cm & packet_box(wn, c, rn, pr->org, pr->inv_near, pr->inv_far, pr->ctmin, rtmax);
                 if (!cmask[c])
                     m &= ~(1u << c);
             }
@@ -734,10 +739,9 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
             }
             /* Ordered as in the single-ray kernel, by the packet's entry
              * bounds. */
-            const __m256 hitv = _mm256_castsi256_ps(
-                _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32((int)m), lane_bit), lane_bit));
             uint32_t nearest;
-            const __m256i idx = _mm256_and_si256(sort8_desc(child_keys(tn, hitv, &nearest)), _mm256_set1_epi32(7));
+            const __m256i idx = _mm256_and_si256(sort8_desc(child_keys(tn, lanes_of(m), &nearest)),
+                                                 _mm256_set1_epi32(7));
             _mm256_storeu_ps(&st[sp], _mm256_permutevar8x32_ps(tn, idx));
             _mm256_storeu_si256((__m256i *)(void *)&sref[sp], _mm256_permutevar8x32_epi32(refs, idx));
             _mm256_storeu_si256((__m256i *)(void *)&smask[sp],
@@ -762,13 +766,8 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
             }
             if (any && done == act)
                 break;
-            if (closer) {
-                /* The packet's culling bound: the largest of its rays'. */
-                float t = -INFINITY;
-                for (unsigned rm = act & ~done; rm; rm &= rm - 1)
-                    t = fmaxf(t, ctmax[__builtin_ctz(rm)]);
-                vtmax = _mm256_set1_ps(t);
-            }
+            if (closer) /* the packet's culling bound: the largest of its rays' */
+                vtmax = hmax8(_mm256_blendv_ps(_mm256_set1_ps(-INFINITY), _mm256_loadu_ps(ctmax), act_lanes));
         }
     pop:
         for (;;) {
@@ -792,56 +791,82 @@ end:;
     return found;
 }
 
-/* The rays of `ok` (prepared) that can join a packet: see packet_trace. */
-SIMD_INLINE unsigned packet_members(const ph_rs_ray *rs, const ph_bvh_ray *br, unsigned ok)
-{
-    unsigned fit = 0;
-    for (unsigned m = ok; m; m &= m - 1) {
-        const uint32_t i = (uint32_t)__builtin_ctz(m);
-        bool f = br[i].folded && rs[i].tmin - fabsf(rs[i].tmin) * PH_BVH_CULL_SLACK >= 0.0f;
-        for (int a = 0; a < 3; a++)
-            f = f && fabsf(br[i].inv_near[a]) < INFINITY && fabsf(br[i].inv_far[a]) < INFINITY;
-        fit |= (unsigned)f << i;
-    }
-    if (!fit)
-        return 0;
-    /* The leader's entry rows and direction; coherent rays only, because
-     * the packet's bounds are as loose as its rays are spread. */
-    const uint32_t lead = (uint32_t)__builtin_ctz(fit);
-    float u0[3], n0 = 0.0f;
-    for (int a = 0; a < 3; a++)
-        n0 += rs[lead].dir[a] * rs[lead].dir[a];
-    n0 = 1.0f / sqrtf(n0);
-    for (int a = 0; a < 3; a++)
-        u0[a] = rs[lead].dir[a] * n0;
-    unsigned mem = 1u << lead;
-    for (unsigned m = fit & (fit - 1); m; m &= m - 1) {
-        const uint32_t i = (uint32_t)__builtin_ctz(m);
-        float n = 0.0f;
-        for (int a = 0; a < 3; a++)
-            n += rs[i].dir[a] * rs[i].dir[a];
-        n = 1.0f / sqrtf(n);
-        bool f = true;
-        for (int a = 0; a < 3; a++)
-            f = f && br[i].near_row[a] == br[lead].near_row[a] && br[i].org[a] == br[lead].org[a] &&
-                fabsf(rs[i].dir[a] * n - u0[a]) <= PACKET_MAX_SPREAD;
-        mem |= (unsigned)f << i;
-    }
-    return mem;
-}
+/* Field `f` (a float, or the first of an array) of the lanes `ok` of an
+ * array of 8 structures, as one register; other lanes 0. */
+#define GATHER(arr, f, ok)                                                                                   \
+    _mm256_mask_i32gather_ps(_mm256_setzero_ps(), &(arr)[0].f,                                               \
+                             _mm256_mullo_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7),                   \
+                                                _mm256_set1_epi32((int)(sizeof((arr)[0]) / sizeof(float)))), \
+                             (ok), (int)sizeof(float))
 
-/* The 8-ray entry: packet members together, the other rays of `ok` one by
- * one. `hits` may be NULL for occlusion. */
+/* The 8-ray entry: the rays of `ok` that can share a packet with the first
+ * of them that can join one (see packet_trace) go together, the others one
+ * by one. Coherent rays only: a packet's bounds are as loose as its rays are
+ * spread, so a ray joins only within PACKET_MAX_SPREAD of the leader's unit
+ * direction. `hits` may be NULL for occlusion. */
 SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, unsigned ok,
                                  ph_fill_rule rule, const int any, ph_bvh_hit *hits)
 {
     ph_bvh_hit tmp[8];
     ph_bvh_hit *out = hits ? hits : tmp;
-    unsigned mem = packet_members(rs, br, ok), found = 0;
-    if (mem & (mem - 1))
-        found = packet_trace(bvh, rs, br, mem, rule, any, any && !hits, out);
-    else
+    const __m256 okv = lanes_of(ok), inf = _mm256_set1_ps(INFINITY);
+    const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
+    packet_rays pr;
+    __m256 dir[3];
+    __m256 fine = okv;
+    for (int a = 0; a < 3; a++) {
+        pr.org[a] = GATHER(br, org[a], okv);
+        pr.inv_near[a] = GATHER(br, inv_near[a], okv);
+        pr.inv_far[a] = GATHER(br, inv_far[a], okv);
+        dir[a] = GATHER(rs, dir[a], okv);
+        fine = _mm256_and_ps(fine, _mm256_and_ps(_mm256_cmp_ps(_mm256_and_ps(pr.inv_near[a], abs_mask), inf, _CMP_LT_OQ),
+                                                 _mm256_cmp_ps(_mm256_and_ps(pr.inv_far[a], abs_mask), inf, _CMP_LT_OQ)));
+    }
+    const __m256 slack = _mm256_set1_ps(PH_BVH_CULL_SLACK);
+    const __m256 tmin = GATHER(rs, tmin, okv), tmax = GATHER(rs, tmax, okv);
+    pr.ctmin = _mm256_sub_ps(tmin, _mm256_mul_ps(_mm256_and_ps(tmin, abs_mask), slack));
+    pr.ctmax = _mm256_add_ps(tmax, _mm256_mul_ps(_mm256_and_ps(tmax, abs_mask), slack));
+    fine = _mm256_and_ps(fine, _mm256_cmp_ps(pr.ctmin, _mm256_setzero_ps(), _CMP_GE_OQ));
+    unsigned fit = (unsigned)_mm256_movemask_ps(fine);
+    for (unsigned m = fit; m; m &= m - 1)
+        if (!br[__builtin_ctz(m)].folded)
+            fit &= ~(1u << __builtin_ctz(m));
+    unsigned mem = 0, found = 0;
+    if (fit & (fit - 1)) {
+        const __m256i lead = _mm256_set1_epi32(__builtin_ctz(fit));
+        /* The same entry rows (signs of inv_near) and origin as the leader,
+         * and a unit direction within the spread of its. */
+        __m256 d2 = _mm256_setzero_ps();
+        for (int a = 0; a < 3; a++)
+            d2 = _mm256_add_ps(d2, _mm256_mul_ps(dir[a], dir[a]));
+        const __m256 rlen = _mm256_div_ps(_mm256_set1_ps(1.0f), _mm256_sqrt_ps(d2));
+        const __m256 spread = _mm256_set1_ps(PACKET_MAX_SPREAD);
+        __m256 join = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+        for (int a = 0; a < 3; a++) {
+            const __m256 u = _mm256_mul_ps(dir[a], rlen);
+            const __m256 du = _mm256_and_ps(_mm256_sub_ps(u, _mm256_permutevar8x32_ps(u, lead)), abs_mask);
+            const __m256 sgn = _mm256_xor_ps(pr.inv_near[a], _mm256_permutevar8x32_ps(pr.inv_near[a], lead));
+            join = _mm256_and_ps(join, _mm256_andnot_ps(sgn, _mm256_cmp_ps(du, spread, _CMP_LE_OQ)));
+            join = _mm256_and_ps(join, _mm256_cmp_ps(pr.org[a], _mm256_permutevar8x32_ps(pr.org[a], lead), _CMP_EQ_OQ));
+        }
+        /* andnot of the sign bits: movemask reads the top bit only. */
+        mem = fit & (unsigned)_mm256_movemask_ps(join);
+    }
+    if (mem & (mem - 1)) {
+        /* Lanes outside the packet take the leader's values. */
+        const __m256 in = lanes_of(mem);
+        const __m256i lead = _mm256_set1_epi32(__builtin_ctz(mem));
+        for (int a = 0; a < 3; a++) {
+            pr.org[a] = _mm256_blendv_ps(_mm256_permutevar8x32_ps(pr.org[a], lead), pr.org[a], in);
+            pr.inv_near[a] = _mm256_blendv_ps(_mm256_permutevar8x32_ps(pr.inv_near[a], lead), pr.inv_near[a], in);
+            pr.inv_far[a] = _mm256_blendv_ps(_mm256_permutevar8x32_ps(pr.inv_far[a], lead), pr.inv_far[a], in);
+        }
+        pr.ctmin = _mm256_blendv_ps(_mm256_permutevar8x32_ps(pr.ctmin, lead), pr.ctmin, in);
+        pr.ctmax = _mm256_blendv_ps(_mm256_permutevar8x32_ps(pr.ctmax, lead), pr.ctmax, in);
+        found = packet_trace(bvh, rs, br, &pr, mem, rule, any, any && !hits, out);
+    } else {
         mem = 0;
+    }
     for (unsigned m = ok & ~mem; m; m &= m - 1) {
         const uint32_t i = (uint32_t)__builtin_ctz(m);
         if (simd_trace(bvh, &rs[i], &br[i], rule, any, hits ? &out[i] : NULL, NULL, 0))
@@ -849,6 +874,7 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_rs_ray *rs, const p
     }
     return found;
 }
+#undef GATHER
 
 unsigned PH_WIDE_SIMD_NAME8(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, unsigned ok,
                             ph_fill_rule rule, int any, ph_bvh_hit *hits)
