@@ -8,9 +8,10 @@
  * hit (ph_scene_intersect / rtcIntersect1) and any hit (ph_scene_occluded /
  * rtcOccluded1) at each thread count, interleaving the two libraries within
  * every repeat, with the same OpenMP static schedule over the rays. Coherent
- * camera rays are also traced in groups of 8: ph_scene_intersect_batch
- * against rtcIntersect8. Prints
- * medians as markdown rows and as `csv,` lines that bench/run.sh collects.
+ * camera rays are also traced in groups of 8 consecutive rays:
+ * ph_scene_intersect_batch against rtcIntersect8 and ph_scene_occluded_batch
+ * against rtcOccluded8. Prints medians as markdown rows and as `csv,` lines
+ * that bench/run.sh collects.
  *
  * Watertightness: from a point inside a closed mesh (found by crossing parity
  * along several rays), one ray aimed exactly at every vertex and every edge
@@ -148,8 +149,9 @@ static bool emb_occluded(RTCScene sc, const ph_ray *r)
     return ray.tfar == -INFINITY;
 }
 
-/* Rays i .. i+7 (fewer at the end) as one packet. */
-static void emb_packet8(RTCScene sc, const ph_ray *r, size_t n, uint32_t *prim)
+/* Rays i .. i+7 (fewer at the end) as one packet: the closest hit's face
+ * into prim[] (when prim is not NULL), else occlusion into occ[]. */
+static void emb_packet8(RTCScene sc, const ph_ray *r, size_t n, uint32_t *prim, uint8_t *occ)
 {
     struct RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
@@ -169,6 +171,12 @@ static void emb_packet8(RTCScene sc, const ph_ray *r, size_t n, uint32_t *prim)
         p.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
         p.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
     }
+    if (!prim) {
+        rtcOccluded8(valid, sc, &ctx, &p.ray);
+        for (size_t k = 0; k < n; k++)
+            occ[k] = p.ray.tfar[k] == -INFINITY;
+        return;
+    }
     rtcIntersect8(valid, sc, &ctx, &p);
     for (size_t k = 0; k < n; k++)
         prim[k] = p.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID ? PH_INDEX_NONE : p.hit.primID[k];
@@ -177,7 +185,7 @@ static void emb_packet8(RTCScene sc, const ph_ray *r, size_t n, uint32_t *prim)
 /* ------------------------------------------------------------ timing */
 
 enum { ENGINE_POLYHIT, ENGINE_EMBREE };
-enum { QUERY_CLOSEST, QUERY_ANY, QUERY_PACKET8 };
+enum { QUERY_CLOSEST, QUERY_ANY, QUERY_PACKET8, QUERY_PACKET8_ANY };
 
 typedef struct run_ctx {
     const ph_scene *ph;
@@ -193,24 +201,27 @@ static double run(const run_ctx *c, int engine, int query, int threads)
 {
     const ptrdiff_t n = (ptrdiff_t)c->n;
     const double t0 = bench_now_ms();
-    if (query == QUERY_PACKET8 && engine == ENGINE_POLYHIT) {
-        /* polyhit's batch query on groups of 8 (each ray traced on its own:
-         * polyhit has no packet path). */
+    if ((query == QUERY_PACKET8 || query == QUERY_PACKET8_ANY) && engine == ENGINE_POLYHIT) {
+        /* polyhit's batch queries on groups of 8 (coherent rays as packets). */
         const ptrdiff_t packets = (n + 7) / 8;
 #pragma omp parallel for schedule(static, CHUNK / 8) num_threads(threads)
         for (ptrdiff_t p = 0; p < packets; p++) {
             const size_t i = (size_t)p * 8, m = c->n - i < 8 ? c->n - i : 8;
+            if (query == QUERY_PACKET8_ANY) {
+                ph_scene_occluded_batch(c->ph, c->rays + i, m, c->occ + i, 1);
+                continue;
+            }
             ph_hit h[8];
             ph_scene_intersect_batch(c->ph, c->rays + i, m, h, 1);
             for (size_t k = 0; k < m; k++)
                 c->face[i + k] = h[k].face_id;
         }
-    } else if (query == QUERY_PACKET8) {
+    } else if (query == QUERY_PACKET8 || query == QUERY_PACKET8_ANY) {
         const ptrdiff_t packets = (n + 7) / 8;
 #pragma omp parallel for schedule(static, CHUNK / 8) num_threads(threads)
         for (ptrdiff_t p = 0; p < packets; p++) {
             const size_t i = (size_t)p * 8, m = c->n - i < 8 ? c->n - i : 8;
-            emb_packet8(c->emb, c->rays + i, m, c->face + i);
+            emb_packet8(c->emb, c->rays + i, m, query == QUERY_PACKET8 ? c->face + i : NULL, c->occ + i);
         }
     } else if (engine == ENGINE_POLYHIT && query == QUERY_CLOSEST) {
 #pragma omp parallel for schedule(static, CHUNK) num_threads(threads)
@@ -472,7 +483,7 @@ int main(int argc, char **argv)
             printf("csv,trace,%s,%d,%s,%.4f,%.4f,%.4f,%.4f,%zu,%zu\n", name, th, ph_ray_kind_name((ph_ray_kind)k),
                    rc[0], rc[1], ra[0], ra[1], dis_c, dis_a);
             if (k == PH_RAYS_PRIMARY) {
-                double tq[MAX_REPEATS];
+                double tq[MAX_REPEATS], ap[MAX_REPEATS], aq[MAX_REPEATS];
                 for (int r = 0; r < repeats; r++) {
                     const int first = r & 1;
                     for (int o = 0; o < 2; o++) {
@@ -481,14 +492,24 @@ int main(int argc, char **argv)
                         else
                             tq[r] = run(&c, ENGINE_POLYHIT, QUERY_PACKET8, th);
                     }
+                    for (int o = 0; o < 2; o++) {
+                        if ((o ^ first) == ENGINE_EMBREE)
+                            ap[r] = run(&e, ENGINE_EMBREE, QUERY_PACKET8_ANY, th);
+                        else
+                            aq[r] = run(&c, ENGINE_POLYHIT, QUERY_PACKET8_ANY, th);
+                    }
                 }
-                size_t dis_p = 0;
-                for (size_t i = 0; i < nrays; i++)
+                size_t dis_p = 0, dis_pa = 0;
+                for (size_t i = 0; i < nrays; i++) {
                     dis_p += face_ph[i] != face_emb[i];
+                    dis_pa += occ_ph[i] != occ_emb[i];
+                }
                 const double rp = nrays / bench_median(tp, repeats) / 1e3, rq = nrays / bench_median(tq, repeats) / 1e3;
-                printf("| primary, packets of 8: polyhit batch / rtcIntersect8 | %.2f | %.2f | %.2f | | | | | %zu |\n",
-                       rq, rp, rq / rp, dis_p);
-                printf("csv,packet8,%s,%d,%.4f,%.4f\n", name, th, rq, rp);
+                const double rpa = nrays / bench_median(ap, repeats) / 1e3, rqa = nrays / bench_median(aq, repeats) / 1e3;
+                printf("| primary, packets of 8: polyhit batch / rtcIntersect8, rtcOccluded8 | %.2f | %.2f | %.2f | "
+                       "%.2f | %.2f | %.2f | | %zu / %zu |\n",
+                       rq, rp, rq / rp, rqa, rpa, rqa / rpa, dis_p, dis_pa);
+                printf("csv,packet8,%s,%d,%.4f,%.4f,%.4f,%.4f\n", name, th, rq, rp, rqa, rpa);
             }
         }
         if (ti + 1 == nthreads && mesh.face_count <= tight_max) {

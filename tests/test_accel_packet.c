@@ -6,6 +6,7 @@
  * 8 gets the closest hit (t, face, u, v, winding) and the any-hit answer that
  * the scalar kernel gives that ray alone, bit for bit:
  *   - camera rows of 8 neighbouring directions from a common eye (packets);
+ *   - shadow rows: neighbouring origins, one direction;
  *   - rows that cross an axis plane, so the packet's rays differ in their
  *     entry rows (the packet splits);
  *   - from inside closed meshes, rows aimed exactly at consecutive vertices
@@ -134,6 +135,15 @@ static void check_mesh(const char *name, const tm_mesh *m, const ph_vec3 *inside
             for (int l = 0; l < 8; l++) {
                 const float q[3] = { eye.x + step * (float)(l - 3), p[1], p[2] };
                 g[l] = ray_to(eye, q);
+            }
+            check_group(&bvh, g, 8, rule, false, &t);
+            /* Shadow rows: neighbouring origins (a packet of distinct
+             * origins), one direction towards a light. */
+            for (int l = 0; l < 8; l++) {
+                const ph_ray sh = { { p[0] + step * (float)l, p[1] - 0.3f * step * (float)l, p[2] },
+                                    i % 5 == 0 ? 1e-3f : 0.0f,
+                                    { eye.x, eye.y, eye.z }, INFINITY };
+                g[l] = sh;
             }
             check_group(&bvh, g, 8, rule, false, &t);
             /* Lanes that cannot join the packet or that end early. */

@@ -604,7 +604,9 @@ bool PH_WIDE_SIMD_NAME(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray 
  * traversal would, and its closest hit, the exact minimum over them, is the
  * single-ray kernel's bit for bit; any hit finds a hit exactly when the
  * single-ray query does. */
-#define PACKET_MAX_SPREAD 0x1p-4f /* largest |unit direction - the leader's| per axis */
+#define PACKET_MAX_SPREAD 0x1p-4f     /* largest |unit direction - the leader's| per axis */
+#define PACKET_MAX_ORG_SPREAD 0x1p-6f /* largest |origin - the leader's| per axis, relative to
+                                         the scene box's largest extent */
 
 /* The lanes of a packet's rays (a per-ray register: rays as lanes) that meet
  * child c of node wn: the single-ray kernel's slab test, lane by lane. */
@@ -652,8 +654,8 @@ typedef struct packet_rays {
 } packet_rays;
 
 /* Traces the rays `act` (at least two; all with the folded test, tmin's
- * culling bound >= 0, finite reciprocals, the same entry rows and the same
- * origin) as one packet; closest hit (any == 0) or any hit, occlusion as in
+ * culling bound >= 0, finite reciprocals and the same entry rows) as one
+ * packet; closest hit (any == 0) or any hit, occlusion as in
  * simd_leaf. Returns the rays that hit, their hits in best[]. */
 SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br,
                                   const packet_rays *pr, unsigned act, ph_fill_rule rule, const int any,
@@ -803,7 +805,9 @@ end:;
  * of them that can join one (see packet_trace) go together, the others one
  * by one. Coherent rays only: a packet's bounds are as loose as its rays are
  * spread, so a ray joins only within PACKET_MAX_SPREAD of the leader's unit
- * direction. `hits` may be NULL for occlusion. */
+ * direction and PACKET_MAX_ORG_SPREAD of its origin (a camera's rays, or
+ * shadow rays from neighbouring points towards a light). `hits` may be NULL
+ * for occlusion. */
 SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, unsigned ok,
                                  ph_fill_rule rule, const int any, ph_bvh_hit *hits)
 {
@@ -834,8 +838,11 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_rs_ray *rs, const p
     unsigned mem = 0, found = 0;
     if (fit & (fit - 1)) {
         const __m256i lead = _mm256_set1_epi32(__builtin_ctz(fit));
-        /* The same entry rows (signs of inv_near) and origin as the leader,
-         * and a unit direction within the spread of its. */
+        /* The same entry rows (signs of inv_near) as the leader, a unit
+         * direction and an origin within the spreads of its. */
+        const float ext = fmaxf(fmaxf(bvh->root_hi[0] - bvh->root_lo[0], bvh->root_hi[1] - bvh->root_lo[1]),
+                                bvh->root_hi[2] - bvh->root_lo[2]);
+        const __m256 ospread = _mm256_set1_ps(PACKET_MAX_ORG_SPREAD * ext);
         __m256 d2 = _mm256_setzero_ps();
         for (int a = 0; a < 3; a++)
             d2 = _mm256_add_ps(d2, _mm256_mul_ps(dir[a], dir[a]));
@@ -847,7 +854,8 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_rs_ray *rs, const p
             const __m256 du = _mm256_and_ps(_mm256_sub_ps(u, _mm256_permutevar8x32_ps(u, lead)), abs_mask);
             const __m256 sgn = _mm256_xor_ps(pr.inv_near[a], _mm256_permutevar8x32_ps(pr.inv_near[a], lead));
             join = _mm256_and_ps(join, _mm256_andnot_ps(sgn, _mm256_cmp_ps(du, spread, _CMP_LE_OQ)));
-            join = _mm256_and_ps(join, _mm256_cmp_ps(pr.org[a], _mm256_permutevar8x32_ps(pr.org[a], lead), _CMP_EQ_OQ));
+            const __m256 dorg = _mm256_and_ps(_mm256_sub_ps(pr.org[a], _mm256_permutevar8x32_ps(pr.org[a], lead)), abs_mask);
+            join = _mm256_and_ps(join, _mm256_cmp_ps(dorg, ospread, _CMP_LE_OQ));
         }
         /* andnot of the sign bits: movemask reads the top bit only. */
         mem = fit & (unsigned)_mm256_movemask_ps(join);
