@@ -62,44 +62,48 @@ typedef struct tally {
 } tally;
 
 /* A group of n <= 8 rays on every kernel against the scalar kernel ray by
- * ray; with must_hit, every prepared ray must hit. */
+ * ray (hits, and the preparation returned for each hit); with must_hit,
+ * every ray that the preparation accepts must hit. */
 static void check_group(ph_bvh *bvh, const ph_ray *rays, int n, ph_fill_rule rule, bool must_hit, tally *t)
 {
     ph_rs_ray rs[8];
     ph_bvh_ray br[8];
-    unsigned ok = 0;
+    bool ok[8];
     for (int i = 0; i < n; i++)
-        if (ph__bvh_ray_prepare(&rays[i], &rs[i], &br[i]))
-            ok |= 1u << i;
+        ok[i] = ph__bvh_ray_prepare(&rays[i], &rs[i], &br[i]);
     ph_wide_trace_fn saved = bvh->wide_trace;
     ph_wide_trace8_fn saved8 = bvh->wide_trace8;
+    ph_wide_prepare8_fn savedp = bvh->wide_prepare8;
     ph_bvh_hit ref[8];
     bool ref_hit[8], ref_any[8];
     CHECK(ph__bvh_select_kernel(bvh, "scalar"));
     for (int i = 0; i < n; i++) {
-        ref_hit[i] = (ok >> i & 1u) && ph__bvh_trace(bvh, &rs[i], &br[i], rule, 0, &ref[i], NULL);
-        ref_any[i] = (ok >> i & 1u) && ph__bvh_trace(bvh, &rs[i], &br[i], rule, 1, NULL, NULL);
+        ref_hit[i] = ok[i] && ph__bvh_trace(bvh, &rs[i], &br[i], rule, 0, &ref[i], NULL);
+        ref_any[i] = ok[i] && ph__bvh_trace(bvh, &rs[i], &br[i], rule, 1, NULL, NULL);
         t->rays++;
         t->hits += ref_hit[i];
-        if (must_hit && (ok >> i & 1u) && !ref_hit[i])
+        if (must_hit && ok[i] && !ref_hit[i])
             t->escapes++;
     }
     for (int k = 0; k < KERNELS; k++) {
         if (!ph__bvh_select_kernel(bvh, kernels[k]))
             continue;
         ph_bvh_hit got[8];
-        const unsigned closest = ph__bvh_trace8(bvh, rs, br, ok, rule, 0, got);
-        const unsigned any = ph__bvh_trace8(bvh, rs, br, ok, rule, 1, NULL);
+        ph_rs_ray grs[8];
+        const unsigned closest = ph__bvh_trace8(bvh, rays, (unsigned)n, rule, 0, got, grs);
+        const unsigned any = ph__bvh_trace8(bvh, rays, (unsigned)n, rule, 1, NULL, grs);
         for (int i = 0; i < n; i++) {
             const bool c = closest >> i & 1u, a = any >> i & 1u;
-            if (c != ref_hit[i] || a != ref_any[i] || (c && !same_hit(&got[i], &ref[i])))
+            if (c != ref_hit[i] || a != ref_any[i] || (c && !same_hit(&got[i], &ref[i])) ||
+                (c && memcmp(&grs[i], &rs[i], sizeof rs[i]) != 0))
                 t->mismatches++;
         }
-        if ((closest | any) & ~ok)
+        if ((closest | any) >> n)
             t->mismatches++;
     }
     bvh->wide_trace = saved;
     bvh->wide_trace8 = saved8;
+    bvh->wide_prepare8 = savedp;
 }
 
 static ph_ray ray_to(ph_vec3 o, const float *p)

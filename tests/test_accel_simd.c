@@ -295,6 +295,25 @@ static void test_parallel_build_same_tree(void)
  * ph__bvh_ray_setup) accepts and produces the same floats, bit for bit, on
  * random rays mixed with zeros of both signs, denormals, values at and beyond
  * the supported range, infinities and NaNs in every component. */
+static bool same_prep(const ph_rs_ray *rs_a, const ph_bvh_ray *br_a, const ph_rs_ray *rs_b, const ph_bvh_ray *br_b)
+{
+    bool same = rs_a->kx == rs_b->kx && rs_a->ky == rs_b->ky && rs_a->kz == rs_b->kz &&
+                bits(rs_a->sx) == bits(rs_b->sx) && bits(rs_a->sy) == bits(rs_b->sy) &&
+                bits(rs_a->sz) == bits(rs_b->sz) && bits(rs_a->tmin) == bits(rs_b->tmin) &&
+                bits(rs_a->tmax) == bits(rs_b->tmax) && br_a->folded == br_b->folded;
+    for (int k = 0; k < 3; k++)
+        same = same && bits(rs_a->org[k]) == bits(rs_b->org[k]) && bits(rs_a->dir[k]) == bits(rs_b->dir[k]) &&
+               bits(br_a->org[k]) == bits(br_b->org[k]) && bits(br_a->inv[k]) == bits(br_b->inv[k]) &&
+               bits(br_a->slack[k]) == bits(br_b->slack[k]) && bits(br_a->inv_near[k]) == bits(br_b->inv_near[k]) &&
+               bits(br_a->inv_far[k]) == bits(br_b->inv_far[k]) && br_a->near_row[k] == br_b->near_row[k];
+    return same;
+}
+
+/* ph__bvh_ray_prepare (SSE2) and the 8-ray kernels' preparation of groups of
+ * up to 8 rays (for every kernel this CPU runs) accept the same rays as the
+ * reference (ph__rs_setup and ph__bvh_ray_setup) and give the same fields bit
+ * for bit, on rays with random and special components (zeros of both signs,
+ * subnormals, the range limits, infinities, NaN). */
 static void test_ray_prepare_matches_reference(void)
 {
     const float special[] = { 0.0f, -0.0f, 1e-45f, -1e-45f, 1e-38f, 0x1p-62f, -0x1p-62f, 0x1p-63f,
@@ -302,45 +321,62 @@ static void test_ray_prepare_matches_reference(void)
                               0.5f, 3.0f, -7.25f, 1e30f };
     const size_t ns = sizeof special / sizeof special[0];
     unsigned long long seed = 99;
-    size_t accepted = 0, checked = 0;
-    for (int i = 0; i < 200000; i++) {
-        float f[8];
-        for (int k = 0; k < 8; k++) {
-            const unsigned long long r = test_rng_next(&seed);
-            f[k] = r % 4 == 0 ? special[(r >> 8) % ns] : (float)test_rng_uniform(&seed, -10.0, 10.0);
+    size_t accepted = 0, checked = 0, groups = 0;
+    ph_bvh bvh;
+    tm_mesh m;
+    tm_uv_sphere(&m, 4, 6, 1.0f);
+    bvh_of(&m, &bvh);
+    for (int g = 0; g < 25000; g++) {
+        ph_ray rays[8];
+        const unsigned n = g % 5 == 4 ? 1u + (unsigned)g % 7u : 8u;
+        for (unsigned i = 0; i < n; i++) {
+            float f[8];
+            for (int k = 0; k < 8; k++) {
+                const unsigned long long r = test_rng_next(&seed);
+                f[k] = r % 4 == 0 ? special[(r >> 8) % ns] : (float)test_rng_uniform(&seed, -10.0, 10.0);
+            }
+            ph_ray ray = { { f[0], f[1], f[2] }, f[6], { f[3], f[4], f[5] }, f[7] };
+            if (i % 3 == 0) { /* the usual interval */
+                ray.tmin = 0.0f;
+                ray.tmax = INFINITY;
+            }
+            rays[i] = ray;
         }
-        ph_ray ray = { { f[0], f[1], f[2] }, f[6], { f[3], f[4], f[5] }, f[7] };
-        if (i % 3 == 0) { /* the usual interval */
-            ray.tmin = 0.0f;
-            ray.tmax = INFINITY;
+        ph_rs_ray rs_b[8];
+        ph_bvh_ray br_b[8];
+        unsigned ref = 0;
+        for (unsigned i = 0; i < n; i++) {
+            ph_rs_ray rs_a;
+            ph_bvh_ray br_a;
+            const bool a = ph__bvh_ray_prepare(&rays[i], &rs_a, &br_a);
+            const bool b = ph__bvh_ray_prepare_ref(&rays[i], &rs_b[i], &br_b[i]);
+            checked++;
+            CHECK(a == b);
+            if (!a || !b)
+                continue;
+            ref |= 1u << i;
+            accepted++;
+            CHECK(same_prep(&rs_a, &br_a, &rs_b[i], &br_b[i]));
         }
-        ph_rs_ray rs_a, rs_b;
-        ph_bvh_ray br_a, br_b;
-        const bool a = ph__bvh_ray_prepare(&ray, &rs_a, &br_a);
-        const bool b = ph__bvh_ray_prepare_ref(&ray, &rs_b, &br_b);
-        checked++;
-        CHECK(a == b);
-        if (!a || !b)
-            continue;
-        accepted++;
-        bool same_rs = rs_a.kx == rs_b.kx && rs_a.ky == rs_b.ky && rs_a.kz == rs_b.kz &&
-                       bits(rs_a.sx) == bits(rs_b.sx) && bits(rs_a.sy) == bits(rs_b.sy) &&
-                       bits(rs_a.sz) == bits(rs_b.sz) && bits(rs_a.tmin) == bits(rs_b.tmin) &&
-                       bits(rs_a.tmax) == bits(rs_b.tmax);
-        bool same_br = br_a.folded == br_b.folded;
-        for (int k = 0; k < 3; k++) {
-            same_rs = same_rs && bits(rs_a.org[k]) == bits(rs_b.org[k]) && bits(rs_a.dir[k]) == bits(rs_b.dir[k]);
-            same_br = same_br && bits(br_a.org[k]) == bits(br_b.org[k]) && bits(br_a.inv[k]) == bits(br_b.inv[k]) &&
-                      bits(br_a.slack[k]) == bits(br_b.slack[k]) &&
-                      bits(br_a.inv_near[k]) == bits(br_b.inv_near[k]) &&
-                      bits(br_a.inv_far[k]) == bits(br_b.inv_far[k]) && br_a.near_row[k] == br_b.near_row[k];
+        for (int k = 0; k < KERNELS; k++) {
+            if (!ph__bvh_select_kernel(&bvh, kernels[k]))
+                continue;
+            ph_rs_ray rs8[8];
+            ph_bvh_ray br8[8];
+            const unsigned got = ph__bvh_ray_prepare8(&bvh, rays, n, rs8, br8);
+            CHECK(got == ref);
+            for (unsigned i = 0; i < n; i++)
+                if (got >> i & ref >> i & 1u)
+                    CHECK(same_prep(&rs8[i], &br8[i], &rs_b[i], &br_b[i]));
+            groups++;
         }
-        CHECK(same_rs);
-        CHECK(same_br);
     }
-    /* Both outcomes were exercised. */
+    /* Both outcomes were exercised, and every kernel here at least once. */
     CHECK(accepted > 10000);
     CHECK(checked - accepted > 10000);
+    CHECK(groups >= 25000);
+    ph__bvh_free(&bvh, NULL);
+    tm_free(&m);
 }
 
 /* The inlined triangle and quad normals that a blocked face's hit recomputes

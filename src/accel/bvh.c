@@ -970,15 +970,31 @@ PH_FLATTEN bool ph__bvh_trace(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_b
     return bvh->wide_trace(bvh, rs, br, rule, any, hit, stats);
 }
 
-unsigned ph__bvh_trace8(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, unsigned ok,
-                        ph_fill_rule rule, int any, ph_bvh_hit *hits)
+unsigned ph__bvh_ray_prepare8(const ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_rs_ray *rs, ph_bvh_ray *br)
+{
+    if (bvh->wide_prepare8)
+        return bvh->wide_prepare8(rays, n, rs, br);
+    unsigned ok = 0;
+    for (unsigned i = 0; i < n; i++) {
+        memset(&br[i], 0, sizeof br[i]);
+        if (ph__bvh_ray_prepare(&rays[i], &rs[i], &br[i]))
+            ok |= 1u << i;
+    }
+    return ok;
+}
+
+unsigned ph__bvh_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_fill_rule rule, int any,
+                        ph_bvh_hit *hits, ph_rs_ray *rs)
 {
     if (bvh->wide_trace8)
-        return bvh->wide_trace8(bvh, rs, br, ok, rule, any, hits);
+        return bvh->wide_trace8(bvh, rays, n, rule, any, hits, rs);
     unsigned found = 0;
-    for (int i = 0; i < 8; i++)
-        if ((ok >> i & 1u) && ph__bvh_trace(bvh, &rs[i], &br[i], rule, any, hits ? &hits[i] : NULL, NULL))
+    for (unsigned i = 0; i < n; i++) {
+        ph_bvh_ray br;
+        if (ph__bvh_ray_prepare(&rays[i], &rs[i], &br) &&
+            ph__bvh_trace(bvh, &rs[i], &br, rule, any, hits ? &hits[i] : NULL, NULL))
             found |= 1u << i;
+    }
     return found;
 }
 

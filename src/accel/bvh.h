@@ -153,11 +153,13 @@ struct ph_bvh_hit;
 typedef bool (*ph_wide_trace_fn)(const struct ph_bvh *bvh, const ph_rs_ray *rs,
                                  const struct ph_bvh_ray *br, ph_fill_rule rule, int any,
                                  struct ph_bvh_hit *hit, ph_trace_stats *stats);
-/* Up to 8 rays at once: the lanes `ok` of rs[] and br[] (prepared rays);
- * returns the lanes that hit, their hits in hits[] (NULL: an occlusion query,
- * any == 1). Each lane's answer is the single-ray kernel's. */
-typedef unsigned (*ph_wide_trace8_fn)(const struct ph_bvh *bvh, const ph_rs_ray *rs, const struct ph_bvh_ray *br,
-                                      unsigned ok, ph_fill_rule rule, int any, struct ph_bvh_hit *hits);
+/* Up to 8 rays at once (n <= 8), prepared as ph__bvh_ray_prepare prepares
+ * them: returns the rays that hit, their hits in hits[] (NULL: an occlusion
+ * query, any == 1) and their preparation in rs[] (for ph__bvh_hit_fill).
+ * Each ray's answer is the single-ray kernel's. */
+typedef unsigned (*ph_wide_trace8_fn)(const struct ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_fill_rule rule,
+                                      int any, struct ph_bvh_hit *hits, ph_rs_ray *rs);
+typedef unsigned (*ph_wide_prepare8_fn)(const ph_ray *rays, unsigned n, ph_rs_ray *rs, struct ph_bvh_ray *br);
 
 typedef struct ph_bvh {
     ph_bvh_node *nodes;      /* NULL once built: the wide tree is collapsed from the build's own nodes */
@@ -186,6 +188,7 @@ typedef struct ph_bvh {
     size_t       punit_count;
     ph_wide_trace_fn wide_trace; /* the kernel chosen at build for this CPU */
     ph_wide_trace8_fn wide_trace8; /* its 8-ray form; NULL for the scalar kernel (rays one by one) */
+    ph_wide_prepare8_fn wide_prepare8; /* that form's ray preparation (NULL likewise), for the tests */
     const char  *kernel_name;
 } ph_bvh;
 
@@ -255,10 +258,15 @@ bool ph__wide_trace_avx2(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ra
 bool ph__wide_trace_avx512(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
                            ph_fill_rule rule, int any, struct ph_bvh_hit *hit, ph_trace_stats *stats);
 
-unsigned ph__wide_trace8_avx2(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, unsigned ok,
-                              ph_fill_rule rule, int any, struct ph_bvh_hit *hits);
-unsigned ph__wide_trace8_avx512(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, unsigned ok,
-                                ph_fill_rule rule, int any, struct ph_bvh_hit *hits);
+unsigned ph__wide_trace8_avx2(const ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_fill_rule rule, int any,
+                              struct ph_bvh_hit *hits, ph_rs_ray *rs);
+unsigned ph__wide_trace8_avx512(const ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_fill_rule rule, int any,
+                                struct ph_bvh_hit *hits, ph_rs_ray *rs);
+/* The 8-ray kernels' preparation of up to 8 rays: the rays that
+ * ph__bvh_ray_prepare accepts, with rs[] and br[] as it fills them (for the
+ * tests; padding of br zeroed). */
+unsigned ph__bvh_ray_prepare8_avx2(const ph_ray *rays, unsigned n, ph_rs_ray *rs, ph_bvh_ray *br);
+unsigned ph__bvh_ray_prepare8_avx512(const ph_ray *rays, unsigned n, ph_rs_ray *rs, ph_bvh_ray *br);
 
 /* Selects a kernel by name for tests ("scalar", "avx2", "avx512"); returns
  * false, leaving the choice as it was, when that kernel cannot run here. */
@@ -413,12 +421,17 @@ static inline void ph__bvh_stats_add(ph_trace_stats *stats, uint64_t visited, ui
 bool ph__bvh_trace(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, ph_fill_rule rule, int any,
                    ph_bvh_hit *hit, ph_trace_stats *stats);
 
-/* ph__bvh_trace on the lanes `ok` of up to 8 prepared rays at once, through
- * the kernel's 8-ray form (coherent rays as a packet): returns the lanes that
- * hit, with their hits in hits[] (NULL: occlusion, any == 1), each the one
- * ph__bvh_trace gives. */
-unsigned ph__bvh_trace8(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, unsigned ok,
-                        ph_fill_rule rule, int any, ph_bvh_hit *hits);
+/* ph__bvh_ray_prepare on up to 8 rays (n <= 8) as the kernel's 8-ray form
+ * prepares them: returns the rays accepted, with rs[] and br[] (padding
+ * zeroed) filled for them. For the tests. */
+unsigned ph__bvh_ray_prepare8(const ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_rs_ray *rs, ph_bvh_ray *br);
+
+/* ph__bvh_ray_prepare and ph__bvh_trace on up to 8 rays (n <= 8) at once,
+ * through the kernel's 8-ray form (coherent rays as a packet): returns the
+ * rays that hit, with their hits in hits[] (NULL: occlusion, any == 1) and
+ * their preparation in rs[], each as the single-ray calls give them. */
+unsigned ph__bvh_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_fill_rule rule, int any,
+                        ph_bvh_hit *hits, ph_rs_ray *rs);
 
 /* Every hit: keeps the `capacity` nearest, sorted by (t, mesh, face), in
  * hits[] and returns the total count. */

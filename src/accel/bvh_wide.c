@@ -397,6 +397,7 @@ void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a)
     bvh->punit_count = bvh->pblocks_bytes = 0;
     bvh->wide_trace = NULL;
     bvh->wide_trace8 = NULL;
+    bvh->wide_prepare8 = NULL;
 }
 
 static bool env_forces_scalar(void)
@@ -416,6 +417,7 @@ bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name)
     if (!strcmp(name, "scalar")) {
         bvh->wide_trace = ph__wide_trace_scalar;
         bvh->wide_trace8 = NULL;
+        bvh->wide_prepare8 = NULL;
         bvh->kernel_name = "scalar";
         return true;
     }
@@ -424,6 +426,7 @@ bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name)
     if (!strcmp(name, "avx2") && __builtin_cpu_supports("avx2")) {
         bvh->wide_trace = ph__wide_trace_avx2;
         bvh->wide_trace8 = ph__wide_trace8_avx2;
+        bvh->wide_prepare8 = ph__bvh_ray_prepare8_avx2;
         bvh->kernel_name = "avx2";
         return true;
     }
@@ -431,6 +434,7 @@ bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name)
         __builtin_cpu_supports("avx512vl")) {
         bvh->wide_trace = ph__wide_trace_avx512;
         bvh->wide_trace8 = ph__wide_trace8_avx512;
+        bvh->wide_prepare8 = ph__bvh_ray_prepare8_avx512;
         bvh->kernel_name = "avx512";
         return true;
     }

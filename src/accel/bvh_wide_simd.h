@@ -3,7 +3,8 @@
  * and compiled once per instruction set (bvh_wide_avx2.c, bvh_wide_avx512.c,
  * each built for its own target; the layout follows libdeflate's per-ISA
  * implementation headers). The including file defines PH_WIDE_SIMD_NAME (the
- * single-ray kernel) and PH_WIDE_SIMD_NAME8 (the 8-ray one, see "packets").
+ * single-ray kernel), PH_WIDE_SIMD_NAME8 (the 8-ray one, see "packets") and
+ * PH_WIDE_SIMD_PREPARE8 (its ray preparation, for the tests).
  *
  * Boxes: the 8 children of a node are tested at once with the folded slab
  * test of ph__bvh_ray_setup: per axis, the entry plane's row is picked once
@@ -45,14 +46,15 @@
  * 4 lanes at once. That leaf code is out of line, so that the triangle path
  * keeps its registers.
  */
-#if !defined(PH_WIDE_SIMD_NAME) || !defined(PH_WIDE_SIMD_NAME8)
-#  error "define PH_WIDE_SIMD_NAME and PH_WIDE_SIMD_NAME8 before including bvh_wide_simd.h"
+#if !defined(PH_WIDE_SIMD_NAME) || !defined(PH_WIDE_SIMD_NAME8) || !defined(PH_WIDE_SIMD_PREPARE8)
+#  error "define PH_WIDE_SIMD_NAME, PH_WIDE_SIMD_NAME8 and PH_WIDE_SIMD_PREPARE8 before including bvh_wide_simd.h"
 #endif
 
 #include "accel/bvh.h"
 
 #include <immintrin.h>
 #include <math.h>
+#include <string.h>
 
 #if defined(__GNUC__)
 #  define SIMD_INLINE static inline __attribute__((always_inline))
@@ -657,12 +659,11 @@ typedef struct packet_rays {
  * culling bound >= 0, finite reciprocals and the same entry rows) as one
  * packet; closest hit (any == 0) or any hit, occlusion as in
  * simd_leaf. Returns the rays that hit, their hits in best[]. */
-SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br,
-                                  const packet_rays *pr, unsigned act, ph_fill_rule rule, const int any,
+SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const packet_rays *pr, unsigned negx,
+                                  unsigned negy, unsigned negz, unsigned act, ph_fill_rule rule, const int any,
                                   const int occlusion, ph_bvh_hit best[8])
 {
     const ph_wide_node *wide = bvh->wide;
-    const uint32_t lead = (uint32_t)__builtin_ctz(act);
     ph_rs_ray rs[8];
     leaf_ray lr[8];
     bool fnd[8] = { false, false, false, false, false, false, false, false };
@@ -686,8 +687,9 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
      * the bounds do not need it.) */
     __m256 on[3], of[3], nlo[3], nhi[3], flo[3], fhi[3];
     size_t rn[3];
+    const unsigned neg[3] = { negx, negy, negz };
     for (int a = 0; a < 3; a++) {
-        const bool pos = br[lead].inv[a] > 0.0f;
+        const bool pos = !neg[a];
         const __m256 olo = hmin8(pr->org[a]), ohi = hmax8(pr->org[a]);
         on[a] = pos ? ohi : olo;
         of[a] = pos ? olo : ohi;
@@ -695,7 +697,7 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
         nhi[a] = hmax8(pr->inv_near[a]);
         flo[a] = hmin8(pr->inv_far[a]);
         fhi[a] = hmax8(pr->inv_far[a]);
-        rn[a] = (size_t)br[lead].near_row[a] * sizeof(float[PH_WIDE]);
+        rn[a] = (size_t)(2 * a + (int)neg[a]) * sizeof(float[PH_WIDE]);
     }
     const __m256 vtmin = hmin8(pr->ctmin), act_lanes = lanes_of(act);
     __m256 vtmax = hmax8(pr->ctmax);
@@ -793,48 +795,165 @@ end:;
     return found;
 }
 
-/* Field `f` (a float, or the first of an array) of the lanes `ok` of an
- * array of 8 structures, as one register; other lanes 0. */
-#define GATHER(arr, f, ok)                                                                                   \
-    _mm256_mask_i32gather_ps(_mm256_setzero_ps(), &(arr)[0].f,                                               \
-                             _mm256_mullo_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7),                   \
-                                                _mm256_set1_epi32((int)(sizeof((arr)[0]) / sizeof(float)))), \
-                             (ok), (int)sizeof(float))
+/* Up to 8 rays prepared at once, rays as lanes: what ph__bvh_ray_prepare
+ * gives each ray (its ph_rs_ray and ph_bvh_ray fields), computed by the same
+ * operations lane by lane, so bit for bit the same. */
+typedef struct rays8 {
+    __m256  org[3], dir[3], tmin, tmax;  /* the rays as given */
+    __m256  sx, sy, sz;                  /* ph_rs_ray's shear */
+    __m256i kx, ky, kz;                  /* ph_rs_ray's axes */
+    __m256  inv[3], slack[3], inv_near[3], inv_far[3];
+    unsigned valid;                      /* the lanes that ph__bvh_ray_prepare accepts */
+    unsigned folded;                     /* ... whose ph_bvh_ray.folded is true */
+} rays8;
 
-/* The 8-ray entry: the rays of `ok` that can share a packet with the first
- * of them that can join one (see packet_trace) go together, the others one
- * by one. Coherent rays only: a packet's bounds are as loose as its rays are
- * spread, so a ray joins only within PACKET_MAX_SPREAD of the leader's unit
- * direction and PACKET_MAX_ORG_SPREAD of its origin (a camera's rays, or
- * shadow rays from neighbouring points towards a light). `hits` may be NULL
- * for occlusion. */
-SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, unsigned ok,
-                                 ph_fill_rule rule, const int any, ph_bvh_hit *hits)
+SIMD_INLINE void prepare8(const ph_ray *rays, unsigned n, rays8 *r)
+{
+    /* A ph_ray is 8 floats (org, tmin, dir, tmax): one register a ray, then
+     * an 8 x 8 transpose. Lanes past n repeat ray 0 and are not valid. */
+    __m256 q[8];
+    for (unsigned i = 0; i < 8; i++)
+        q[i] = _mm256_loadu_ps((const float *)(const void *)&rays[i < n ? i : 0]);
+    __m256 t[8], u[8];
+    for (int i = 0; i < 8; i += 2) {
+        t[i] = _mm256_unpacklo_ps(q[i], q[i + 1]);
+        t[i + 1] = _mm256_unpackhi_ps(q[i], q[i + 1]);
+    }
+    for (int i = 0; i < 8; i += 4) {
+        u[i] = _mm256_shuffle_ps(t[i], t[i + 2], 0x44);
+        u[i + 1] = _mm256_shuffle_ps(t[i], t[i + 2], 0xEE);
+        u[i + 2] = _mm256_shuffle_ps(t[i + 1], t[i + 3], 0x44);
+        u[i + 3] = _mm256_shuffle_ps(t[i + 1], t[i + 3], 0xEE);
+    }
+    __m256 f[8];
+    for (int k = 0; k < 4; k++) {
+        f[k] = _mm256_permute2f128_ps(u[k], u[k + 4], 0x20);
+        f[k + 4] = _mm256_permute2f128_ps(u[k], u[k + 4], 0x31);
+    }
+    const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
+    const __m256 lim = _mm256_set1_ps(PH_COORD_LIMIT), one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
+    __m256 ok = _mm256_cmp_ps(f[3], f[7], _CMP_LE_OQ); /* tmin <= tmax, also a NaN bound */
+    __m256 ad[3];
+    for (int a = 0; a < 3; a++) {
+        r->org[a] = f[a];
+        r->dir[a] = f[4 + a];
+        ad[a] = _mm256_and_ps(f[4 + a], abs_mask);
+        ok = _mm256_and_ps(ok, _mm256_and_ps(_mm256_cmp_ps(_mm256_and_ps(f[a], abs_mask), lim, _CMP_LE_OQ),
+                                             _mm256_cmp_ps(ad[a], lim, _CMP_LE_OQ)));
+    }
+    r->tmin = f[3];
+    r->tmax = f[7];
+    /* The dominant axis as ph__bvh_ray_prepare picks it: y over x when
+     * larger, then z over that when larger. */
+    const __m256 z1 = _mm256_cmp_ps(ad[1], ad[0], _CMP_GT_OQ);
+    const __m256 m01 = _mm256_blendv_ps(ad[0], ad[1], z1);
+    const __m256 z2 = _mm256_cmp_ps(ad[2], m01, _CMP_GT_OQ);
+    const __m256 dmax = _mm256_blendv_ps(m01, ad[2], z2);
+    ok = _mm256_and_ps(ok, _mm256_cmp_ps(dmax, _mm256_set1_ps(1.0f / PH_COORD_LIMIT), _CMP_GE_OQ));
+    r->valid = (unsigned)_mm256_movemask_ps(ok) & ((1u << n) - 1u);
+    /* kz 0: (kx, ky) = (1, 2), kz 1: (2, 0), kz 2: (0, 1), swapped when
+     * dir[kz] < 0 (ph__rs_setup). */
+    const __m256 dz = _mm256_blendv_ps(_mm256_blendv_ps(r->dir[0], r->dir[1], z1), r->dir[2], z2);
+    const __m256 da = _mm256_blendv_ps(_mm256_blendv_ps(r->dir[1], r->dir[2], z1), r->dir[0], z2);
+    const __m256 db = _mm256_blendv_ps(_mm256_blendv_ps(r->dir[2], r->dir[0], z1), r->dir[1], z2);
+    const __m256 neg = _mm256_cmp_ps(dz, zero, _CMP_LT_OQ);
+    const __m256i kz = _mm256_castps_si256(_mm256_blendv_ps(
+        _mm256_and_ps(z1, _mm256_castsi256_ps(_mm256_set1_epi32(1))), _mm256_castsi256_ps(_mm256_set1_epi32(2)), z2));
+    const __m256i ka = _mm256_castps_si256(_mm256_blendv_ps(
+        _mm256_blendv_ps(_mm256_castsi256_ps(_mm256_set1_epi32(1)), _mm256_castsi256_ps(_mm256_set1_epi32(2)), z1),
+        _mm256_setzero_ps(), z2));
+    const __m256i kb = _mm256_castps_si256(_mm256_blendv_ps(
+        _mm256_blendv_ps(_mm256_castsi256_ps(_mm256_set1_epi32(2)), _mm256_setzero_ps(), z1),
+        _mm256_castsi256_ps(_mm256_set1_epi32(1)), z2));
+    r->kz = kz;
+    r->kx = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(ka), _mm256_castsi256_ps(kb), neg));
+    r->ky = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(kb), _mm256_castsi256_ps(ka), neg));
+    r->sx = _mm256_div_ps(_mm256_blendv_ps(da, db, neg), dz);
+    r->sy = _mm256_div_ps(_mm256_blendv_ps(db, da, neg), dz);
+    r->sz = _mm256_div_ps(one, dz);
+    /* ph__bvh_ray_setup's slab operands. */
+    const __m256 sd = _mm256_mul_ps(_mm256_set1_ps(PH_BVH_PROJ_SLACK), dmax);
+    __m256 fold = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+    for (int a = 0; a < 3; a++) {
+        const __m256 inv = _mm256_div_ps(one, r->dir[a]);
+        const __m256 s = _mm256_and_ps(_mm256_mul_ps(sd, _mm256_and_ps(inv, abs_mask)),
+                                       _mm256_cmp_ps(r->dir[a], zero, _CMP_NEQ_UQ));
+        r->inv[a] = inv;
+        r->slack[a] = s;
+        r->inv_near[a] = _mm256_mul_ps(inv, _mm256_mul_ps(_mm256_sub_ps(one, s), _mm256_set1_ps(1.0f - PH_BVH_FOLD_MARGIN)));
+        r->inv_far[a] = _mm256_mul_ps(inv, _mm256_mul_ps(_mm256_mul_ps(_mm256_add_ps(one, s),
+                                                                       _mm256_set1_ps(1.0f + PH_BVH_FOLD_MARGIN)),
+                                                         _mm256_set1_ps(PH_SLAB_FAR_SCALE)));
+        fold = _mm256_and_ps(fold, _mm256_cmp_ps(s, _mm256_set1_ps(PH_BVH_FOLD_MAX_SLACK), _CMP_LE_OQ));
+    }
+    r->folded = (unsigned)_mm256_movemask_ps(fold);
+}
+
+/* Lane i of r as ph__rs_setup's ray. */
+SIMD_INLINE void rays8_rs(const float (*s)[8], const int32_t (*k)[8], uint32_t i, ph_rs_ray *rs)
+{
+    for (int a = 0; a < 3; a++) {
+        rs->org[a] = s[a][i];
+        rs->dir[a] = s[3 + a][i];
+    }
+    rs->kx = k[0][i];
+    rs->ky = k[1][i];
+    rs->kz = k[2][i];
+    rs->sx = s[6][i];
+    rs->sy = s[7][i];
+    rs->sz = s[8][i];
+    rs->tmin = s[9][i];
+    rs->tmax = s[10][i];
+}
+
+/* The ph_rs_ray fields of r, stored by field (s: org, dir, sx, sy, sz, tmin,
+ * tmax; k: kx, ky, kz), for rays8_rs. */
+SIMD_INLINE void rays8_store(const rays8 *r, float (*s)[8], int32_t (*k)[8])
+{
+    for (int a = 0; a < 3; a++) {
+        _mm256_storeu_ps(s[a], r->org[a]);
+        _mm256_storeu_ps(s[3 + a], r->dir[a]);
+    }
+    _mm256_storeu_ps(s[6], r->sx);
+    _mm256_storeu_ps(s[7], r->sy);
+    _mm256_storeu_ps(s[8], r->sz);
+    _mm256_storeu_ps(s[9], r->tmin);
+    _mm256_storeu_ps(s[10], r->tmax);
+    _mm256_storeu_si256((__m256i *)(void *)k[0], r->kx);
+    _mm256_storeu_si256((__m256i *)(void *)k[1], r->ky);
+    _mm256_storeu_si256((__m256i *)(void *)k[2], r->kz);
+}
+
+/* The 8-ray entry: the rays that can share a packet with the first of them
+ * that can join one (see packet_trace) go together, the others one by one.
+ * Coherent rays only: a packet's bounds are as loose as its rays are spread,
+ * so a ray joins only within PACKET_MAX_SPREAD of the leader's unit direction
+ * and PACKET_MAX_ORG_SPREAD of its origin (a camera's rays, or shadow rays
+ * from neighbouring points towards a light). `hits` may be NULL for
+ * occlusion; rs[] receives the preparation of each ray that hits. */
+SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_fill_rule rule,
+                                 const int any, ph_bvh_hit *hits, ph_rs_ray *rs)
 {
     ph_bvh_hit tmp[8];
     ph_bvh_hit *out = hits ? hits : tmp;
-    const __m256 okv = lanes_of(ok), inf = _mm256_set1_ps(INFINITY);
+    rays8 r;
+    prepare8(rays, n, &r);
+    const __m256 inf = _mm256_set1_ps(INFINITY);
     const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
     packet_rays pr;
-    __m256 dir[3];
-    __m256 fine = okv;
+    __m256 fine = lanes_of(r.valid & r.folded);
     for (int a = 0; a < 3; a++) {
-        pr.org[a] = GATHER(br, org[a], okv);
-        pr.inv_near[a] = GATHER(br, inv_near[a], okv);
-        pr.inv_far[a] = GATHER(br, inv_far[a], okv);
-        dir[a] = GATHER(rs, dir[a], okv);
-        fine = _mm256_and_ps(fine, _mm256_and_ps(_mm256_cmp_ps(_mm256_and_ps(pr.inv_near[a], abs_mask), inf, _CMP_LT_OQ),
-                                                 _mm256_cmp_ps(_mm256_and_ps(pr.inv_far[a], abs_mask), inf, _CMP_LT_OQ)));
+        pr.org[a] = r.org[a];
+        pr.inv_near[a] = r.inv_near[a];
+        pr.inv_far[a] = r.inv_far[a];
+        fine = _mm256_and_ps(fine, _mm256_and_ps(_mm256_cmp_ps(_mm256_and_ps(r.inv_near[a], abs_mask), inf, _CMP_LT_OQ),
+                                                 _mm256_cmp_ps(_mm256_and_ps(r.inv_far[a], abs_mask), inf, _CMP_LT_OQ)));
     }
     const __m256 slack = _mm256_set1_ps(PH_BVH_CULL_SLACK);
-    const __m256 tmin = GATHER(rs, tmin, okv), tmax = GATHER(rs, tmax, okv);
-    pr.ctmin = _mm256_sub_ps(tmin, _mm256_mul_ps(_mm256_and_ps(tmin, abs_mask), slack));
-    pr.ctmax = _mm256_add_ps(tmax, _mm256_mul_ps(_mm256_and_ps(tmax, abs_mask), slack));
+    pr.ctmin = _mm256_sub_ps(r.tmin, _mm256_mul_ps(_mm256_and_ps(r.tmin, abs_mask), slack));
+    pr.ctmax = _mm256_add_ps(r.tmax, _mm256_mul_ps(_mm256_and_ps(r.tmax, abs_mask), slack));
     fine = _mm256_and_ps(fine, _mm256_cmp_ps(pr.ctmin, _mm256_setzero_ps(), _CMP_GE_OQ));
-    unsigned fit = (unsigned)_mm256_movemask_ps(fine);
-    for (unsigned m = fit; m; m &= m - 1)
-        if (!br[__builtin_ctz(m)].folded)
-            fit &= ~(1u << __builtin_ctz(m));
+    const unsigned fit = (unsigned)_mm256_movemask_ps(fine);
     unsigned mem = 0, found = 0;
     if (fit & (fit - 1)) {
         const __m256i lead = _mm256_set1_epi32(__builtin_ctz(fit));
@@ -845,25 +964,28 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_rs_ray *rs, const p
         const __m256 ospread = _mm256_set1_ps(PACKET_MAX_ORG_SPREAD * ext);
         __m256 d2 = _mm256_setzero_ps();
         for (int a = 0; a < 3; a++)
-            d2 = _mm256_add_ps(d2, _mm256_mul_ps(dir[a], dir[a]));
+            d2 = _mm256_add_ps(d2, _mm256_mul_ps(r.dir[a], r.dir[a]));
         const __m256 rlen = _mm256_div_ps(_mm256_set1_ps(1.0f), _mm256_sqrt_ps(d2));
         const __m256 spread = _mm256_set1_ps(PACKET_MAX_SPREAD);
         __m256 join = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
         for (int a = 0; a < 3; a++) {
-            const __m256 u = _mm256_mul_ps(dir[a], rlen);
+            const __m256 u = _mm256_mul_ps(r.dir[a], rlen);
             const __m256 du = _mm256_and_ps(_mm256_sub_ps(u, _mm256_permutevar8x32_ps(u, lead)), abs_mask);
-            const __m256 sgn = _mm256_xor_ps(pr.inv_near[a], _mm256_permutevar8x32_ps(pr.inv_near[a], lead));
+            const __m256 sgn = _mm256_xor_ps(r.inv_near[a], _mm256_permutevar8x32_ps(r.inv_near[a], lead));
             join = _mm256_and_ps(join, _mm256_andnot_ps(sgn, _mm256_cmp_ps(du, spread, _CMP_LE_OQ)));
-            const __m256 dorg = _mm256_and_ps(_mm256_sub_ps(pr.org[a], _mm256_permutevar8x32_ps(pr.org[a], lead)), abs_mask);
+            const __m256 dorg = _mm256_and_ps(_mm256_sub_ps(r.org[a], _mm256_permutevar8x32_ps(r.org[a], lead)), abs_mask);
             join = _mm256_and_ps(join, _mm256_cmp_ps(dorg, ospread, _CMP_LE_OQ));
         }
         /* andnot of the sign bits: movemask reads the top bit only. */
         mem = fit & (unsigned)_mm256_movemask_ps(join);
     }
+    float s[11][8];
+    int32_t k[3][8];
     if (mem & (mem - 1)) {
         /* Lanes outside the packet take the leader's values. */
+        const uint32_t li = (uint32_t)__builtin_ctz(mem);
         const __m256 in = lanes_of(mem);
-        const __m256i lead = _mm256_set1_epi32(__builtin_ctz(mem));
+        const __m256i lead = _mm256_set1_epi32((int)li);
         for (int a = 0; a < 3; a++) {
             pr.org[a] = _mm256_blendv_ps(_mm256_permutevar8x32_ps(pr.org[a], lead), pr.org[a], in);
             pr.inv_near[a] = _mm256_blendv_ps(_mm256_permutevar8x32_ps(pr.inv_near[a], lead), pr.inv_near[a], in);
@@ -871,21 +993,60 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_rs_ray *rs, const p
         }
         pr.ctmin = _mm256_blendv_ps(_mm256_permutevar8x32_ps(pr.ctmin, lead), pr.ctmin, in);
         pr.ctmax = _mm256_blendv_ps(_mm256_permutevar8x32_ps(pr.ctmax, lead), pr.ctmax, in);
-        found = packet_trace(bvh, rs, br, &pr, mem, rule, any, any && !hits, out);
+        rays8_store(&r, s, k);
+        for (unsigned m = mem; m; m &= m - 1)
+            rays8_rs(s, k, (uint32_t)__builtin_ctz(m), &rs[__builtin_ctz(m)]);
+        found = packet_trace(bvh, rs, &pr, (unsigned)_mm256_movemask_ps(r.inv[0]) >> li & 1u,
+                             (unsigned)_mm256_movemask_ps(r.inv[1]) >> li & 1u,
+                             (unsigned)_mm256_movemask_ps(r.inv[2]) >> li & 1u, mem, rule, any, any && !hits, out);
     } else {
         mem = 0;
     }
-    for (unsigned m = ok & ~mem; m; m &= m - 1) {
+    for (unsigned m = r.valid & ~mem; m; m &= m - 1) {
         const uint32_t i = (uint32_t)__builtin_ctz(m);
-        if (simd_trace(bvh, &rs[i], &br[i], rule, any, hits ? &out[i] : NULL, NULL, 0))
+        ph_bvh_ray br;
+        ph__bvh_ray_prepare(&rays[i], &rs[i], &br);
+        if (simd_trace(bvh, &rs[i], &br, rule, any, hits ? &out[i] : NULL, NULL, 0))
             found |= 1u << i;
     }
     return found;
 }
-#undef GATHER
 
-unsigned PH_WIDE_SIMD_NAME8(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, unsigned ok,
-                            ph_fill_rule rule, int any, ph_bvh_hit *hits)
+unsigned PH_WIDE_SIMD_NAME8(const ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_fill_rule rule, int any,
+                            ph_bvh_hit *hits, ph_rs_ray *rs)
 {
-    return any ? simd_trace8(bvh, rs, br, ok, rule, 1, hits) : simd_trace8(bvh, rs, br, ok, rule, 0, hits);
+    return any ? simd_trace8(bvh, rays, n, rule, 1, hits, rs) : simd_trace8(bvh, rays, n, rule, 0, hits, rs);
+}
+
+/* ph__bvh_ray_prepare on up to 8 rays at once, by the kernels' own
+ * preparation: returns the lanes it accepts, and fills rs[] and br[] for
+ * them. For the tests. */
+unsigned PH_WIDE_SIMD_PREPARE8(const ph_ray *rays, unsigned n, ph_rs_ray *rs, ph_bvh_ray *br)
+{
+    rays8 r;
+    prepare8(rays, n, &r);
+    float s[11][8], v[12][8];
+    int32_t k[3][8];
+    rays8_store(&r, s, k);
+    for (int a = 0; a < 3; a++) {
+        _mm256_storeu_ps(v[a], r.inv[a]);
+        _mm256_storeu_ps(v[3 + a], r.slack[a]);
+        _mm256_storeu_ps(v[6 + a], r.inv_near[a]);
+        _mm256_storeu_ps(v[9 + a], r.inv_far[a]);
+    }
+    for (unsigned m = r.valid; m; m &= m - 1) {
+        const uint32_t i = (uint32_t)__builtin_ctz(m);
+        rays8_rs(s, k, i, &rs[i]);
+        memset(&br[i], 0, sizeof br[i]);
+        for (int a = 0; a < 3; a++) {
+            br[i].org[a] = s[a][i];
+            br[i].inv[a] = v[a][i];
+            br[i].slack[a] = v[3 + a][i];
+            br[i].inv_near[a] = v[6 + a][i];
+            br[i].inv_far[a] = v[9 + a][i];
+            br[i].near_row[a] = 2 * a + (signbit(v[a][i]) ? 1 : 0);
+        }
+        br[i].folded = r.folded >> i & 1u;
+    }
+    return r.valid;
 }

@@ -389,13 +389,10 @@ int ph__scene_batch_threads(const ph_scene *scene, int thread_count)
 static void batch8(const ph_scene *scene, const ph_ray *rays, size_t n, ph_hit *hits, uint8_t *occluded)
 {
     ph_rs_ray rs[8];
-    ph_bvh_ray br[8];
     ph_bvh_hit bh[8];
-    unsigned ok = 0;
-    for (size_t k = 0; k < n; k++)
-        if (ph__scene_ray_prepare(scene, &rays[k], &rs[k], &br[k]))
-            ok |= 1u << k;
-    const unsigned found = ok ? ph__bvh_trace8(&scene->bvh, rs, br, ok, scene->rule, hits ? 0 : 1, hits ? bh : NULL) : 0;
+    const bool ready = scene && scene->committed && scene->bvh.node_count > 0;
+    const unsigned found =
+        ready ? ph__bvh_trace8(&scene->bvh, rays, (unsigned)n, scene->rule, hits ? 0 : 1, hits ? bh : NULL, rs) : 0;
     for (size_t k = 0; k < n; k++) {
         if (!hits)
             occluded[k] = (uint8_t)(found >> k & 1u);
