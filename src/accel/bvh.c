@@ -992,7 +992,7 @@ unsigned ph__bvh_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_fi
     for (unsigned i = 0; i < n; i++) {
         ph_bvh_ray br;
         if (ph__bvh_ray_prepare(&rays[i], &rs[i], &br) &&
-            ph__bvh_trace(bvh, &rs[i], &br, rule, any, hits ? &hits[i] : NULL, NULL))
+            ph__bvh_trace(bvh, &rs[i], &br, rule, any, any ? NULL : &hits[i], NULL))
             found |= 1u << i;
     }
     return found;

@@ -154,9 +154,9 @@ typedef bool (*ph_wide_trace_fn)(const struct ph_bvh *bvh, const ph_rs_ray *rs,
                                  const struct ph_bvh_ray *br, ph_fill_rule rule, int any,
                                  struct ph_bvh_hit *hit, ph_trace_stats *stats);
 /* Up to 8 rays at once (n <= 8), prepared as ph__bvh_ray_prepare prepares
- * them: returns the rays that hit, their hits in hits[] (NULL: an occlusion
- * query, any == 1) and their preparation in rs[] (for ph__bvh_hit_fill).
- * Each ray's answer is the single-ray kernel's. */
+ * them: closest hits (any == 0) into hits[], or occlusion (any == 1; hits is
+ * not used); returns the rays that hit, with their preparation in rs[] (for
+ * ph__bvh_hit_fill). Each ray's answer is the single-ray kernel's. */
 typedef unsigned (*ph_wide_trace8_fn)(const struct ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_fill_rule rule,
                                       int any, struct ph_bvh_hit *hits, ph_rs_ray *rs);
 typedef unsigned (*ph_wide_prepare8_fn)(const ph_ray *rays, unsigned n, ph_rs_ray *rs, struct ph_bvh_ray *br);
@@ -427,9 +427,10 @@ bool ph__bvh_trace(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
 unsigned ph__bvh_ray_prepare8(const ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_rs_ray *rs, ph_bvh_ray *br);
 
 /* ph__bvh_ray_prepare and ph__bvh_trace on up to 8 rays (n <= 8) at once,
- * through the kernel's 8-ray form (coherent rays as a packet): returns the
- * rays that hit, with their hits in hits[] (NULL: occlusion, any == 1) and
- * their preparation in rs[], each as the single-ray calls give them. */
+ * through the kernel's 8-ray form (coherent rays as a packet): closest hits
+ * (any == 0) into hits[], or occlusion (any == 1; hits is not used); returns
+ * the rays that hit, with their preparation in rs[], each as the single-ray
+ * calls give them. */
 unsigned ph__bvh_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_fill_rule rule, int any,
                         ph_bvh_hit *hits, ph_rs_ray *rs);
 

@@ -657,11 +657,11 @@ typedef struct packet_rays {
 
 /* Traces the rays `act` (at least two; all with the folded test, tmin's
  * culling bound >= 0, finite reciprocals and the same entry rows) as one
- * packet; closest hit (any == 0) or any hit, occlusion as in
- * simd_leaf. Returns the rays that hit, their hits in best[]. */
+ * packet: closest hit (any == 0; their hits in best[]) or occlusion (any ==
+ * 1, as in simd_leaf; best[] is scratch). Returns the rays that hit. */
 SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const packet_rays *pr, unsigned negx,
                                   unsigned negy, unsigned negz, unsigned act, ph_fill_rule rule, const int any,
-                                  const int occlusion, ph_bvh_hit best[8])
+                                  ph_bvh_hit best[8])
 {
     const ph_wide_node *wide = bvh->wide;
     ph_rs_ray rs[8];
@@ -759,7 +759,7 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
             bool closer = false;
             for (unsigned rm = cm & ~done; rm; rm &= rm - 1) {
                 const uint32_t i = (uint32_t)__builtin_ctz(rm);
-                const int r = simd_leaf(bvh, cur, &rs[i], &lr[i], rule, any, occlusion, &best[i], &fnd[i]);
+                const int r = simd_leaf(bvh, cur, &rs[i], &lr[i], rule, any, any, &best[i], &fnd[i]);
                 if (r == LEAF_DONE) {
                     done |= 1u << i;
                 } else if (r == LEAF_CLOSER) {
@@ -929,13 +929,14 @@ SIMD_INLINE void rays8_store(const rays8 *r, float (*s)[8], int32_t (*k)[8])
  * Coherent rays only: a packet's bounds are as loose as its rays are spread,
  * so a ray joins only within PACKET_MAX_SPREAD of the leader's unit direction
  * and PACKET_MAX_ORG_SPREAD of its origin (a camera's rays, or shadow rays
- * from neighbouring points towards a light). `hits` may be NULL for
- * occlusion; rs[] receives the preparation of each ray that hits. */
+ * from neighbouring points towards a light). Closest hits (any == 0) into
+ * hits[], or occlusion (any == 1, hits NULL); rs[] receives the preparation
+ * of each ray that hits. */
 SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_fill_rule rule,
                                  const int any, ph_bvh_hit *hits, ph_rs_ray *rs)
 {
     ph_bvh_hit tmp[8];
-    ph_bvh_hit *out = hits ? hits : tmp;
+    ph_bvh_hit *out = any ? tmp : hits;
     rays8 r;
     prepare8(rays, n, &r);
     const __m256 inf = _mm256_set1_ps(INFINITY);
@@ -998,7 +999,7 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned
             rays8_rs(s, k, (uint32_t)__builtin_ctz(m), &rs[__builtin_ctz(m)]);
         found = packet_trace(bvh, rs, &pr, (unsigned)_mm256_movemask_ps(r.inv[0]) >> li & 1u,
                              (unsigned)_mm256_movemask_ps(r.inv[1]) >> li & 1u,
-                             (unsigned)_mm256_movemask_ps(r.inv[2]) >> li & 1u, mem, rule, any, any && !hits, out);
+                             (unsigned)_mm256_movemask_ps(r.inv[2]) >> li & 1u, mem, rule, any, out);
     } else {
         mem = 0;
     }
@@ -1006,7 +1007,7 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned
         const uint32_t i = (uint32_t)__builtin_ctz(m);
         ph_bvh_ray br;
         ph__bvh_ray_prepare(&rays[i], &rs[i], &br);
-        if (simd_trace(bvh, &rs[i], &br, rule, any, hits ? &out[i] : NULL, NULL, 0))
+        if (simd_trace(bvh, &rs[i], &br, rule, any, any ? NULL : &out[i], NULL, 0))
             found |= 1u << i;
     }
     return found;
@@ -1015,7 +1016,7 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned
 unsigned PH_WIDE_SIMD_NAME8(const ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_fill_rule rule, int any,
                             ph_bvh_hit *hits, ph_rs_ray *rs)
 {
-    return any ? simd_trace8(bvh, rays, n, rule, 1, hits, rs) : simd_trace8(bvh, rays, n, rule, 0, hits, rs);
+    return any ? simd_trace8(bvh, rays, n, rule, 1, NULL, rs) : simd_trace8(bvh, rays, n, rule, 0, hits, rs);
 }
 
 /* ph__bvh_ray_prepare on up to 8 rays at once, by the kernels' own
