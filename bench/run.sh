@@ -51,7 +51,8 @@ if command -v gnuplot >/dev/null 2>&1; then
                  printf "\"%s\" %.3f %.3f %.3f %.3f\n", k, v[k",1,c"], v[k",2,c"], v[k",1,a"], v[k",2,a"] } }' \
     "$out/results.csv" > "$out/ratios.dat"
   gnuplot <<GP
-set terminal pngcairo size 1400,600 noenhanced font ",10"
+set terminal pngcairo size 1400,650 noenhanced font ",10"
+set rmargin 12
 set output "$here/../docs/performance.png"
 set title "polyhit / Embree 3 throughput (Mrays/s ratio; > 1: polyhit faster; goal 1.2)"
 set style data histograms
@@ -61,7 +62,7 @@ set boxwidth 0.9
 set xtics rotate by -30
 set yrange [0:1.8]
 set grid ytics
-set key top left
+set key top center horizontal
 set arrow from graph 0, first 1.2 to graph 1, first 1.2 nohead dt 2 lc rgb "red"
 set arrow from graph 0, first 1.0 to graph 1, first 1.0 nohead lc rgb "black"
 plot "$out/ratios.dat" using 2:xtic(1) title "closest, 1 thread", \
