@@ -290,6 +290,17 @@ SIMD_INLINE __m256 row_at(const ph_wide_node *wn, size_t off)
     return _mm256_load_ps((const float *)(const void *)((const char *)wn->b + off));
 }
 
+/* The 8 children's distances to the planes of the row at byte offset off,
+ * (plane - org) * f, computed as (org - plane) * -f (nf = -f): the same
+ * floats (IEEE subtraction and multiplication round symmetrically, so both
+ * give fl(fl(plane - org) * f), up to the sign of a zero, which no
+ * comparison below sees), with the row as the subtraction's memory operand
+ * instead of a load of its own. */
+SIMD_INLINE __m256 slab_t(const ph_wide_node *wn, size_t off, __m256 org, __m256 nf)
+{
+    return _mm256_mul_ps(_mm256_sub_ps(org, row_at(wn, off)), nf);
+}
+
 /* What a leaf did for one ray: nothing, found a closest hit nearer than the
  * best so far (or the first; it replaced *best and narrowed rs->tmax), or
  * ended the search (any hit: *best holds it). */
@@ -494,8 +505,8 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
         size_t rn[3]; /* byte offsets of the entry rows in a node; exit rows are ^ 32 */
         for (int a = 0; a < 3; a++) {
             org[a] = _mm256_set1_ps(br->org[a]);
-            invn[a] = _mm256_set1_ps(br->inv_near[a]);
-            invf[a] = _mm256_set1_ps(br->inv_far[a]);
+            invn[a] = _mm256_set1_ps(-br->inv_near[a]); /* negated for slab_t */
+            invf[a] = _mm256_set1_ps(-br->inv_far[a]);
             rn[a] = (size_t)br->near_row[a] * sizeof(float[PH_WIDE]);
         }
         leaf_ray lr;
@@ -515,12 +526,12 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                     visited++;
                     boxes += wn->n;
                 }
-                const __m256 tx0 = _mm256_mul_ps(_mm256_sub_ps(row_at(wn, rn[0]), org[0]), invn[0]);
-                const __m256 ty0 = _mm256_mul_ps(_mm256_sub_ps(row_at(wn, rn[1]), org[1]), invn[1]);
-                const __m256 tz0 = _mm256_mul_ps(_mm256_sub_ps(row_at(wn, rn[2]), org[2]), invn[2]);
-                const __m256 tx1 = _mm256_mul_ps(_mm256_sub_ps(row_at(wn, rn[0] ^ sizeof(float[PH_WIDE])), org[0]), invf[0]);
-                const __m256 ty1 = _mm256_mul_ps(_mm256_sub_ps(row_at(wn, rn[1] ^ sizeof(float[PH_WIDE])), org[1]), invf[1]);
-                const __m256 tz1 = _mm256_mul_ps(_mm256_sub_ps(row_at(wn, rn[2] ^ sizeof(float[PH_WIDE])), org[2]), invf[2]);
+                const __m256 tx0 = slab_t(wn, rn[0], org[0], invn[0]);
+                const __m256 ty0 = slab_t(wn, rn[1], org[1], invn[1]);
+                const __m256 tz0 = slab_t(wn, rn[2], org[2], invn[2]);
+                const __m256 tx1 = slab_t(wn, rn[0] ^ sizeof(float[PH_WIDE]), org[0], invf[0]);
+                const __m256 ty1 = slab_t(wn, rn[1] ^ sizeof(float[PH_WIDE]), org[1], invf[1]);
+                const __m256 tz1 = slab_t(wn, rn[2] ^ sizeof(float[PH_WIDE]), org[2], invf[2]);
                 /* max/min return their second operand on NaN (0 * inf on a
                  * slab boundary of a ray parallel to it): that term is ignored. */
                 const __m256 tn = _mm256_max_ps(tx0, _mm256_max_ps(ty0, _mm256_max_ps(tz0, vtmin)));
@@ -693,10 +704,12 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
         const __m256 olo = hmin8(pr->org[a]), ohi = hmax8(pr->org[a]);
         on[a] = pos ? ohi : olo;
         of[a] = pos ? olo : ohi;
-        nlo[a] = hmin8(pr->inv_near[a]);
-        nhi[a] = hmax8(pr->inv_near[a]);
-        flo[a] = hmin8(pr->inv_far[a]);
-        fhi[a] = hmax8(pr->inv_far[a]);
+        /* Negated for slab_t: the ends of the intervals, in either order. */
+        const __m256 sign = _mm256_set1_ps(-0.0f);
+        nlo[a] = _mm256_xor_ps(hmin8(pr->inv_near[a]), sign);
+        nhi[a] = _mm256_xor_ps(hmax8(pr->inv_near[a]), sign);
+        flo[a] = _mm256_xor_ps(hmin8(pr->inv_far[a]), sign);
+        fhi[a] = _mm256_xor_ps(hmax8(pr->inv_far[a]), sign);
         rn[a] = (size_t)(2 * a + (int)neg[a]) * sizeof(float[PH_WIDE]);
     }
     const __m256 vtmin = hmin8(pr->ctmin), act_lanes = lanes_of(act);
@@ -713,10 +726,12 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
             const ph_wide_node *wn = &wide[cur];
             __m256 tn = vtmin, tf = vtmax;
             for (int a = 2; a >= 0; a--) {
-                const __m256 xn = _mm256_sub_ps(row_at(wn, rn[a]), on[a]);
-                const __m256 xf = _mm256_sub_ps(row_at(wn, rn[a] ^ sizeof(float[PH_WIDE])), of[a]);
-                tn = _mm256_max_ps(_mm256_min_ps(_mm256_mul_ps(xn, nlo[a]), _mm256_mul_ps(xn, nhi[a])), tn);
-                tf = _mm256_min_ps(_mm256_max_ps(_mm256_mul_ps(xf, flo[a]), _mm256_mul_ps(xf, fhi[a])), tf);
+                /* Both products of x = plane - org as slab_t makes them. */
+                tn = _mm256_max_ps(_mm256_min_ps(slab_t(wn, rn[a], on[a], nlo[a]), slab_t(wn, rn[a], on[a], nhi[a])),
+                                   tn);
+                tf = _mm256_min_ps(_mm256_max_ps(slab_t(wn, rn[a] ^ sizeof(float[PH_WIDE]), of[a], flo[a]),
+                                                 slab_t(wn, rn[a] ^ sizeof(float[PH_WIDE]), of[a], fhi[a])),
+                                   tf);
             }
             unsigned m = (unsigned)_mm256_movemask_ps(_mm256_cmp_ps(tn, tf, _CMP_LE_OQ));
             if (!m)
