@@ -376,9 +376,10 @@ static bool sah_split(const build_ctx *c, const float *rec, uint32_t begin, uint
          * others. Small nodes leave most bins empty. */
         int full[PH_BVH_BINS_MAX];
         int m = 0;
-        for (int b = 0; b < k; b++)
-            if (bins.count[a][b])
-                full[m++] = b;
+        for (int b = 0; b < k; b++) { /* without a branch: whether a bin is empty is random */
+            full[m] = b;
+            m += bins.count[a][b] != 0;
+        }
         if (m < 2)
             continue;
         /* Suffix sweep first, storing right-side boxes and costs; then the
