@@ -50,9 +50,41 @@ bool ph__area_is_negligible(const double normal[3], double diagonal)
     return 0.5 * len <= (double)PH_ZERO_AREA_TOLERANCE * diagonal * diagonal;
 }
 
+/* ph__polygon_has_zero_area_indexed for a triangle: the same tests on the
+ * same values (the triangle form of the Newell normal is bit-identical to the
+ * loop's), without the loops' branches; a scene commit runs it on every
+ * triangle. */
+static bool triangle_has_zero_area(const float *p0, const float *p1, const float *p2, double normal[3])
+{
+    bool ok = true;
+    double lo[3], hi[3];
+    for (int k = 0; k < 3; k++) {
+        ok = ok & ph__coord_ok(p0[k]) & ph__coord_ok(p1[k]) & ph__coord_ok(p2[k]);
+        const float l01 = p1[k] < p0[k] ? p1[k] : p0[k], h01 = p1[k] > p0[k] ? p1[k] : p0[k];
+        lo[k] = p2[k] < l01 ? p2[k] : l01;
+        hi[k] = p2[k] > h01 ? p2[k] : h01;
+    }
+    double d[3] = { 0.0, 0.0, 0.0 };
+    bool zero = true;
+    if (ok) {
+        ph__newell_normal_tri_d(p0, p1, p2, d);
+        const double e[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
+        zero = ph__area_is_negligible(d, sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]));
+    }
+    if (normal) {
+        normal[0] = d[0];
+        normal[1] = d[1];
+        normal[2] = d[2];
+    }
+    return zero;
+}
+
 bool ph__polygon_has_zero_area_indexed(const float *pos, const uint32_t *idx, size_t n,
                                        double normal[3])
 {
+    if (pos && n == 3)
+        return triangle_has_zero_area(pos + 3 * (idx ? (size_t)idx[0] : 0), pos + 3 * (idx ? (size_t)idx[1] : 1),
+                                      pos + 3 * (idx ? (size_t)idx[2] : 2), normal);
     double d[3] = { 0.0, 0.0, 0.0 };
     double lo[3] = { INFINITY, INFINITY, INFINITY }, hi[3] = { -INFINITY, -INFINITY, -INFINITY };
     bool zero = !pos || n < 3;
