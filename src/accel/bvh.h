@@ -153,6 +153,11 @@ struct ph_bvh_hit;
 typedef bool (*ph_wide_trace_fn)(const struct ph_bvh *bvh, const ph_rs_ray *rs,
                                  const struct ph_bvh_ray *br, ph_fill_rule rule, int any,
                                  struct ph_bvh_hit *hit, ph_trace_stats *stats);
+/* One ray's whole query (any == 0: closest hit, 1: any hit): returns whether
+ * it hits, and then writes *hit (may be NULL) as ph__bvh_ray_prepare,
+ * ph__bvh_trace and ph__bvh_hit_fill in turn give it. */
+typedef bool (*ph_wide_query1_fn)(const struct ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule, int any,
+                                  ph_hit *hit);
 /* Up to 8 rays at once (n <= 8), prepared as ph__bvh_ray_prepare prepares
  * them: closest hits (any == 0) into hits[], or occlusion (any == 1; hits is
  * not used); returns the rays that hit, with their preparation in rs[] (for
@@ -187,6 +192,7 @@ typedef struct ph_bvh {
     size_t       pblocks_bytes;
     size_t       punit_count;
     ph_wide_trace_fn wide_trace; /* the kernel chosen at build for this CPU */
+    ph_wide_query1_fn wide_query1; /* its whole single-ray query; NULL for the scalar kernel */
     ph_wide_trace8_fn wide_trace8; /* its 8-ray form; NULL for the scalar kernel (rays one by one) */
     ph_wide_prepare8_fn wide_prepare8; /* that form's ray preparation (NULL likewise), for the tests */
     const char  *kernel_name;
@@ -258,6 +264,8 @@ bool ph__wide_trace_avx2(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ra
 bool ph__wide_trace_avx512(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
                            ph_fill_rule rule, int any, struct ph_bvh_hit *hit, ph_trace_stats *stats);
 
+bool ph__wide_query1_avx2(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule, int any, ph_hit *hit);
+bool ph__wide_query1_avx512(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule, int any, ph_hit *hit);
 unsigned ph__wide_trace8_avx2(const ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_fill_rule rule, int any,
                               struct ph_bvh_hit *hits, ph_rs_ray *rs);
 unsigned ph__wide_trace8_avx512(const ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_fill_rule rule, int any,

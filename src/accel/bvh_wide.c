@@ -396,6 +396,7 @@ void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a)
     bvh->wide_count = bvh->wide_bytes = bvh->block_count = bvh->blocks_bytes = bvh->vert_count = 0;
     bvh->punit_count = bvh->pblocks_bytes = 0;
     bvh->wide_trace = NULL;
+    bvh->wide_query1 = NULL;
     bvh->wide_trace8 = NULL;
     bvh->wide_prepare8 = NULL;
 }
@@ -416,6 +417,7 @@ bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name)
         return false;
     if (!strcmp(name, "scalar")) {
         bvh->wide_trace = ph__wide_trace_scalar;
+        bvh->wide_query1 = NULL;
         bvh->wide_trace8 = NULL;
         bvh->wide_prepare8 = NULL;
         bvh->kernel_name = "scalar";
@@ -425,6 +427,7 @@ bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name)
     __builtin_cpu_init();
     if (!strcmp(name, "avx2") && __builtin_cpu_supports("avx2")) {
         bvh->wide_trace = ph__wide_trace_avx2;
+        bvh->wide_query1 = ph__wide_query1_avx2;
         bvh->wide_trace8 = ph__wide_trace8_avx2;
         bvh->wide_prepare8 = ph__bvh_ray_prepare8_avx2;
         bvh->kernel_name = "avx2";
@@ -433,6 +436,7 @@ bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name)
     if (!strcmp(name, "avx512") && __builtin_cpu_supports("avx512f") &&
         __builtin_cpu_supports("avx512vl")) {
         bvh->wide_trace = ph__wide_trace_avx512;
+        bvh->wide_query1 = ph__wide_query1_avx512;
         bvh->wide_trace8 = ph__wide_trace8_avx512;
         bvh->wide_prepare8 = ph__bvh_ray_prepare8_avx512;
         bvh->kernel_name = "avx512";

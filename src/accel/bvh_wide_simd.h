@@ -3,8 +3,10 @@
  * and compiled once per instruction set (bvh_wide_avx2.c, bvh_wide_avx512.c,
  * each built for its own target; the layout follows libdeflate's per-ISA
  * implementation headers). The including file defines PH_WIDE_SIMD_NAME (the
- * single-ray kernel), PH_WIDE_SIMD_NAME8 (the 8-ray one, see "packets") and
- * PH_WIDE_SIMD_PREPARE8 (its ray preparation, for the tests).
+ * single-ray kernel), PH_WIDE_SIMD_QUERY1 (a whole single-ray query: ray
+ * preparation, kernel and hit in one function), PH_WIDE_SIMD_NAME8 (the 8-ray
+ * kernel, see "packets") and PH_WIDE_SIMD_PREPARE8 (its ray preparation, for
+ * the tests).
  *
  * Boxes: the 8 children of a node are tested at once with the folded slab
  * test of ph__bvh_ray_setup: per axis, the entry plane's row is picked once
@@ -46,11 +48,13 @@
  * 4 lanes at once. That leaf code is out of line, so that the triangle path
  * keeps its registers.
  */
-#if !defined(PH_WIDE_SIMD_NAME) || !defined(PH_WIDE_SIMD_NAME8) || !defined(PH_WIDE_SIMD_PREPARE8)
-#  error "define PH_WIDE_SIMD_NAME, PH_WIDE_SIMD_NAME8 and PH_WIDE_SIMD_PREPARE8 before including bvh_wide_simd.h"
+#if !defined(PH_WIDE_SIMD_NAME) || !defined(PH_WIDE_SIMD_QUERY1) || !defined(PH_WIDE_SIMD_NAME8) || \
+    !defined(PH_WIDE_SIMD_PREPARE8)
+#  error "define PH_WIDE_SIMD_NAME, _QUERY1, _NAME8 and _PREPARE8 before including bvh_wide_simd.h"
 #endif
 
 #include "accel/bvh.h"
+#include "accel/bvh_prepare.h"
 
 #include <immintrin.h>
 #include <math.h>
@@ -599,6 +603,24 @@ bool PH_WIDE_SIMD_NAME(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray 
     if (stats)
         return any ? simd_trace(bvh, rs, br, rule, 1, hit, stats, 1) : simd_trace(bvh, rs, br, rule, 0, hit, stats, 1);
     return any ? simd_trace(bvh, rs, br, rule, 1, hit, NULL, 0) : simd_trace(bvh, rs, br, rule, 0, hit, NULL, 0);
+}
+
+/* A whole query of one ray, with nothing between the preparation, the
+ * traversal and the hit's fill that a call would cost: the same answer as
+ * ph__bvh_ray_prepare, ph__bvh_trace and ph__bvh_hit_fill in turn. Returns
+ * whether the ray hits; *hit (may be NULL) is written only then. */
+bool PH_WIDE_SIMD_QUERY1(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule, int any, ph_hit *hit)
+{
+    ph_rs_ray rs;
+    ph_bvh_ray br;
+    if (!ph__bvh_ray_prepare_sse2(ray, &rs, &br))
+        return false;
+    ph_bvh_hit bh;
+    const bool found = any ? simd_trace(bvh, &rs, &br, rule, 1, hit ? &bh : NULL, NULL, 0)
+                           : simd_trace(bvh, &rs, &br, rule, 0, &bh, NULL, 0);
+    if (found && hit)
+        ph__bvh_hit_fill(bvh, &rs, &bh, hit);
+    return found;
 }
 
 /* ---------------------------------------------------------------- packets

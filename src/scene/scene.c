@@ -323,6 +323,13 @@ bool ph__scene_ray_prepare(const ph_scene *scene, const ph_ray *ray, ph_rs_ray *
 bool ph_scene_intersect_ex(const ph_scene *scene, const ph_ray *ray, unsigned flags, ph_hit *hit,
                            ph_trace_stats *stats)
 {
+    if (!stats && scene && ray && scene->committed && scene->bvh.wide_query1) {
+        /* The kernel's one-call query (no counters to keep). */
+        const bool found = scene->bvh.wide_query1(&scene->bvh, ray, scene->rule, (flags & PH_TRACE_ANY) ? 1 : 0, hit);
+        if (hit && !found)
+            hit_clear(hit);
+        return found;
+    }
     ph_rs_ray rs;
     ph_bvh_ray br;
     ph_bvh_hit bh;
@@ -347,6 +354,8 @@ bool ph_scene_intersect(const ph_scene *scene, const ph_ray *ray, ph_hit *hit)
 
 bool ph_scene_occluded(const ph_scene *scene, const ph_ray *ray)
 {
+    if (scene && ray && scene->committed && scene->bvh.wide_query1)
+        return scene->bvh.wide_query1(&scene->bvh, ray, scene->rule, 1, NULL);
     ph_rs_ray rs;
     ph_bvh_ray br;
     if (!ph__scene_ray_prepare(scene, ray, &rs, &br))
