@@ -320,22 +320,22 @@ bool ph__scene_ray_prepare(const ph_scene *scene, const ph_ray *ray, ph_rs_ray *
     return ph__bvh_ray_prepare(ray, rs, br);
 }
 
-bool ph_scene_intersect_ex(const ph_scene *scene, const ph_ray *ray, unsigned flags, ph_hit *hit,
-                           ph_trace_stats *stats)
+/* A query through the scene's generic path: ray preparation, kernel and hit
+ * fill as three calls, counters kept. Out of line, so that the one-call path
+ * below pays for none of its registers. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static bool intersect_generic(const ph_scene *scene, const ph_ray *ray, unsigned flags, ph_hit *hit,
+                              ph_trace_stats *stats)
 {
-    if (!stats && scene && ray && scene->committed && scene->bvh.wide_query1) {
-        /* The kernel's one-call query (no counters to keep). */
-        const bool found = scene->bvh.wide_query1(&scene->bvh, ray, scene->rule, (flags & PH_TRACE_ANY) ? 1 : 0, hit);
-        if (hit && !found)
-            hit_clear(hit);
-        return found;
-    }
     ph_rs_ray rs;
     ph_bvh_ray br;
     ph_bvh_hit bh;
     bool found = false;
     if (ph__scene_ray_prepare(scene, ray, &rs, &br))
-        found = ph__bvh_trace(&scene->bvh, &rs, &br, scene->rule, (flags & PH_TRACE_ANY) ? 1 : 0, &bh, stats);
+        found = ph__bvh_trace(&scene->bvh, &rs, &br, scene->rule, (flags & PH_TRACE_ANY) ? 1 : 0,
+                              hit ? &bh : NULL, stats);
     else
         ph__bvh_stats_add(stats, 0, 0, 0);
     if (hit) {
@@ -347,6 +347,18 @@ bool ph_scene_intersect_ex(const ph_scene *scene, const ph_ray *ray, unsigned fl
     return found;
 }
 
+bool ph_scene_intersect_ex(const ph_scene *scene, const ph_ray *ray, unsigned flags, ph_hit *hit,
+                           ph_trace_stats *stats)
+{
+    if (stats || !scene || !ray || !scene->committed || !scene->bvh.wide_query1)
+        return intersect_generic(scene, ray, flags, hit, stats);
+    /* The kernel's one-call query (no counters to keep). */
+    const bool found = scene->bvh.wide_query1(&scene->bvh, ray, scene->rule, (flags & PH_TRACE_ANY) ? 1 : 0, hit);
+    if (hit && !found)
+        hit_clear(hit);
+    return found;
+}
+
 bool ph_scene_intersect(const ph_scene *scene, const ph_ray *ray, ph_hit *hit)
 {
     return ph_scene_intersect_ex(scene, ray, PH_TRACE_CLOSEST, hit, NULL);
@@ -354,13 +366,9 @@ bool ph_scene_intersect(const ph_scene *scene, const ph_ray *ray, ph_hit *hit)
 
 bool ph_scene_occluded(const ph_scene *scene, const ph_ray *ray)
 {
-    if (scene && ray && scene->committed && scene->bvh.wide_query1)
-        return scene->bvh.wide_query1(&scene->bvh, ray, scene->rule, 1, NULL);
-    ph_rs_ray rs;
-    ph_bvh_ray br;
-    if (!ph__scene_ray_prepare(scene, ray, &rs, &br))
-        return false;
-    return ph__bvh_trace(&scene->bvh, &rs, &br, scene->rule, 1, NULL, NULL);
+    if (!scene || !ray || !scene->committed || !scene->bvh.wide_query1)
+        return intersect_generic(scene, ray, PH_TRACE_ANY, NULL, NULL);
+    return scene->bvh.wide_query1(&scene->bvh, ray, scene->rule, 1, NULL);
 }
 
 size_t ph_scene_intersect_all(const ph_scene *scene, const ph_ray *ray, ph_hit *hits,
