@@ -486,11 +486,53 @@ SIMD_INLINE __m256i child_keys(__m256 tn, __m256 hitv, uint32_t *nearest)
     return key;
 }
 
-/* The single-ray kernel; `any` and `count` are constants at each call site. */
+/* For a mask m of hit children, the lanes of its bits but the lowest, in
+ * increasing order, 4 bits each (lane k of the result in bits 4k..4k+3):
+ * occlusion queries push those children in that order without sorting. */
+static const uint32_t other_lanes[256] = {
+    0x0000000, 0x0000000, 0x0000000, 0x0000001, 0x0000000, 0x0000002, 0x0000002, 0x0000021,
+    0x0000000, 0x0000003, 0x0000003, 0x0000031, 0x0000003, 0x0000032, 0x0000032, 0x0000321,
+    0x0000000, 0x0000004, 0x0000004, 0x0000041, 0x0000004, 0x0000042, 0x0000042, 0x0000421,
+    0x0000004, 0x0000043, 0x0000043, 0x0000431, 0x0000043, 0x0000432, 0x0000432, 0x0004321,
+    0x0000000, 0x0000005, 0x0000005, 0x0000051, 0x0000005, 0x0000052, 0x0000052, 0x0000521,
+    0x0000005, 0x0000053, 0x0000053, 0x0000531, 0x0000053, 0x0000532, 0x0000532, 0x0005321,
+    0x0000005, 0x0000054, 0x0000054, 0x0000541, 0x0000054, 0x0000542, 0x0000542, 0x0005421,
+    0x0000054, 0x0000543, 0x0000543, 0x0005431, 0x0000543, 0x0005432, 0x0005432, 0x0054321,
+    0x0000000, 0x0000006, 0x0000006, 0x0000061, 0x0000006, 0x0000062, 0x0000062, 0x0000621,
+    0x0000006, 0x0000063, 0x0000063, 0x0000631, 0x0000063, 0x0000632, 0x0000632, 0x0006321,
+    0x0000006, 0x0000064, 0x0000064, 0x0000641, 0x0000064, 0x0000642, 0x0000642, 0x0006421,
+    0x0000064, 0x0000643, 0x0000643, 0x0006431, 0x0000643, 0x0006432, 0x0006432, 0x0064321,
+    0x0000006, 0x0000065, 0x0000065, 0x0000651, 0x0000065, 0x0000652, 0x0000652, 0x0006521,
+    0x0000065, 0x0000653, 0x0000653, 0x0006531, 0x0000653, 0x0006532, 0x0006532, 0x0065321,
+    0x0000065, 0x0000654, 0x0000654, 0x0006541, 0x0000654, 0x0006542, 0x0006542, 0x0065421,
+    0x0000654, 0x0006543, 0x0006543, 0x0065431, 0x0006543, 0x0065432, 0x0065432, 0x0654321,
+    0x0000000, 0x0000007, 0x0000007, 0x0000071, 0x0000007, 0x0000072, 0x0000072, 0x0000721,
+    0x0000007, 0x0000073, 0x0000073, 0x0000731, 0x0000073, 0x0000732, 0x0000732, 0x0007321,
+    0x0000007, 0x0000074, 0x0000074, 0x0000741, 0x0000074, 0x0000742, 0x0000742, 0x0007421,
+    0x0000074, 0x0000743, 0x0000743, 0x0007431, 0x0000743, 0x0007432, 0x0007432, 0x0074321,
+    0x0000007, 0x0000075, 0x0000075, 0x0000751, 0x0000075, 0x0000752, 0x0000752, 0x0007521,
+    0x0000075, 0x0000753, 0x0000753, 0x0007531, 0x0000753, 0x0007532, 0x0007532, 0x0075321,
+    0x0000075, 0x0000754, 0x0000754, 0x0007541, 0x0000754, 0x0007542, 0x0007542, 0x0075421,
+    0x0000754, 0x0007543, 0x0007543, 0x0075431, 0x0007543, 0x0075432, 0x0075432, 0x0754321,
+    0x0000007, 0x0000076, 0x0000076, 0x0000761, 0x0000076, 0x0000762, 0x0000762, 0x0007621,
+    0x0000076, 0x0000763, 0x0000763, 0x0007631, 0x0000763, 0x0007632, 0x0007632, 0x0076321,
+    0x0000076, 0x0000764, 0x0000764, 0x0007641, 0x0000764, 0x0007642, 0x0007642, 0x0076421,
+    0x0000764, 0x0007643, 0x0007643, 0x0076431, 0x0007643, 0x0076432, 0x0076432, 0x0764321,
+    0x0000076, 0x0000765, 0x0000765, 0x0007651, 0x0000765, 0x0007652, 0x0007652, 0x0076521,
+    0x0000765, 0x0007653, 0x0007653, 0x0076531, 0x0007653, 0x0076532, 0x0076532, 0x0765321,
+    0x0000765, 0x0007654, 0x0007654, 0x0076541, 0x0007654, 0x0076542, 0x0076542, 0x0765421,
+    0x0007654, 0x0076543, 0x0076543, 0x0765431, 0x0076543, 0x0765432, 0x0765432, 0x7654321
+};
+
+/* The single-ray kernel; `any` and `count` are constants at each call site,
+ * and so is whether hit is NULL when any is set (an occlusion query: the
+ * children are taken in their lanes' order, Embree's any-hit order, since no
+ * later hit can narrow the interval, and the stack holds references only). */
 SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br,
                             ph_fill_rule rule, const int any, ph_bvh_hit *hit, ph_trace_stats *stats,
                             const int count)
 {
+    const int occl = any && !hit;
     ph_rs_ray rs = *rs0;
     const float cull_tmin = rs.tmin - fabsf(rs.tmin) * PH_BVH_CULL_SLACK;
     float cull_tmax = rs.tmax + fabsf(rs.tmax) * PH_BVH_CULL_SLACK;
@@ -548,6 +590,18 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                     cur = wn->ref[__builtin_ctz(m)];
                     continue;
                 }
+                if (occl) {
+                    const __m256i idx = _mm256_and_si256(
+                        _mm256_srlv_epi32(_mm256_set1_epi32((int)other_lanes[m]),
+                                          _mm256_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28)),
+                        _mm256_set1_epi32(7));
+                    _mm256_storeu_si256((__m256i *)(void *)&sref[sp],
+                                        _mm256_permutevar8x32_epi32(
+                                            _mm256_load_si256((const __m256i *)(const void *)wn->ref), idx));
+                    sp += (size_t)__builtin_popcount(m) - 1u;
+                    cur = wn->ref[__builtin_ctz(m)];
+                    continue;
+                }
                 /* Two or more: the nearest is taken, the others pushed so
                  * that the nearer are popped first (any hit too: a near
                  * child is likelier to end the search), sorted without
@@ -569,7 +623,7 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                 tested += ph__wide_ref_count(cur);
             }
             {
-                const int r = simd_leaf(bvh, cur, &rs, &lr, rule, any, any && !hit, &best, &found);
+                const int r = simd_leaf(bvh, cur, &rs, &lr, rule, any, occl, &best, &found);
                 if (r == LEAF_DONE)
                     goto done;
                 if (r == LEAF_CLOSER) {
@@ -579,6 +633,12 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                 }
             }
         pop:
+            if (occl) {
+                if (sp == 0)
+                    goto done;
+                cur = sref[--sp];
+                continue;
+            }
             for (;;) {
                 if (sp == 0)
                     goto done;
@@ -600,6 +660,8 @@ done:
 bool PH_WIDE_SIMD_NAME(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
                        ph_fill_rule rule, int any, ph_bvh_hit *hit, ph_trace_stats *stats)
 {
+    if (any && !hit)
+        return stats ? simd_trace(bvh, rs, br, rule, 1, NULL, stats, 1) : simd_trace(bvh, rs, br, rule, 1, NULL, NULL, 0);
     if (stats)
         return any ? simd_trace(bvh, rs, br, rule, 1, hit, stats, 1) : simd_trace(bvh, rs, br, rule, 0, hit, stats, 1);
     return any ? simd_trace(bvh, rs, br, rule, 1, hit, NULL, 0) : simd_trace(bvh, rs, br, rule, 0, hit, NULL, 0);
@@ -616,8 +678,9 @@ bool PH_WIDE_SIMD_QUERY1(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule
     if (!ph__bvh_ray_prepare_sse2(ray, &rs, &br))
         return false;
     ph_bvh_hit bh;
-    const bool found = any ? simd_trace(bvh, &rs, &br, rule, 1, hit ? &bh : NULL, NULL, 0)
-                           : simd_trace(bvh, &rs, &br, rule, 0, &bh, NULL, 0);
+    const bool found = !any ? simd_trace(bvh, &rs, &br, rule, 0, &bh, NULL, 0)
+                       : hit ? simd_trace(bvh, &rs, &br, rule, 1, &bh, NULL, 0)
+                             : simd_trace(bvh, &rs, &br, rule, 1, NULL, NULL, 0);
     if (found && hit)
         ph__bvh_hit_fill(bvh, &rs, &bh, hit);
     return found;
@@ -1044,7 +1107,8 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned
         const uint32_t i = (uint32_t)__builtin_ctz(m);
         ph_bvh_ray br;
         ph__bvh_ray_prepare(&rays[i], &rs[i], &br);
-        if (simd_trace(bvh, &rs[i], &br, rule, any, any ? NULL : &out[i], NULL, 0))
+        if (any ? simd_trace(bvh, &rs[i], &br, rule, 1, NULL, NULL, 0)
+                : simd_trace(bvh, &rs[i], &br, rule, 0, &out[i], NULL, 0))
             found |= 1u << i;
     }
     return found;
