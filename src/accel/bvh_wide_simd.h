@@ -524,6 +524,14 @@ static const uint32_t other_lanes[256] = {
     0x0007654, 0x0076543, 0x0076543, 0x0765431, 0x0076543, 0x0765432, 0x0765432, 0x7654321
 };
 
+/* other_lanes[m] as a permutation: its lanes in lanes 0, 1, ... */
+SIMD_INLINE __m256i other_lanes_of(unsigned m)
+{
+    return _mm256_and_si256(_mm256_srlv_epi32(_mm256_set1_epi32((int)other_lanes[m]),
+                                              _mm256_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28)),
+                            _mm256_set1_epi32(7));
+}
+
 /* The single-ray kernel; `any` and `count` are constants at each call site,
  * and so is whether hit is NULL when any is set (an occlusion query: the
  * children are taken in their lanes' order, Embree's any-hit order, since no
@@ -591,10 +599,7 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
                     continue;
                 }
                 if (occl) {
-                    const __m256i idx = _mm256_and_si256(
-                        _mm256_srlv_epi32(_mm256_set1_epi32((int)other_lanes[m]),
-                                          _mm256_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28)),
-                        _mm256_set1_epi32(7));
+                    const __m256i idx = other_lanes_of(m);
                     _mm256_storeu_si256((__m256i *)(void *)&sref[sp],
                                         _mm256_permutevar8x32_epi32(
                                             _mm256_load_si256((const __m256i *)(const void *)wn->ref), idx));
@@ -842,7 +847,8 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
                 continue;
             }
             /* Ordered as in the single-ray kernel, by the packet's entry
-             * bounds. */
+             * bounds (occlusion too: for coherent rays the nearest child
+             * first finds their hits sooner, unlike for single rays). */
             uint32_t nearest;
             const __m256i idx = _mm256_and_si256(sort8_desc(child_keys(tn, lanes_of(m), &nearest)),
                                                  _mm256_set1_epi32(7));
