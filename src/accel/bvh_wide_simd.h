@@ -847,8 +847,8 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
                 continue;
             }
             /* Ordered as in the single-ray kernel, by the packet's entry
-             * bounds (occlusion too: for coherent rays the nearest child
-             * first finds their hits sooner, unlike for single rays). */
+             * bounds; occlusion too (the lane order of single-ray occlusion
+             * took 7% more instructions a packet ray, measured). */
             uint32_t nearest;
             const __m256i idx = _mm256_and_si256(sort8_desc(child_keys(tn, lanes_of(m), &nearest)),
                                                  _mm256_set1_epi32(7));
