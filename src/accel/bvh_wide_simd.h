@@ -102,17 +102,16 @@ SIMD_INLINE unsigned simd_blocks(const ph_tri_block *b0, const ph_tri_block *b1,
     const __m256 ea = _mm256_sub_ps(_mm256_mul_ps(px[1], py[2]), _mm256_mul_ps(py[1], px[2]));
     const __m256 eb = _mm256_sub_ps(_mm256_mul_ps(px[2], py[0]), _mm256_mul_ps(py[2], px[0]));
     const __m256 ec = _mm256_sub_ps(_mm256_mul_ps(px[0], py[1]), _mm256_mul_ps(py[0], px[1]));
-    const __m256 pos = _mm256_and_ps(
-        _mm256_and_ps(_mm256_cmp_ps(ea, zero, _CMP_GT_OQ), _mm256_cmp_ps(eb, zero, _CMP_GT_OQ)),
-        _mm256_cmp_ps(ec, zero, _CMP_GT_OQ));
-    const __m256 neg = _mm256_and_ps(
-        _mm256_and_ps(_mm256_cmp_ps(ea, zero, _CMP_LT_OQ), _mm256_cmp_ps(eb, zero, _CMP_LT_OQ)),
-        _mm256_cmp_ps(ec, zero, _CMP_LT_OQ));
+    /* A lane whose edge functions are all non-zero and not NaN is inside
+     * when their sign bits agree: all clear (all > 0) or all set (all < 0). */
     const __m256 zer = _mm256_or_ps(
         _mm256_or_ps(_mm256_cmp_ps(ea, zero, _CMP_EQ_UQ), _mm256_cmp_ps(eb, zero, _CMP_EQ_UQ)),
         _mm256_cmp_ps(ec, zero, _CMP_EQ_UQ));
-    const unsigned m_in = (unsigned)_mm256_movemask_ps(_mm256_or_ps(pos, neg)) & valid;
-    *unsure = (unsigned)_mm256_movemask_ps(zer) & valid;
+    const unsigned m_zer = (unsigned)_mm256_movemask_ps(zer);
+    const unsigned m_pos = ~(unsigned)_mm256_movemask_ps(_mm256_or_ps(_mm256_or_ps(ea, eb), ec)) & ~m_zer;
+    const unsigned m_neg = (unsigned)_mm256_movemask_ps(_mm256_and_ps(_mm256_and_ps(ea, eb), ec)) & ~m_zer;
+    const unsigned m_in = (m_pos | m_neg) & valid;
+    *unsure = m_zer & valid;
     if (!m_in)
         return 0;
     /* The float path of ph__rs_triangle needs a finite, non-zero determinant. */
@@ -134,7 +133,7 @@ SIMD_INLINE unsigned simd_blocks(const ph_tri_block *b0, const ph_tri_block *b1,
         _mm256_storeu_ps(t, tt);
         _mm256_storeu_ps(u, _mm256_mul_ps(eb, inv));
         _mm256_storeu_ps(v, _mm256_mul_ps(ec, inv));
-        *pos_out = (unsigned)_mm256_movemask_ps(pos);
+        *pos_out = m_pos;
     }
     return hits;
 }
