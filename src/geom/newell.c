@@ -50,6 +50,24 @@ bool ph__area_is_negligible(const double normal[3], double diagonal)
     return 0.5 * len <= (double)PH_ZERO_AREA_TOLERANCE * diagonal * diagonal;
 }
 
+/* The rule's last step for both forms below: with every corner in range
+ * (ok), the area test of the Newell normal d against the diagonal of the box
+ * [lo, hi]; d (zero when not ok) goes to normal. */
+static bool zero_area_verdict(bool ok, const double d[3], const double lo[3], const double hi[3], double normal[3])
+{
+    bool zero = true;
+    if (ok) {
+        const double e[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
+        zero = ph__area_is_negligible(d, sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]));
+    }
+    if (normal) {
+        normal[0] = d[0];
+        normal[1] = d[1];
+        normal[2] = d[2];
+    }
+    return zero;
+}
+
 /* ph__polygon_has_zero_area_indexed for a triangle: the same tests on the
  * same values (the triangle form of the Newell normal is bit-identical to the
  * loop's), without the loops' branches; a scene commit runs it on every
@@ -65,18 +83,9 @@ static bool triangle_has_zero_area(const float *p0, const float *p1, const float
         hi[k] = p2[k] > h01 ? p2[k] : h01;
     }
     double d[3] = { 0.0, 0.0, 0.0 };
-    bool zero = true;
-    if (ok) {
+    if (ok)
         ph__newell_normal_tri_d(p0, p1, p2, d);
-        const double e[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
-        zero = ph__area_is_negligible(d, sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]));
-    }
-    if (normal) {
-        normal[0] = d[0];
-        normal[1] = d[1];
-        normal[2] = d[2];
-    }
-    return zero;
+    return zero_area_verdict(ok, d, lo, hi, normal);
 }
 
 bool ph__polygon_has_zero_area_indexed(const float *pos, const uint32_t *idx, size_t n,
@@ -96,17 +105,9 @@ bool ph__polygon_has_zero_area_indexed(const float *pos, const uint32_t *idx, si
             hi[k] = p[k] > hi[k] ? p[k] : hi[k];
         }
     }
-    if (!zero) {
+    if (!zero)
         ph__newell_normal_indexed_d(pos, idx, n, d);
-        const double e[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
-        zero = ph__area_is_negligible(d, sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]));
-    }
-    if (normal) {
-        normal[0] = d[0];
-        normal[1] = d[1];
-        normal[2] = d[2];
-    }
-    return zero;
+    return zero_area_verdict(!zero, d, lo, hi, normal);
 }
 
 bool ph__polygon_has_zero_area(const ph_vec3 *v, size_t n)
