@@ -535,9 +535,9 @@ SIMD_INLINE __m256i other_lanes_of(unsigned m)
  * and so is whether hit is NULL when any is set (an occlusion query: the
  * children are taken in their lanes' order, Embree's any-hit order, since no
  * later hit can narrow the interval, and the stack holds references only). */
-SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br,
-                            ph_fill_rule rule, const int any, ph_bvh_hit *hit, ph_trace_stats *stats,
-                            const int count)
+SIMD_INLINE bool simd_trace_at(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br,
+                               ph_fill_rule rule, const int any, ph_bvh_hit *hit, ph_trace_stats *stats,
+                               const int count, uint32_t start)
 {
     const int occl = any && !hit;
     ph_rs_ray rs = *rs0;
@@ -571,7 +571,7 @@ SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bv
         uint32_t sref[PH_WIDE_STACK_SIZE + PH_WIDE];
         float st[PH_WIDE_STACK_SIZE + PH_WIDE];
         size_t sp = 0;
-        uint32_t cur = 0;
+        uint32_t cur = start;
         for (;;) {
             if (!(cur & PH_WIDE_LEAF)) {
                 const ph_wide_node *wn = &wide[cur];
@@ -659,6 +659,14 @@ done:
     if (found && hit)
         *hit = best;
     return found;
+}
+
+/* The single-ray kernel from the root; simd_trace_at starts at a node of the
+ * tree (the subtree of `start` only), as packets hand a lone ray over. */
+SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br, ph_fill_rule rule,
+                            const int any, ph_bvh_hit *hit, ph_trace_stats *stats, const int count)
+{
+    return simd_trace_at(bvh, rs0, br, rule, any, hit, stats, count, 0);
 }
 
 bool PH_WIDE_SIMD_NAME(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
@@ -755,6 +763,25 @@ typedef struct packet_rays {
     __m256 org[3], inv_near[3], inv_far[3], ctmin, ctmax;
 } packet_rays;
 
+/* Lane i of a packet's operands as the single-ray kernel's ray (of a packet
+ * member: folded, so the other fields are not read). */
+SIMD_INLINE void packet_ray_br(const packet_rays *pr, uint32_t i, ph_bvh_ray *br)
+{
+    float v[9][8];
+    for (int a = 0; a < 3; a++) {
+        _mm256_storeu_ps(v[a], pr->org[a]);
+        _mm256_storeu_ps(v[3 + a], pr->inv_near[a]);
+        _mm256_storeu_ps(v[6 + a], pr->inv_far[a]);
+    }
+    for (int a = 0; a < 3; a++) {
+        br->org[a] = v[a][i];
+        br->inv_near[a] = v[3 + a][i];
+        br->inv_far[a] = v[6 + a][i];
+        br->near_row[a] = 2 * a + (signbit(v[3 + a][i]) ? 1 : 0);
+    }
+    br->folded = true;
+}
+
 /* Traces the rays `act` (at least two; all with the folded test, tmin's
  * culling bound >= 0, finite reciprocals and the same entry rows) as one
  * packet: closest hit (any == 0; their hits in best[]) or occlusion (any ==
@@ -811,6 +838,28 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
     uint32_t cur = 0;
     unsigned cm = act, done = 0;
     for (;;) {
+        if (!(cur & PH_WIDE_LEAF) && (cm & (cm - 1)) == 0) {
+            /* One ray left in this subtree: the single-ray kernel takes it
+             * over (the same leaves, and its own order and culling). */
+            const uint32_t i = (uint32_t)__builtin_ctz(cm);
+            ph_bvh_ray br;
+            packet_ray_br(pr, i, &br);
+            ph_bvh_hit h;
+            if (any) {
+                if (simd_trace_at(bvh, &rs[i], &br, rule, 1, NULL, NULL, 0, cur)) {
+                    fnd[i] = true;
+                    done |= 1u << i;
+                    if (done == act)
+                        break;
+                }
+            } else if (simd_trace_at(bvh, &rs[i], &br, rule, 0, &h, NULL, 0, cur) &&
+                       take_hit(bvh, &h, &rs[i], 0, &best[i], &fnd[i]) == LEAF_CLOSER) {
+                ctmax[i] = rs[i].tmax + fabsf(rs[i].tmax) * PH_BVH_CULL_SLACK;
+                lr[i].tmax = _mm256_set1_ps(rs[i].tmax);
+                vtmax = hmax8(_mm256_blendv_ps(_mm256_set1_ps(-INFINITY), _mm256_loadu_ps(ctmax), act_lanes));
+            }
+            goto pop;
+        }
         if (!(cur & PH_WIDE_LEAF)) {
             const ph_wide_node *wn = &wide[cur];
             __m256 tn = vtmin, tf = vtmax;
