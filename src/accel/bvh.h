@@ -89,6 +89,7 @@ typedef struct ph_bvh_source {
 #define PH_WIDE_ALIGN 64            /* nodes start on cache lines: one node is 4 lines */
 #define PH_WIDE_FILL_PARALLEL_MIN 1024 /* fewer leaves are filled on one thread */
 #define PH_WIDE_FILL_CHUNK 256      /* leaves per scheduling chunk of the parallel fill */
+#define PH_WIDE_PLAN_TASK_DEPTH 6   /* the collapse's plan runs as tasks down to this depth */
 
 /* A child reference. Inner child: the index of its wide node (top bit clear).
  * Leaf: PH_WIDE_LEAF | (PH_WIDE_BLOCKS when its primitives are triangles held

@@ -267,9 +267,11 @@ static double plan_leaf_cost(double area, uint32_t n)
 
 /* Plans the subtree at binary node b: its choices into plan[b] (and its
  * descendants'), its costs into cost[i - 1] for i slots, its primitive count
- * into *count. */
+ * into *count. Above depth PH_WIDE_PLAN_TASK_DEPTH the left subtree is a task
+ * (each subtree writes only its own nodes' plans, so the plan is the same for
+ * any number of threads). */
 static void plan_node(const ph_bvh_node *nodes, collapse_plan *plan, uint32_t b, double cost[PH_WIDE],
-                      uint32_t *count)
+                      uint32_t *count, uint32_t depth)
 {
     const ph_bvh_node *nd = &nodes[b];
     const double area = node_area(nd);
@@ -282,8 +284,16 @@ static void plan_node(const ph_bvh_node *nodes, collapse_plan *plan, uint32_t b,
     }
     double cl[PH_WIDE], cr[PH_WIDE];
     uint32_t nl, nr;
-    plan_node(nodes, plan, nd->first, cl, &nl);
-    plan_node(nodes, plan, nd->first + 1, cr, &nr);
+    const uint32_t left = nd->first, next = depth + 1;
+    if (depth < PH_WIDE_PLAN_TASK_DEPTH) {
+        PH_OMP(omp task default(none) firstprivate(nodes, plan, left, next) shared(cl, nl))
+        plan_node(nodes, plan, left, cl, &nl, next);
+        plan_node(nodes, plan, left + 1, cr, &nr, next);
+        PH_OMP(omp taskwait)
+    } else {
+        plan_node(nodes, plan, left, cl, &nl, next);
+        plan_node(nodes, plan, left + 1, cr, &nr, next);
+    }
     *count = nl + nr;
     double dist[PH_WIDE + 1];
     uint8_t arg[PH_WIDE + 1];
@@ -473,7 +483,11 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
     {
         double cost[PH_WIDE];
         uint32_t count;
-        plan_node(nodes, plan, 0, cost, &count);
+        (void)threads;
+        PH_OMP(omp parallel num_threads(threads) if(threads > 1 && bvh->prim_count >= PH_WIDE_FILL_PARALLEL_MIN) \
+               default(none) shared(nodes, plan, cost, count))
+        PH_OMP(omp single)
+        plan_node(nodes, plan, 0, cost, &count, 0);
     }
     if (plan[0][PLAN_LEAF]) {
         /* A root leaf: one wide node with one leaf child. */
