@@ -13,7 +13,7 @@
  * per ray from the direction's sign, and each distance is one subtraction and
  * one multiply by a factor that holds the conservative widening (Ize 2013's
  * far-side bound and the leaf's projection slack), so a box test costs 6
- * sub, 6 mul, 6 max/min and a compare for 8 boxes. Rays for which the fold
+ * sub, 6 mul, 6 max/min and a compare for 8 boxes (slab_t). Rays for which the fold
  * is not conservative (tmin < 0, or a direction within 2^-21 of an axis
  * plane but not in it) take the scalar kernel. Box tests decide only which
  * leaves are visited, never an answer: closest hit is the exact minimum over
@@ -22,8 +22,10 @@
  * Order: of a node's hit children the nearest is taken at once and the
  * others go on a stack of (node, entry distance), nearest on top, sorted by
  * a bitonic network on (distance, lane) keys, so that no branch depends on
- * the order of the distances (closest and any hit alike). Popped entries
- * farther than the current best hit are skipped.
+ * the order of the distances. Popped entries farther than the current best
+ * hit are skipped. Occlusion queries (any hit, no hit record) take the
+ * children in their lanes' order instead and keep only references: no hit
+ * can narrow their interval, and sorting cost more than it saved.
  *
  * Triangles: the lanes of a leaf's one or two blocks (4 triangles each, all
  * in one 256-bit register) are projected exactly as ph__rs_project
