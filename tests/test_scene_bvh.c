@@ -233,6 +233,86 @@ static void test_trace_stats(void)
     tm_free(&m);
 }
 
+/* Strongly non-planar quads, with rays through their boxes' corners: the
+ * closest hit is the first of all hits (same t and face) and any hit agrees,
+ * on every kernel (the scalar one in the _scalar run). A polygon's t is its
+ * fitted plane's, clamped between where the ray enters and leaves the face's
+ * box; a ray through a corner can leave the box, in double, before it enters
+ * it, and its t must still be clamped there, or a BVH culls the face that the
+ * all-hit list has first. The first mesh is a fuzzer's find: a cube whose
+ * top quad has one corner pulled far below the others. */
+static void check_corner_rays(const tm_mesh *m, const ph_ray *rays, int n, int *mismatches)
+{
+    ph_scene *scene = NULL;
+    CHECK_EQ_INT(ph_scene_create(NULL, &scene, NULL), PH_OK);
+    const ph_mesh pm = tm_view(m);
+    CHECK_EQ_INT(ph_scene_add_mesh(scene, &pm, NULL, NULL), PH_OK);
+    CHECK_EQ_INT(ph_scene_commit(scene, NULL), PH_OK);
+    for (int i = 0; i < n; i++) {
+        ph_hit h, all[16];
+        const bool hit = ph_scene_intersect(scene, &rays[i], &h);
+        const size_t total = ph_scene_intersect_all(scene, &rays[i], all, 16, NULL);
+        if (hit != ph_scene_occluded(scene, &rays[i]) || hit != (total > 0) ||
+            (hit && (all[0].t != h.t || all[0].face_id != h.face_id)))
+            (*mismatches)++;
+    }
+    ph_scene_destroy(scene);
+}
+
+static void test_nonplanar_box_corners(void)
+{
+    int mismatches = 0;
+    {
+        tm_mesh m;
+        tm_init(&m);
+        const float v[8][3] = { { 0x1.8p-147f, 0, 0 }, { 1, 0, 0 }, { -0x1.fffffep+1f, -0x1.fep+1f, 0 },
+                                { 0, 1, 0 }, { 0, 0x1.18p-143f, -0x1.f4p+3f }, { 1, 0, 1 },
+                                { 0x1.f804p-128f, -0x1.f8p-136f, 1 }, { 0, 1, 1 } };
+        for (int i = 0; i < 8; i++)
+            tm_vertex(&m, v[i][0], v[i][1], v[i][2]);
+        tm_quad(&m, 0, 3, 2, 1);
+        tm_quad(&m, 4, 5, 6, 7);
+        tm_quad(&m, 0, 1, 5, 4);
+        tm_quad(&m, 1, 2, 6, 5);
+        tm_quad(&m, 2, 3, 7, 6);
+        tm_quad(&m, 3, 0, 4, 7);
+        /* The ray of the find: from the box's centre through vertex 5. */
+        const ph_ray r = { { -0x1.7ffffep+0f, -0x1.7ep+0f, -0x1.d4p+2f }, 0.0f,
+                           { 0x1.4p+1f, 0x1.7ep+0f, 0x1.0ap+3f }, INFINITY };
+        check_corner_rays(&m, &r, 1, &mismatches);
+        tm_free(&m);
+    }
+    /* Random quads with one corner far off their plane, and rays from random
+     * points through every corner. */
+    unsigned long long seed = 31;
+    for (int rep = 0; rep < 40; rep++) {
+        tm_mesh m;
+        tm_init(&m);
+        for (int q = 0; q < 6; q++) {
+            uint32_t c[4];
+            const float x = (float)test_rng_uniform(&seed, -2, 2), y = (float)test_rng_uniform(&seed, -2, 2);
+            for (int k = 0; k < 4; k++) {
+                const float z = k == q % 4 ? (float)test_rng_uniform(&seed, -16, 16) : (float)test_rng_uniform(&seed, -0.1, 0.1);
+                c[k] = tm_vertex(&m, x + (k == 1 || k == 2 ? 1.0f : 0.0f), y + (k >= 2 ? 1.0f : 0.0f), z);
+            }
+            tm_quad(&m, c[0], c[1], c[2], c[3]);
+        }
+        ph_ray rays[24 * 4];
+        int n = 0;
+        for (size_t vi = 0; vi < m.nv; vi++)
+            for (int o = 0; o < 4; o++) {
+                const ph_vec3 org = { (float)test_rng_uniform(&seed, -6, 6), (float)test_rng_uniform(&seed, -6, 6),
+                                      (float)test_rng_uniform(&seed, -20, 20) };
+                const float *p = m.pos + 3 * vi;
+                const ph_ray r = { org, 0.0f, { p[0] - org.x, p[1] - org.y, p[2] - org.z }, INFINITY };
+                rays[n++] = r;
+            }
+        check_corner_rays(&m, rays, n, &mismatches);
+        tm_free(&m);
+    }
+    CHECK_EQ_INT(mismatches, 0);
+}
+
 int main(void)
 {
     RUN(test_triangle_sphere);
@@ -241,5 +321,6 @@ int main(void)
     RUN(test_soup_and_stars);
     RUN(test_mixed_scene);
     RUN(test_trace_stats);
+    RUN(test_nonplanar_box_corners);
     return test_report();
 }

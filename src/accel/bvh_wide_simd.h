@@ -227,9 +227,9 @@ SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, uint32_t
  * operation for operation in double (4 lanes a register), so each lane's t
  * is the scalar kernel's: the ray-space Newell normal and centroid of the
  * projected corners (the last corner first as the previous one), the plane's
- * t at the centroid, clamped to the interval where the ray crosses the
- * face's box. Returns the lanes whose plane is not edge-on (nz != 0); t in
- * t[]. */
+ * t at the centroid, clamped between where the ray enters and leaves the
+ * face's box (in either order: see ph__rs_polygon_t). Returns the lanes whose
+ * plane is not edge-on (nz != 0); t in t[]. */
 SIMD_INLINE unsigned simd_poly_t(const uint32_t *b, uint32_t d, const ph_rs_ray *rs, float t[4])
 {
     const int kx = rs->kx, ky = rs->ky, kz = rs->kz;
@@ -282,10 +282,12 @@ SIMD_INLINE unsigned simd_poly_t(const uint32_t *b, uint32_t d, const ph_rs_ray 
         enter = _mm256_max_pd(_mm256_min_pd(eb, ea), enter); /* the smaller of the two, then the larger entry */
         leave = _mm256_min_pd(_mm256_max_pd(ea, eb), leave);
     }
-    const __m256d clamp = _mm256_cmp_pd(enter, leave, _CMP_LE_OQ);
-    __m256d tc = _mm256_blendv_pd(enter, tp, _mm256_cmp_pd(tp, enter, _CMP_GE_OQ));
-    tc = _mm256_blendv_pd(leave, tc, _mm256_cmp_pd(tc, leave, _CMP_LE_OQ));
-    _mm_storeu_ps(t, _mm256_cvtpd_ps(_mm256_blendv_pd(tp, tc, clamp)));
+    /* Clamped to [min, max] of entry and exit, as the scalar kernel does. */
+    const __m256d swap = _mm256_cmp_pd(leave, enter, _CMP_LT_OQ);
+    const __m256d t_lo = _mm256_blendv_pd(enter, leave, swap), t_hi = _mm256_blendv_pd(leave, enter, swap);
+    tp = _mm256_blendv_pd(t_lo, tp, _mm256_cmp_pd(tp, t_lo, _CMP_GE_OQ));
+    tp = _mm256_blendv_pd(t_hi, tp, _mm256_cmp_pd(tp, t_hi, _CMP_LE_OQ));
+    _mm_storeu_ps(t, _mm256_cvtpd_ps(tp));
     return ok;
 }
 

@@ -219,8 +219,13 @@ static inline bool ph__rs_triangle(const ph_rs_ray *rs, const float *pa, const f
  * never acts (the hit point is on the polygon). For a non-planar one the plane
  * can be met far from the polygon; the clamp keeps the reported point inside
  * the polygon's box, so a BVH that culls boxes beyond the closest t found so
- * far never misses the face that all-hit queries would list first. False when
- * the projected polygon has no area. */
+ * far never misses the face that all-hit queries would list first. A ray that
+ * the crossing rule puts inside the polygon meets its box, but one through a
+ * corner or an edge of the box may leave it, in double, before it enters:
+ * then t is clamped between the two, which is within rounding of that corner
+ * or edge (clamping only when entry <= exit let a far plane's t through, and
+ * the closest hit then missed a face that the all-hit list had first). False
+ * when the projected polygon has no area. */
 static inline bool ph__rs_polygon_t(const ph_rs_ray *rs, const float *pos, const uint32_t *idx,
                                     size_t n, float *t)
 {
@@ -265,10 +270,10 @@ static inline bool ph__rs_polygon_t(const ph_rs_ray *rs, const float *pos, const
         enter = a > enter ? a : enter;
         leave = b < leave ? b : leave;
     }
-    if (enter <= leave) { /* fmin(fmax(tp, enter), leave), a NaN tp becoming enter as there */
-        tp = tp >= enter ? tp : enter;
-        tp = tp <= leave ? tp : leave;
-    }
+    /* Clamped to [min, max] of the two; a NaN tp becomes the lower end. */
+    const double t_lo = leave < enter ? leave : enter, t_hi = leave < enter ? enter : leave;
+    tp = tp >= t_lo ? tp : t_lo;
+    tp = tp <= t_hi ? tp : t_hi;
     *t = (float)tp;
     return true;
 }
