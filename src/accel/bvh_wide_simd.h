@@ -722,6 +722,162 @@ bool PH_WIDE_SIMD_QUERY1(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule
 #define PACKET_MAX_ORG_SPREAD 0x1p-6f /* largest |origin - the leader's| per axis, relative to
                                          the scene box's largest extent */
 
+/* Up to 8 rays prepared at once, rays as lanes: what ph__bvh_ray_prepare
+ * gives each ray (its ph_rs_ray and ph_bvh_ray fields), computed by the same
+ * operations lane by lane, so bit for bit the same. */
+typedef struct rays8 {
+    __m256  org[3], dir[3], tmin, tmax;  /* the rays as given */
+    __m256  sx, sy, sz;                  /* ph_rs_ray's shear */
+    __m256i kx, ky, kz;                  /* ph_rs_ray's axes */
+    __m256  inv[3], slack[3], inv_near[3], inv_far[3];
+    unsigned valid;                      /* the lanes that ph__bvh_ray_prepare accepts */
+    unsigned folded;                     /* ... whose ph_bvh_ray.folded is true */
+} rays8;
+
+SIMD_INLINE void prepare8(const ph_ray *rays, unsigned n, rays8 *r)
+{
+    /* A ph_ray is 8 floats (org, tmin, dir, tmax): one register a ray, then
+     * an 8 x 8 transpose. Lanes past n repeat ray 0 and are not valid. */
+    __m256 q[8];
+    for (unsigned i = 0; i < 8; i++)
+        q[i] = _mm256_loadu_ps((const float *)(const void *)&rays[i < n ? i : 0]);
+    __m256 t[8], u[8];
+    for (int i = 0; i < 8; i += 2) {
+        t[i] = _mm256_unpacklo_ps(q[i], q[i + 1]);
+        t[i + 1] = _mm256_unpackhi_ps(q[i], q[i + 1]);
+    }
+    for (int i = 0; i < 8; i += 4) {
+        u[i] = _mm256_shuffle_ps(t[i], t[i + 2], 0x44);
+        u[i + 1] = _mm256_shuffle_ps(t[i], t[i + 2], 0xEE);
+        u[i + 2] = _mm256_shuffle_ps(t[i + 1], t[i + 3], 0x44);
+        u[i + 3] = _mm256_shuffle_ps(t[i + 1], t[i + 3], 0xEE);
+    }
+    __m256 f[8];
+    for (int k = 0; k < 4; k++) {
+        f[k] = _mm256_permute2f128_ps(u[k], u[k + 4], 0x20);
+        f[k + 4] = _mm256_permute2f128_ps(u[k], u[k + 4], 0x31);
+    }
+    const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
+    const __m256 lim = _mm256_set1_ps(PH_COORD_LIMIT), one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
+    __m256 ok = _mm256_cmp_ps(f[3], f[7], _CMP_LE_OQ); /* tmin <= tmax, also a NaN bound */
+    __m256 ad[3];
+    for (int a = 0; a < 3; a++) {
+        r->org[a] = f[a];
+        r->dir[a] = f[4 + a];
+        ad[a] = _mm256_and_ps(f[4 + a], abs_mask);
+        ok = _mm256_and_ps(ok, _mm256_and_ps(_mm256_cmp_ps(_mm256_and_ps(f[a], abs_mask), lim, _CMP_LE_OQ),
+                                             _mm256_cmp_ps(ad[a], lim, _CMP_LE_OQ)));
+    }
+    r->tmin = f[3];
+    r->tmax = f[7];
+    /* The dominant axis as ph__bvh_ray_prepare picks it: y over x when
+     * larger, then z over that when larger. */
+    const __m256 z1 = _mm256_cmp_ps(ad[1], ad[0], _CMP_GT_OQ);
+    const __m256 m01 = _mm256_blendv_ps(ad[0], ad[1], z1);
+    const __m256 z2 = _mm256_cmp_ps(ad[2], m01, _CMP_GT_OQ);
+    const __m256 dmax = _mm256_blendv_ps(m01, ad[2], z2);
+    ok = _mm256_and_ps(ok, _mm256_cmp_ps(dmax, _mm256_set1_ps(1.0f / PH_COORD_LIMIT), _CMP_GE_OQ));
+    r->valid = (unsigned)_mm256_movemask_ps(ok) & ((1u << n) - 1u);
+    /* kz 0: (kx, ky) = (1, 2), kz 1: (2, 0), kz 2: (0, 1), swapped when
+     * dir[kz] < 0 (ph__rs_setup). */
+    const __m256 dz = _mm256_blendv_ps(_mm256_blendv_ps(r->dir[0], r->dir[1], z1), r->dir[2], z2);
+    const __m256 da = _mm256_blendv_ps(_mm256_blendv_ps(r->dir[1], r->dir[2], z1), r->dir[0], z2);
+    const __m256 db = _mm256_blendv_ps(_mm256_blendv_ps(r->dir[2], r->dir[0], z1), r->dir[1], z2);
+    const __m256 neg = _mm256_cmp_ps(dz, zero, _CMP_LT_OQ);
+    const __m256i kz = _mm256_castps_si256(_mm256_blendv_ps(
+        _mm256_and_ps(z1, _mm256_castsi256_ps(_mm256_set1_epi32(1))), _mm256_castsi256_ps(_mm256_set1_epi32(2)), z2));
+    const __m256i ka = _mm256_castps_si256(_mm256_blendv_ps(
+        _mm256_blendv_ps(_mm256_castsi256_ps(_mm256_set1_epi32(1)), _mm256_castsi256_ps(_mm256_set1_epi32(2)), z1),
+        _mm256_setzero_ps(), z2));
+    const __m256i kb = _mm256_castps_si256(_mm256_blendv_ps(
+        _mm256_blendv_ps(_mm256_castsi256_ps(_mm256_set1_epi32(2)), _mm256_setzero_ps(), z1),
+        _mm256_castsi256_ps(_mm256_set1_epi32(1)), z2));
+    r->kz = kz;
+    r->kx = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(ka), _mm256_castsi256_ps(kb), neg));
+    r->ky = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(kb), _mm256_castsi256_ps(ka), neg));
+    r->sx = _mm256_div_ps(_mm256_blendv_ps(da, db, neg), dz);
+    r->sy = _mm256_div_ps(_mm256_blendv_ps(db, da, neg), dz);
+    r->sz = _mm256_div_ps(one, dz);
+    /* ph__bvh_ray_setup's slab operands. */
+    const __m256 sd = _mm256_mul_ps(_mm256_set1_ps(PH_BVH_PROJ_SLACK), dmax);
+    __m256 fold = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+    for (int a = 0; a < 3; a++) {
+        const __m256 inv = _mm256_div_ps(one, r->dir[a]);
+        const __m256 s = _mm256_and_ps(_mm256_mul_ps(sd, _mm256_and_ps(inv, abs_mask)),
+                                       _mm256_cmp_ps(r->dir[a], zero, _CMP_NEQ_UQ));
+        r->inv[a] = inv;
+        r->slack[a] = s;
+        r->inv_near[a] = _mm256_mul_ps(inv, _mm256_mul_ps(_mm256_sub_ps(one, s), _mm256_set1_ps(1.0f - PH_BVH_FOLD_MARGIN)));
+        r->inv_far[a] = _mm256_mul_ps(inv, _mm256_mul_ps(_mm256_mul_ps(_mm256_add_ps(one, s),
+                                                                       _mm256_set1_ps(1.0f + PH_BVH_FOLD_MARGIN)),
+                                                         _mm256_set1_ps(PH_SLAB_FAR_SCALE)));
+        fold = _mm256_and_ps(fold, _mm256_cmp_ps(s, _mm256_set1_ps(PH_BVH_FOLD_MAX_SLACK), _CMP_LE_OQ));
+    }
+    r->folded = (unsigned)_mm256_movemask_ps(fold);
+}
+
+/* The fields of a rays8 stored by field, lanes as columns, for taking a
+ * single ray's ph_rs_ray and ph_bvh_ray out of them: s holds org, dir, sx,
+ * sy, sz, tmin, tmax; k kx, ky, kz; v inv, slack, inv_near, inv_far. */
+typedef struct rays8_lanes {
+    float    s[11][8], v[12][8];
+    int32_t  k[3][8];
+    unsigned folded;
+} rays8_lanes;
+
+SIMD_INLINE void rays8_store(const rays8 *r, rays8_lanes *l)
+{
+    for (int a = 0; a < 3; a++) {
+        _mm256_storeu_ps(l->s[a], r->org[a]);
+        _mm256_storeu_ps(l->s[3 + a], r->dir[a]);
+        _mm256_storeu_ps(l->v[a], r->inv[a]);
+        _mm256_storeu_ps(l->v[3 + a], r->slack[a]);
+        _mm256_storeu_ps(l->v[6 + a], r->inv_near[a]);
+        _mm256_storeu_ps(l->v[9 + a], r->inv_far[a]);
+    }
+    _mm256_storeu_ps(l->s[6], r->sx);
+    _mm256_storeu_ps(l->s[7], r->sy);
+    _mm256_storeu_ps(l->s[8], r->sz);
+    _mm256_storeu_ps(l->s[9], r->tmin);
+    _mm256_storeu_ps(l->s[10], r->tmax);
+    _mm256_storeu_si256((__m256i *)(void *)l->k[0], r->kx);
+    _mm256_storeu_si256((__m256i *)(void *)l->k[1], r->ky);
+    _mm256_storeu_si256((__m256i *)(void *)l->k[2], r->kz);
+    l->folded = r->folded;
+}
+
+/* Lane i as ph__rs_setup's ray. */
+SIMD_INLINE void rays8_rs(const rays8_lanes *l, uint32_t i, ph_rs_ray *rs)
+{
+    for (int a = 0; a < 3; a++) {
+        rs->org[a] = l->s[a][i];
+        rs->dir[a] = l->s[3 + a][i];
+    }
+    rs->kx = l->k[0][i];
+    rs->ky = l->k[1][i];
+    rs->kz = l->k[2][i];
+    rs->sx = l->s[6][i];
+    rs->sy = l->s[7][i];
+    rs->sz = l->s[8][i];
+    rs->tmin = l->s[9][i];
+    rs->tmax = l->s[10][i];
+}
+
+/* Lane i as ph__bvh_ray_setup's ray (padding zeroed). */
+SIMD_INLINE void rays8_br(const rays8_lanes *l, uint32_t i, ph_bvh_ray *br)
+{
+    memset(br, 0, sizeof *br);
+    for (int a = 0; a < 3; a++) {
+        br->org[a] = l->s[a][i];
+        br->inv[a] = l->v[a][i];
+        br->slack[a] = l->v[3 + a][i];
+        br->inv_near[a] = l->v[6 + a][i];
+        br->inv_far[a] = l->v[9 + a][i];
+        br->near_row[a] = 2 * a + (signbit(l->v[a][i]) ? 1 : 0);
+    }
+    br->folded = l->folded >> i & 1u;
+}
+
 /* The lanes of a packet's rays (a per-ray register: rays as lanes) that meet
  * child c of node wn: the single-ray kernel's slab test, lane by lane. */
 SIMD_INLINE unsigned packet_box(const ph_wide_node *wn, uint32_t c, const size_t rn[3], const __m256 po[3],
@@ -767,30 +923,12 @@ typedef struct packet_rays {
     __m256 org[3], inv_near[3], inv_far[3], ctmin, ctmax;
 } packet_rays;
 
-/* Lane i of a packet's operands as the single-ray kernel's ray (of a packet
- * member: folded, so the other fields are not read). */
-SIMD_INLINE void packet_ray_br(const packet_rays *pr, uint32_t i, ph_bvh_ray *br)
-{
-    float v[9][8];
-    for (int a = 0; a < 3; a++) {
-        _mm256_storeu_ps(v[a], pr->org[a]);
-        _mm256_storeu_ps(v[3 + a], pr->inv_near[a]);
-        _mm256_storeu_ps(v[6 + a], pr->inv_far[a]);
-    }
-    for (int a = 0; a < 3; a++) {
-        br->org[a] = v[a][i];
-        br->inv_near[a] = v[3 + a][i];
-        br->inv_far[a] = v[6 + a][i];
-        br->near_row[a] = 2 * a + (signbit(v[3 + a][i]) ? 1 : 0);
-    }
-    br->folded = true;
-}
-
 /* Traces the rays `act` (at least two; all with the folded test, tmin's
  * culling bound >= 0, finite reciprocals and the same entry rows) as one
  * packet: closest hit (any == 0; their hits in best[]) or occlusion (any ==
  * 1, as in simd_leaf; best[] is scratch). Returns the rays that hit. */
-SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const packet_rays *pr, unsigned negx,
+SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const packet_rays *pr,
+                                  const rays8_lanes *lanes, unsigned negx,
                                   unsigned negy, unsigned negz, unsigned act, ph_fill_rule rule, const int any,
                                   ph_bvh_hit best[8])
 {
@@ -847,7 +985,7 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
              * over (the same leaves, and its own order and culling). */
             const uint32_t i = (uint32_t)__builtin_ctz(cm);
             ph_bvh_ray br;
-            packet_ray_br(pr, i, &br);
+            rays8_br(lanes, i, &br);
             ph_bvh_hit h;
             if (any) {
                 if (simd_trace_at(bvh, &rs[i], &br, rule, 1, NULL, NULL, 0, cur)) {
@@ -953,135 +1091,6 @@ end:;
     return found;
 }
 
-/* Up to 8 rays prepared at once, rays as lanes: what ph__bvh_ray_prepare
- * gives each ray (its ph_rs_ray and ph_bvh_ray fields), computed by the same
- * operations lane by lane, so bit for bit the same. */
-typedef struct rays8 {
-    __m256  org[3], dir[3], tmin, tmax;  /* the rays as given */
-    __m256  sx, sy, sz;                  /* ph_rs_ray's shear */
-    __m256i kx, ky, kz;                  /* ph_rs_ray's axes */
-    __m256  inv[3], slack[3], inv_near[3], inv_far[3];
-    unsigned valid;                      /* the lanes that ph__bvh_ray_prepare accepts */
-    unsigned folded;                     /* ... whose ph_bvh_ray.folded is true */
-} rays8;
-
-SIMD_INLINE void prepare8(const ph_ray *rays, unsigned n, rays8 *r)
-{
-    /* A ph_ray is 8 floats (org, tmin, dir, tmax): one register a ray, then
-     * an 8 x 8 transpose. Lanes past n repeat ray 0 and are not valid. */
-    __m256 q[8];
-    for (unsigned i = 0; i < 8; i++)
-        q[i] = _mm256_loadu_ps((const float *)(const void *)&rays[i < n ? i : 0]);
-    __m256 t[8], u[8];
-    for (int i = 0; i < 8; i += 2) {
-        t[i] = _mm256_unpacklo_ps(q[i], q[i + 1]);
-        t[i + 1] = _mm256_unpackhi_ps(q[i], q[i + 1]);
-    }
-    for (int i = 0; i < 8; i += 4) {
-        u[i] = _mm256_shuffle_ps(t[i], t[i + 2], 0x44);
-        u[i + 1] = _mm256_shuffle_ps(t[i], t[i + 2], 0xEE);
-        u[i + 2] = _mm256_shuffle_ps(t[i + 1], t[i + 3], 0x44);
-        u[i + 3] = _mm256_shuffle_ps(t[i + 1], t[i + 3], 0xEE);
-    }
-    __m256 f[8];
-    for (int k = 0; k < 4; k++) {
-        f[k] = _mm256_permute2f128_ps(u[k], u[k + 4], 0x20);
-        f[k + 4] = _mm256_permute2f128_ps(u[k], u[k + 4], 0x31);
-    }
-    const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
-    const __m256 lim = _mm256_set1_ps(PH_COORD_LIMIT), one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
-    __m256 ok = _mm256_cmp_ps(f[3], f[7], _CMP_LE_OQ); /* tmin <= tmax, also a NaN bound */
-    __m256 ad[3];
-    for (int a = 0; a < 3; a++) {
-        r->org[a] = f[a];
-        r->dir[a] = f[4 + a];
-        ad[a] = _mm256_and_ps(f[4 + a], abs_mask);
-        ok = _mm256_and_ps(ok, _mm256_and_ps(_mm256_cmp_ps(_mm256_and_ps(f[a], abs_mask), lim, _CMP_LE_OQ),
-                                             _mm256_cmp_ps(ad[a], lim, _CMP_LE_OQ)));
-    }
-    r->tmin = f[3];
-    r->tmax = f[7];
-    /* The dominant axis as ph__bvh_ray_prepare picks it: y over x when
-     * larger, then z over that when larger. */
-    const __m256 z1 = _mm256_cmp_ps(ad[1], ad[0], _CMP_GT_OQ);
-    const __m256 m01 = _mm256_blendv_ps(ad[0], ad[1], z1);
-    const __m256 z2 = _mm256_cmp_ps(ad[2], m01, _CMP_GT_OQ);
-    const __m256 dmax = _mm256_blendv_ps(m01, ad[2], z2);
-    ok = _mm256_and_ps(ok, _mm256_cmp_ps(dmax, _mm256_set1_ps(1.0f / PH_COORD_LIMIT), _CMP_GE_OQ));
-    r->valid = (unsigned)_mm256_movemask_ps(ok) & ((1u << n) - 1u);
-    /* kz 0: (kx, ky) = (1, 2), kz 1: (2, 0), kz 2: (0, 1), swapped when
-     * dir[kz] < 0 (ph__rs_setup). */
-    const __m256 dz = _mm256_blendv_ps(_mm256_blendv_ps(r->dir[0], r->dir[1], z1), r->dir[2], z2);
-    const __m256 da = _mm256_blendv_ps(_mm256_blendv_ps(r->dir[1], r->dir[2], z1), r->dir[0], z2);
-    const __m256 db = _mm256_blendv_ps(_mm256_blendv_ps(r->dir[2], r->dir[0], z1), r->dir[1], z2);
-    const __m256 neg = _mm256_cmp_ps(dz, zero, _CMP_LT_OQ);
-    const __m256i kz = _mm256_castps_si256(_mm256_blendv_ps(
-        _mm256_and_ps(z1, _mm256_castsi256_ps(_mm256_set1_epi32(1))), _mm256_castsi256_ps(_mm256_set1_epi32(2)), z2));
-    const __m256i ka = _mm256_castps_si256(_mm256_blendv_ps(
-        _mm256_blendv_ps(_mm256_castsi256_ps(_mm256_set1_epi32(1)), _mm256_castsi256_ps(_mm256_set1_epi32(2)), z1),
-        _mm256_setzero_ps(), z2));
-    const __m256i kb = _mm256_castps_si256(_mm256_blendv_ps(
-        _mm256_blendv_ps(_mm256_castsi256_ps(_mm256_set1_epi32(2)), _mm256_setzero_ps(), z1),
-        _mm256_castsi256_ps(_mm256_set1_epi32(1)), z2));
-    r->kz = kz;
-    r->kx = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(ka), _mm256_castsi256_ps(kb), neg));
-    r->ky = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(kb), _mm256_castsi256_ps(ka), neg));
-    r->sx = _mm256_div_ps(_mm256_blendv_ps(da, db, neg), dz);
-    r->sy = _mm256_div_ps(_mm256_blendv_ps(db, da, neg), dz);
-    r->sz = _mm256_div_ps(one, dz);
-    /* ph__bvh_ray_setup's slab operands. */
-    const __m256 sd = _mm256_mul_ps(_mm256_set1_ps(PH_BVH_PROJ_SLACK), dmax);
-    __m256 fold = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
-    for (int a = 0; a < 3; a++) {
-        const __m256 inv = _mm256_div_ps(one, r->dir[a]);
-        const __m256 s = _mm256_and_ps(_mm256_mul_ps(sd, _mm256_and_ps(inv, abs_mask)),
-                                       _mm256_cmp_ps(r->dir[a], zero, _CMP_NEQ_UQ));
-        r->inv[a] = inv;
-        r->slack[a] = s;
-        r->inv_near[a] = _mm256_mul_ps(inv, _mm256_mul_ps(_mm256_sub_ps(one, s), _mm256_set1_ps(1.0f - PH_BVH_FOLD_MARGIN)));
-        r->inv_far[a] = _mm256_mul_ps(inv, _mm256_mul_ps(_mm256_mul_ps(_mm256_add_ps(one, s),
-                                                                       _mm256_set1_ps(1.0f + PH_BVH_FOLD_MARGIN)),
-                                                         _mm256_set1_ps(PH_SLAB_FAR_SCALE)));
-        fold = _mm256_and_ps(fold, _mm256_cmp_ps(s, _mm256_set1_ps(PH_BVH_FOLD_MAX_SLACK), _CMP_LE_OQ));
-    }
-    r->folded = (unsigned)_mm256_movemask_ps(fold);
-}
-
-/* Lane i of r as ph__rs_setup's ray. */
-SIMD_INLINE void rays8_rs(const float (*s)[8], const int32_t (*k)[8], uint32_t i, ph_rs_ray *rs)
-{
-    for (int a = 0; a < 3; a++) {
-        rs->org[a] = s[a][i];
-        rs->dir[a] = s[3 + a][i];
-    }
-    rs->kx = k[0][i];
-    rs->ky = k[1][i];
-    rs->kz = k[2][i];
-    rs->sx = s[6][i];
-    rs->sy = s[7][i];
-    rs->sz = s[8][i];
-    rs->tmin = s[9][i];
-    rs->tmax = s[10][i];
-}
-
-/* The ph_rs_ray fields of r, stored by field (s: org, dir, sx, sy, sz, tmin,
- * tmax; k: kx, ky, kz), for rays8_rs. */
-SIMD_INLINE void rays8_store(const rays8 *r, float (*s)[8], int32_t (*k)[8])
-{
-    for (int a = 0; a < 3; a++) {
-        _mm256_storeu_ps(s[a], r->org[a]);
-        _mm256_storeu_ps(s[3 + a], r->dir[a]);
-    }
-    _mm256_storeu_ps(s[6], r->sx);
-    _mm256_storeu_ps(s[7], r->sy);
-    _mm256_storeu_ps(s[8], r->sz);
-    _mm256_storeu_ps(s[9], r->tmin);
-    _mm256_storeu_ps(s[10], r->tmax);
-    _mm256_storeu_si256((__m256i *)(void *)k[0], r->kx);
-    _mm256_storeu_si256((__m256i *)(void *)k[1], r->ky);
-    _mm256_storeu_si256((__m256i *)(void *)k[2], r->kz);
-}
-
 /* The 8-ray entry: the rays that can share a packet with the first of them
  * that can join one (see packet_trace) go together, the others one by one.
  * Coherent rays only: a packet's bounds are as loose as its rays are spread,
@@ -1138,8 +1147,8 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned
         /* andnot of the sign bits: movemask reads the top bit only. */
         mem = fit & (unsigned)_mm256_movemask_ps(join);
     }
-    float s[11][8];
-    int32_t k[3][8];
+    rays8_lanes lanes;
+    rays8_store(&r, &lanes);
     if (mem & (mem - 1)) {
         /* Lanes outside the packet take the leader's values. */
         const uint32_t li = (uint32_t)__builtin_ctz(mem);
@@ -1152,10 +1161,9 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned
         }
         pr.ctmin = _mm256_blendv_ps(_mm256_permutevar8x32_ps(pr.ctmin, lead), pr.ctmin, in);
         pr.ctmax = _mm256_blendv_ps(_mm256_permutevar8x32_ps(pr.ctmax, lead), pr.ctmax, in);
-        rays8_store(&r, s, k);
         for (unsigned m = mem; m; m &= m - 1)
-            rays8_rs(s, k, (uint32_t)__builtin_ctz(m), &rs[__builtin_ctz(m)]);
-        found = packet_trace(bvh, rs, &pr, (unsigned)_mm256_movemask_ps(r.inv[0]) >> li & 1u,
+            rays8_rs(&lanes, (uint32_t)__builtin_ctz(m), &rs[__builtin_ctz(m)]);
+        found = packet_trace(bvh, rs, &pr, &lanes, (unsigned)_mm256_movemask_ps(r.inv[0]) >> li & 1u,
                              (unsigned)_mm256_movemask_ps(r.inv[1]) >> li & 1u,
                              (unsigned)_mm256_movemask_ps(r.inv[2]) >> li & 1u, mem, rule, any, out);
     } else {
@@ -1164,7 +1172,8 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned
     for (unsigned m = r.valid & ~mem; m; m &= m - 1) {
         const uint32_t i = (uint32_t)__builtin_ctz(m);
         ph_bvh_ray br;
-        ph__bvh_ray_prepare(&rays[i], &rs[i], &br);
+        rays8_rs(&lanes, i, &rs[i]);
+        rays8_br(&lanes, i, &br);
         if (any ? simd_trace(bvh, &rs[i], &br, rule, 1, NULL, NULL, 0)
                 : simd_trace(bvh, &rs[i], &br, rule, 0, &out[i], NULL, 0))
             found |= 1u << i;
@@ -1185,28 +1194,11 @@ unsigned PH_WIDE_SIMD_PREPARE8(const ph_ray *rays, unsigned n, ph_rs_ray *rs, ph
 {
     rays8 r;
     prepare8(rays, n, &r);
-    float s[11][8], v[12][8];
-    int32_t k[3][8];
-    rays8_store(&r, s, k);
-    for (int a = 0; a < 3; a++) {
-        _mm256_storeu_ps(v[a], r.inv[a]);
-        _mm256_storeu_ps(v[3 + a], r.slack[a]);
-        _mm256_storeu_ps(v[6 + a], r.inv_near[a]);
-        _mm256_storeu_ps(v[9 + a], r.inv_far[a]);
-    }
+    rays8_lanes lanes;
+    rays8_store(&r, &lanes);
     for (unsigned m = r.valid; m; m &= m - 1) {
-        const uint32_t i = (uint32_t)__builtin_ctz(m);
-        rays8_rs(s, k, i, &rs[i]);
-        memset(&br[i], 0, sizeof br[i]);
-        for (int a = 0; a < 3; a++) {
-            br[i].org[a] = s[a][i];
-            br[i].inv[a] = v[a][i];
-            br[i].slack[a] = v[3 + a][i];
-            br[i].inv_near[a] = v[6 + a][i];
-            br[i].inv_far[a] = v[9 + a][i];
-            br[i].near_row[a] = 2 * a + (signbit(v[a][i]) ? 1 : 0);
-        }
-        br[i].folded = r.folded >> i & 1u;
+        rays8_rs(&lanes, (uint32_t)__builtin_ctz(m), &rs[__builtin_ctz(m)]);
+        rays8_br(&lanes, (uint32_t)__builtin_ctz(m), &br[__builtin_ctz(m)]);
     }
     return r.valid;
 }
