@@ -387,11 +387,10 @@ static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_r
 }
 
 /* A ray's leaf-test operands, broadcast once per ray: its origin on the
- * ray-space axes (kx, ky, kz), its shear and its interval (tmax follows
- * rs->tmax: the caller updates it after LEAF_CLOSER). */
+ * ray-space axes (kx, ky, kz), its shear and tmin (tmax, which narrows, is
+ * taken from the ray at each leaf). */
 typedef struct leaf_ray {
-    __m256 ox, oy, oz, sx, sy, sz, tmin, tmax;
-    int    kx, ky, kz;
+    __m256 ox, oy, oz, sx, sy, sz, tmin;
 } leaf_ray;
 
 SIMD_INLINE void leaf_ray_init(const ph_rs_ray *rs, leaf_ray *lr)
@@ -403,10 +402,6 @@ SIMD_INLINE void leaf_ray_init(const ph_rs_ray *rs, leaf_ray *lr)
     lr->sy = _mm256_set1_ps(rs->sy);
     lr->sz = _mm256_set1_ps(rs->sz);
     lr->tmin = _mm256_set1_ps(rs->tmin);
-    lr->tmax = _mm256_set1_ps(rs->tmax);
-    lr->kx = rs->kx;
-    lr->ky = rs->ky;
-    lr->kz = rs->kz;
 }
 
 /* The leaf `cur` (a child reference) for one ray, within [rs->tmin,
@@ -437,8 +432,8 @@ SIMD_INLINE int simd_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, const 
     float lt[8], lu[8], lv[8];
     /* Lanes l < 4 are the first block's, l >= 4 the second's. */
     const unsigned valid = (1u << n) - 1u;
-    const unsigned hm = simd_blocks(blk, n > PH_WIDE_LANES ? blk + 1 : NULL, valid, lr->kx, lr->ky, lr->kz, lr->ox,
-                                    lr->oy, lr->oz, lr->sx, lr->sy, lr->sz, lr->tmin, lr->tmax,
+    const unsigned hm = simd_blocks(blk, n > PH_WIDE_LANES ? blk + 1 : NULL, valid, rs->kx, rs->ky, rs->kz, lr->ox,
+                                    lr->oy, lr->oz, lr->sx, lr->sy, lr->sz, lr->tmin, _mm256_set1_ps(rs->tmax),
                                     &unsure, &pos, lt, lu, lv);
     if (occlusion && hm) {
         *found = true;
@@ -637,7 +632,6 @@ SIMD_INLINE bool simd_trace_at(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph
                 if (r == LEAF_CLOSER) {
                     cull_tmax = rs.tmax + fabsf(rs.tmax) * PH_BVH_CULL_SLACK;
                     vtmax = _mm256_set1_ps(cull_tmax);
-                    lr.tmax = _mm256_set1_ps(rs.tmax);
                 }
             }
         pop:
@@ -997,7 +991,6 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
             } else if (simd_trace_at(bvh, &rs[i], &br, rule, 0, &h, NULL, 0, cur) &&
                        take_hit(bvh, &h, &rs[i], 0, &best[i], &fnd[i]) == LEAF_CLOSER) {
                 ctmax[i] = rs[i].tmax + fabsf(rs[i].tmax) * PH_BVH_CULL_SLACK;
-                lr[i].tmax = _mm256_set1_ps(rs[i].tmax);
                 vtmax = hmax8(_mm256_blendv_ps(_mm256_set1_ps(-INFINITY), _mm256_loadu_ps(ctmax), act_lanes));
             }
             goto pop;
@@ -1060,8 +1053,7 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
                     done |= 1u << i;
                 } else if (r == LEAF_CLOSER) {
                     ctmax[i] = rs[i].tmax + fabsf(rs[i].tmax) * PH_BVH_CULL_SLACK;
-                    lr[i].tmax = _mm256_set1_ps(rs[i].tmax);
-                    closer = true;
+                        closer = true;
                 }
             }
             if (any && done == act)
