@@ -922,8 +922,7 @@ typedef struct packet_rays {
  * packet: closest hit (any == 0; their hits in best[]) or occlusion (any ==
  * 1, as in simd_leaf; best[] is scratch). Returns the rays that hit. */
 SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const packet_rays *pr,
-                                  const rays8_lanes *lanes, unsigned negx,
-                                  unsigned negy, unsigned negz, unsigned act, ph_fill_rule rule, const int any,
+                                  const rays8_lanes *lanes, unsigned act, ph_fill_rule rule, const int any,
                                   ph_bvh_hit best[8])
 {
     const ph_wide_node *wide = bvh->wide;
@@ -946,23 +945,22 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
      * bounded from above alike. The packet's entry bound is the largest of
      * the three axes' bounds and of the smallest culling tmin, its exit bound
      * the smallest of the axes' and of the largest culling tmax: if any ray
-     * meets a box, so does the packet. (The origins are one point today;
-     * the bounds do not need it.) */
+     * meets a box, so does the packet. */
     __m256 on[3], of[3], nlo[3], nhi[3], flo[3], fhi[3];
     size_t rn[3];
-    const unsigned neg[3] = { negx, negy, negz };
+    const uint32_t lead = (uint32_t)__builtin_ctz(act);
     for (int a = 0; a < 3; a++) {
-        const bool pos = !neg[a];
+        const bool neg = signbit(lanes->v[a][lead]); /* the packet's sign of inv on this axis */
         const __m256 olo = hmin8(pr->org[a]), ohi = hmax8(pr->org[a]);
-        on[a] = pos ? ohi : olo;
-        of[a] = pos ? olo : ohi;
+        on[a] = neg ? olo : ohi;
+        of[a] = neg ? ohi : olo;
         /* Negated for slab_t: the ends of the intervals, in either order. */
         const __m256 sign = _mm256_set1_ps(-0.0f);
         nlo[a] = _mm256_xor_ps(hmin8(pr->inv_near[a]), sign);
         nhi[a] = _mm256_xor_ps(hmax8(pr->inv_near[a]), sign);
         flo[a] = _mm256_xor_ps(hmin8(pr->inv_far[a]), sign);
         fhi[a] = _mm256_xor_ps(hmax8(pr->inv_far[a]), sign);
-        rn[a] = (size_t)(2 * a + (int)neg[a]) * sizeof(float[PH_WIDE]);
+        rn[a] = (size_t)(2 * a + (int)neg) * sizeof(float[PH_WIDE]);
     }
     const __m256 vtmin = hmin8(pr->ctmin), act_lanes = lanes_of(act);
     __m256 vtmax = hmax8(pr->ctmax);
@@ -1155,9 +1153,7 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned
         pr.ctmax = _mm256_blendv_ps(_mm256_permutevar8x32_ps(pr.ctmax, lead), pr.ctmax, in);
         for (unsigned m = mem; m; m &= m - 1)
             rays8_rs(&lanes, (uint32_t)__builtin_ctz(m), &rs[__builtin_ctz(m)]);
-        found = packet_trace(bvh, rs, &pr, &lanes, (unsigned)_mm256_movemask_ps(r.inv[0]) >> li & 1u,
-                             (unsigned)_mm256_movemask_ps(r.inv[1]) >> li & 1u,
-                             (unsigned)_mm256_movemask_ps(r.inv[2]) >> li & 1u, mem, rule, any, out);
+        found = packet_trace(bvh, rs, &pr, &lanes, mem, rule, any, out);
     } else {
         mem = 0;
     }
