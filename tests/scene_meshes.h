@@ -467,6 +467,33 @@ static inline size_t bf_all(const bf_scene *s, const ph_ray *r, ph_hit *hits, si
     return n;
 }
 
+/* The points that rays from inside a closed mesh aim at exactly, where
+ * kernels go wrong: every vertex, then every edge's midpoint (once per face
+ * corner, so shared edges twice). Returns their number; *out (3 floats a
+ * point) is the caller's to free. */
+static inline size_t tm_exact_targets(const tm_mesh *m, float **out)
+{
+    float *t = malloc((m->nv + m->nc + 1) * 3 * sizeof *t);
+    if (!t) {
+        fprintf(stderr, "tm_exact_targets: out of memory\n");
+        exit(1);
+    }
+    size_t n = 0;
+    for (size_t v = 0; v < m->nv; v++, n++)
+        memcpy(t + 3 * n, m->pos + 3 * v, 3 * sizeof *t);
+    for (size_t f = 0; f < m->nf; f++) {
+        const uint32_t b = m->off[f], d = m->off[f + 1] - b;
+        for (uint32_t c = 0; c < d; c++, n++) {
+            const float *p = m->pos + 3 * (size_t)m->idx[b + c];
+            const float *q = m->pos + 3 * (size_t)m->idx[b + (c + 1) % d];
+            for (int a = 0; a < 3; a++)
+                t[3 * n + a] = 0.5f * (p[a] + q[a]);
+        }
+    }
+    *out = t;
+    return n;
+}
+
 /* A random ray: from a sphere of radius `far` towards a point of the box
  * [-1.2, 1.2]^3, or (every third) from a point in the box in a random
  * direction; some with finite tmax or positive tmin. */

@@ -172,30 +172,16 @@ static void check_mesh(const char *name, const tm_mesh *m, const ph_vec3 *inside
         }
         /* From inside, rows aimed exactly at consecutive vertices and edge
          * midpoints: every ray hits. */
-        for (int q = 0; q < ninside; q++) {
-            for (size_t v = 0; v < m->nv; v += 8) {
-                const int n = m->nv - v < 8 ? (int)(m->nv - v) : 8;
+        float *tg;
+        const size_t nt = tm_exact_targets(m, &tg);
+        for (int q = 0; q < ninside; q++)
+            for (size_t i = 0; i < nt; i += 8) {
+                const int n = nt - i < 8 ? (int)(nt - i) : 8;
                 for (int l = 0; l < n; l++)
-                    g[l] = ray_to(inside[q], m->pos + 3 * (v + (size_t)l));
+                    g[l] = ray_to(inside[q], tg + 3 * (i + (size_t)l));
                 check_group(&bvh, g, n, rule, true, &t);
             }
-            int n = 0;
-            for (size_t f = 0; f < m->nf; f++) {
-                const uint32_t b = m->off[f], d = m->off[f + 1] - b;
-                for (uint32_t c = 0; c < d; c++) {
-                    const float *p = m->pos + 3 * (size_t)m->idx[b + c];
-                    const float *s = m->pos + 3 * (size_t)m->idx[b + (c + 1) % d];
-                    const float mid[3] = { 0.5f * (p[0] + s[0]), 0.5f * (p[1] + s[1]), 0.5f * (p[2] + s[2]) };
-                    g[n++] = ray_to(inside[q], mid);
-                    if (n == 8) {
-                        check_group(&bvh, g, n, rule, true, &t);
-                        n = 0;
-                    }
-                }
-            }
-            if (n)
-                check_group(&bvh, g, n, rule, true, &t);
-        }
+        free(tg);
         if (t.mismatches || t.escapes)
             fprintf(stderr, "%s (%s): %ld rays, %ld mismatches, %ld escapes\n", name, r ? "nonzero" : "even-odd",
                     t.rays, t.mismatches, t.escapes);

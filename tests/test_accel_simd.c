@@ -171,25 +171,17 @@ static void check_mesh(const char *name, const tm_mesh *m, const ph_vec3 *inside
             check_ray(&bvh, m, &ray, rule, false, &t);
         }
         /* From inside, exactly through every vertex and edge midpoint. */
+        float *tg;
+        const size_t nt = tm_exact_targets(m, &tg);
         for (int q = 0; q < ninside; q++) {
             const ph_vec3 o = inside[q];
-            for (size_t v = 0; v < m->nv; v++) {
-                const float *p = m->pos + 3 * v;
+            for (size_t i = 0; i < nt; i++) {
+                const float *p = tg + 3 * i;
                 ph_ray ray = { o, 0.0f, { p[0] - o.x, p[1] - o.y, p[2] - o.z }, INFINITY };
                 check_ray(&bvh, m, &ray, rule, true, &t);
             }
-            for (size_t f = 0; f < m->nf; f++) {
-                const uint32_t b = m->off[f], d = m->off[f + 1] - b;
-                for (uint32_t c = 0; c < d; c++) {
-                    const float *p = m->pos + 3 * (size_t)m->idx[b + c];
-                    const float *s = m->pos + 3 * (size_t)m->idx[b + (c + 1) % d];
-                    ph_ray ray = { o, 0.0f,
-                                   { 0.5f * (p[0] + s[0]) - o.x, 0.5f * (p[1] + s[1]) - o.y,
-                                     0.5f * (p[2] + s[2]) - o.z }, INFINITY };
-                    check_ray(&bvh, m, &ray, rule, true, &t);
-                }
-            }
         }
+        free(tg);
         if (t.mismatches || t.escapes || t.any_mismatch)
             fprintf(stderr, "%s (%s): %ld rays, %ld mismatches, %ld escapes, %ld any/closest disagreements\n",
                     name, r ? "nonzero" : "even-odd", t.rays, t.mismatches, t.escapes, t.any_mismatch);

@@ -62,21 +62,12 @@ static void check_closed(const char *name, const tm_mesh *m, const ph_vec3 *orgs
     tight_counts tc = { 0, 0, 0, 0, 0 };
     for (int rule = 0; rule < 2; rule++) {
         ph_scene *s = scene_of(m, (ph_fill_rule)rule);
-        for (int o = 0; o < norgs; o++) {
-            for (size_t v = 0; v < m->nv; v++)
-                shoot(s, orgs[o], ph_vec3_make(m->pos[3 * v], m->pos[3 * v + 1], m->pos[3 * v + 2]),
-                      convex, &tc);
-            for (size_t f = 0; f < m->nf; f++) {
-                const size_t b = m->off[f], n = m->off[f + 1] - b;
-                for (size_t i = 0; i < n; i++) {
-                    const float *p = m->pos + 3 * m->idx[b + i];
-                    const float *q = m->pos + 3 * m->idx[b + (i + 1) % n];
-                    shoot(s, orgs[o],
-                          ph_vec3_make(0.5f * (p[0] + q[0]), 0.5f * (p[1] + q[1]), 0.5f * (p[2] + q[2])),
-                          convex, &tc);
-                }
-            }
-        }
+        float *tg;
+        const size_t nt = tm_exact_targets(m, &tg);
+        for (int o = 0; o < norgs; o++)
+            for (size_t i = 0; i < nt; i++)
+                shoot(s, orgs[o], ph_vec3_make(tg[3 * i], tg[3 * i + 1], tg[3 * i + 2]), convex, &tc);
+        free(tg);
         ph_scene_destroy(s);
     }
     printf("%s: %ld rays through vertices and edge midpoints, %ld escapes, %ld wrong crossing "
