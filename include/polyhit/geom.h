@@ -204,8 +204,11 @@ PH_API bool ph_intersect_moller_trumbore(const ph_ray *ray, ph_vec3 a, ph_vec3 b
 typedef struct ph_ray_space_hit {
     float t;       /* ray parameter of the hit */
     int   winding; /* winding number of the polygon around the ray: > 0 front, < 0 back */
-    float u;       /* triangles: barycentric weight of vertex 1; other polygons: 0 */
-    float v;       /* triangles: barycentric weight of vertex 2; other polygons: 0 */
+    float u;       /* triangles: barycentric weight of vertex 1; other polygons: weight of
+                      vertex fan+1 in the fan triangle (0, fan+1, fan+2) */
+    float v;       /* triangles: barycentric weight of vertex 2; other polygons: of vertex fan+2 */
+    uint32_t fan;  /* other polygons: the fan triangle (0, fan+1, fan+2) that holds the hit;
+                      triangles: 0 */
 } ph_ray_space_hit;
 
 /* Watertight ray-polygon test (Woop, Benthin & Wald, "Watertight Ray/Triangle
@@ -218,10 +221,12 @@ typedef struct ph_ray_space_hit {
  * vertices, a ray through a shared edge or vertex of a consistently oriented
  * mesh is inside exactly one of the faces. `rule` decides what winding numbers
  * count as inside. For a triangle t is Woop et al.'s barycentric interpolation
- * of the ray-space depths; for a larger polygon it is where the ray meets the
- * polygon's (Newell) plane, clamped to where the ray crosses the polygon's
- * bounding box, which matters only for non-planar polygons. Returns true iff
- * inside and tmin <= t <= tmax; then fills *out (may be NULL). */
+ * of the ray-space depths; for a larger polygon it is the same interpolation
+ * on the first fan triangle (v0, v[fan+1], v[fan+2]) whose own winding number
+ * has the polygon's sign (one always exists), so the hit point lies on the
+ * polygon's fan triangulation, which is the polygon itself when it is planar.
+ * Returns true iff inside and tmin <= t <= tmax; then fills *out (may be
+ * NULL). */
 PH_API bool ph_intersect_watertight(const ph_ray *ray, const ph_vec3 *v, size_t n,
                                     ph_fill_rule rule, ph_ray_space_hit *out);
 

@@ -842,36 +842,32 @@ static inline bool public_hit_before(const ph_hit *a, const ph_hit *b)
     return a->mesh_id != b->mesh_id ? a->mesh_id < b->mesh_id : a->face_id < b->face_id;
 }
 
-void ph__bvh_hit_fill(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_hit *bh, ph_hit *out)
+void ph__bvh_hit_fill(const ph_bvh *bvh, const ph_bvh_hit *bh, ph_hit *out)
 {
     out->t = bh->t;
     out->mesh_id = bh->mesh_id;
     out->face_id = bh->face_id;
+    out->u = bh->u;
+    out->v = bh->v;
     out->winding = (int8_t)(bh->winding > 127 ? 127 : bh->winding < -127 ? -127 : bh->winding);
     out->reserved = 0;
+    out->fan = (uint16_t)bh->fan; /* < PH_MESH_MAX_FACE_DEGREE - 2 */
+    float ng[3];
     if ((bh->ref & (PH_BVH_HIT_LANE | PH_BVH_HIT_POLY)) == (PH_BVH_HIT_LANE | PH_BVH_HIT_POLY)) {
-        /* A blocked polygon: its normal and fan weights from its corners, as
-         * the commit and a recorded polygon's hit compute them. */
+        /* A blocked polygon: its normal from its corners, as the commit
+         * computed it from the same floats. */
         const uint32_t *blk = ph__poly_block(bvh, (bh->ref & ~(PH_BVH_HIT_LANE | PH_BVH_HIT_POLY)) >> 2);
         const uint32_t d = blk[0];
         float v[3 * PH_POLY_MAX_DEGREE];
         ph__poly_corners(blk, d, bh->ref & 3u, v);
         double nd[3];
-        float ng[3];
         if (d == 4)
             ph__newell_normal_quad_d(v, nd);
         else
             ph__newell_normal_indexed_d(v, NULL, d, nd);
         ph__bvh_unit_normal(nd, ng);
-        out->ng.x = ng[0];
-        out->ng.y = ng[1];
-        out->ng.z = ng[2];
-        ph__bvh_fan_weights(rs, v, d, bh->winding, &out->fan, &out->u, &out->v);
-        return;
-    }
-    if (bh->ref & PH_BVH_HIT_LANE) {
-        /* A blocked triangle: its normal from its corners, as the scene's
-         * commit computed it from the same floats. */
+    } else if (bh->ref & PH_BVH_HIT_LANE) {
+        /* A blocked triangle, likewise. */
         const ph_tri_block *blk = &bvh->blocks[(bh->ref & ~PH_BVH_HIT_LANE) >> 2];
         const uint32_t l = bh->ref & 3u;
         float v[9];
@@ -879,29 +875,17 @@ void ph__bvh_hit_fill(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_hit *
             for (int a = 0; a < 3; a++)
                 v[3 * c + a] = blk->v[c][a][l];
         double nd[3];
-        float ng[3];
         ph__newell_normal_tri_d(v, v + 3, v + 6, nd);
         ph__bvh_unit_normal(nd, ng);
-        out->ng.x = ng[0];
-        out->ng.y = ng[1];
-        out->ng.z = ng[2];
-        out->u = bh->u;
-        out->v = bh->v;
-        out->fan = 0;
-        return;
-    }
-    const ph_bvh_prim *p = &bvh->prims[bh->ref];
-    out->ng.x = p->ng[0];
-    out->ng.y = p->ng[1];
-    out->ng.z = p->ng[2];
-    if (p->degree == 3) {
-        out->u = bh->u;
-        out->v = bh->v;
-        out->fan = 0;
     } else {
-        ph__bvh_fan_weights(rs, bvh->verts + 3 * (size_t)p->vstart, p->degree, bh->winding,
-                            &out->fan, &out->u, &out->v);
+        const ph_bvh_prim *p = &bvh->prims[bh->ref];
+        ng[0] = p->ng[0];
+        ng[1] = p->ng[1];
+        ng[2] = p->ng[2];
     }
+    out->ng.x = ng[0];
+    out->ng.y = ng[1];
+    out->ng.z = ng[2];
 }
 
 PH_FLATTEN bool ph__bvh_trace(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, ph_fill_rule rule,
@@ -956,7 +940,7 @@ static bool all_visit(void *user, const ph_bvh *bvh, const ph_bvh_hit *h)
     if (c->capacity == 0)
         return true;
     ph_hit full;
-    ph__bvh_hit_fill(bvh, c->rs, h, &full);
+    ph__bvh_hit_fill(bvh, h, &full);
     const size_t m = c->found - 1 < c->capacity ? c->found - 1 : c->capacity;
     if (m == c->capacity && !public_hit_before(&full, &c->all[m - 1]))
         return true;
@@ -975,29 +959,4 @@ size_t ph__bvh_all(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
     all_ctx c = { rs, hits, capacity, 0 };
     ph__bvh_visit(bvh, rs, br, rule, all_visit, &c);
     return c.found;
-}
-
-void ph__bvh_fan_weights(const ph_rs_ray *rs, const float *verts, size_t n, int winding,
-                         uint16_t *fan, float *u, float *v)
-{
-    /* The fan triangles share their diagonals, which the ray-space test
-     * evaluates identically from both sides, so for a convex face exactly one
-     * of them holds the hit. A concave face's fan may overlap itself with
-     * opposite orientations; the first triangle wound like the face is taken. */
-    ph_rs_ray r = *rs;
-    r.tmin = -INFINITY;
-    r.tmax = INFINITY;
-    for (size_t k = 0; k + 2 < n; k++) {
-        ph_ray_space_hit h;
-        if (ph__rs_triangle(&r, verts, verts + 3 * (k + 1), verts + 3 * (k + 2), PH_RULE_NONZERO, &h) &&
-            (h.winding > 0) == (winding > 0)) {
-            *fan = (uint16_t)k;
-            *u = h.u;
-            *v = h.v;
-            return;
-        }
-    }
-    *fan = 0;
-    *u = 0.0f;
-    *v = 0.0f;
 }

@@ -286,7 +286,8 @@ bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name);
 typedef struct ph_bvh_hit {
     float    t;
     int      winding;
-    float    u, v;
+    float    u, v;     /* weights of the triangle's (a polygon's fan triangle's) corners 1 and 2 */
+    uint32_t fan;      /* polygons: the fan triangle (0, fan+1, fan+2) that holds the hit */
     uint32_t mesh_id, face_id;
     uint32_t ref;    /* PH_BVH_HIT_LANE | block << 2 | lane (PH_BVH_HIT_LANE | PH_BVH_HIT_POLY | unit << 2
                         | lane for a polygon block), or an index into prims */
@@ -323,6 +324,7 @@ static inline void ph__bvh_hit_set(ph_bvh_hit *out, const ph_ray_space_hit *h, u
     out->winding = h->winding;
     out->u = h->u;
     out->v = h->v;
+    out->fan = h->fan;
     out->mesh_id = mesh_id;
     out->face_id = face_id;
     out->ref = ref;
@@ -456,14 +458,8 @@ typedef bool (*ph_bvh_visit_fn)(void *user, const ph_bvh *bvh, const ph_bvh_hit 
 size_t ph__bvh_visit(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
                      ph_fill_rule rule, ph_bvh_visit_fn visit, void *user);
 
-/* The public hit for a candidate: ids, unit normal, clamped winding, and for
- * n-gons the fan triangle and its weights. */
-void ph__bvh_hit_fill(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_hit *bh, ph_hit *out);
-
-/* For an n-gon hit (n >= 4): the fan triangle (0, k+1, k+2) of the face that
- * holds the hit, and the barycentric weights of its vertices k+1 and k+2.
- * winding is the face's ray-space winding sign as reported (> 0 front). */
-void ph__bvh_fan_weights(const ph_rs_ray *rs, const float *verts, size_t n, int winding,
-                         uint16_t *fan, float *u, float *v);
+/* The public hit for a candidate: ids, weights, fan triangle, unit normal
+ * and clamped winding. */
+void ph__bvh_hit_fill(const ph_bvh *bvh, const ph_bvh_hit *bh, ph_hit *out);
 
 #endif /* PH_ACCEL_BVH_H */

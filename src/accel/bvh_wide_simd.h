@@ -172,123 +172,63 @@ SIMD_INLINE void poly_project(const uint32_t *b0, const uint32_t *b1, uint32_t c
     *y = _mm256_sub_ps(_mm256_sub_ps(loadp(b0, b1, c, ky), oy), _mm256_mul_ps(sy, az));
 }
 
-/* Edge (ax, ay) -> (bx, by) of the 8 lanes: its contribution to the winding
- * numbers, and whether a crossing needs the exact sign (see simd_polys). */
-SIMD_INLINE void poly_edge(__m256 ax, __m256 ay, __m256 bx, __m256 by, __m256i *wn, __m256 *uns)
+/* e(a, b) = ax*by - ay*bx on 8 lanes, as ph__rs_edge. */
+SIMD_INLINE __m256 edge8(__m256 ax, __m256 ay, __m256 bx, __m256 by)
 {
-    const __m256 zero = _mm256_setzero_ps();
-    const __m256 e = _mm256_sub_ps(_mm256_mul_ps(ax, by), _mm256_mul_ps(ay, bx));
-    const __m256 up = _mm256_and_ps(_mm256_cmp_ps(ay, zero, _CMP_LE_OQ), _mm256_cmp_ps(by, zero, _CMP_GT_OQ));
-    const __m256 dn = _mm256_and_ps(_mm256_cmp_ps(ay, zero, _CMP_NLE_UQ), _mm256_cmp_ps(by, zero, _CMP_LE_OQ));
-    *uns = _mm256_or_ps(*uns, _mm256_and_ps(_mm256_or_ps(up, dn), _mm256_cmp_ps(e, zero, _CMP_EQ_UQ)));
-    *wn = _mm256_sub_epi32(*wn, _mm256_castps_si256(_mm256_and_ps(up, _mm256_cmp_ps(e, zero, _CMP_GT_OQ))));
-    *wn = _mm256_add_epi32(*wn, _mm256_castps_si256(_mm256_and_ps(dn, _mm256_cmp_ps(e, zero, _CMP_LT_OQ))));
+    return _mm256_sub_ps(_mm256_mul_ps(ax, by), _mm256_mul_ps(ay, bx));
 }
 
-/* The crossing rule of ph__rs_polygon on the 8 lanes of up to two polygon
- * blocks of degree d: each corner is projected as ph__rs_project projects
- * it, each edge a -> b contributes +1 when it crosses the +x axis upward
- * (ay <= 0 < by) with e(a, b) > 0 and -1 when it crosses downward (by <= 0
- * and not ay <= 0) with e(a, b) < 0, as ph__rs_crossing and ph__rs_edge_sign
- * decide, so each lane's winding number is the scalar kernel's. A crossing
- * edge whose float edge function is zero or NaN needs the exact sign: the
- * lane goes to the scalar kernel (*unsure). Returns the other lanes inside
- * under the rule; winding numbers in w[]. */
+/* The winding numbers of the 8 lanes of up to two polygon blocks of degree
+ * d about the ray, as the crossing rule of ph__rs_polygon counts them, from
+ * the face's fan triangles (0, k, k+1) instead of its edges. Each corner is
+ * projected as ph__rs_project projects it, and every edge function is the
+ * float of ph__rs_edge: the d - 1 functions f_k = e(0, k), of the first edge
+ * and the diagonals and (negated, exactly, as e(b, a) = -e(a, b) in floats)
+ * the last edge, and the d - 2 functions b_k = e(k, k+1) of the other edges.
+ * Triangle k's edge functions are f_k, b_k and -f_{k+1}. When all of them
+ * are non-zero (and not NaN) their signs are exact (rounding is monotonic),
+ * the origin lies on no edge and no diagonal, and each triangle's winding is
+ * +1 (all three positive), -1 (all negative) or 0 (mixed signs), for
+ * degenerate projections too (see simd_blocks). The face's boundary is the
+ * sum of its fan triangles' boundaries (each diagonal is run once each way),
+ * so its winding number, which the crossing rule counts exactly for a point
+ * off the boundary, is the sum of theirs, for convex, concave and
+ * self-intersecting projections alike. A lane with a zero or NaN edge
+ * function goes to the scalar kernel (*unsure), which decides it exactly.
+ * Returns the other lanes inside under the rule; winding numbers in w[];
+ * fan[k]: the lanes whose triangle k has winding +1 (bits 0-7) and -1 (bits
+ * 8-15), for ph__bvh_fan_weights' choice of the hit's triangle. */
 SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, uint32_t d, int kx, int ky, int kz,
                                 __m256 ox, __m256 oy, __m256 oz, __m256 sx, __m256 sy, ph_fill_rule rule,
-                                unsigned *unsure, int w[8])
+                                unsigned *unsure, int w[8], uint16_t fan[PH_POLY_MAX_DEGREE - 2])
 {
-    /* Every polygon block has at least 4 corners: those need no loop. */
-    __m256 x[4], y[4];
-    for (uint32_t c = 0; c < 4; c++)
-        poly_project(b0, b1, c, kx, ky, kz, ox, oy, oz, sx, sy, &x[c], &y[c]);
+    const __m256 zero = _mm256_setzero_ps();
+    __m256 x0, y0, xk, yk;
+    poly_project(b0, b1, 0, kx, ky, kz, ox, oy, oz, sx, sy, &x0, &y0);
+    poly_project(b0, b1, 1, kx, ky, kz, ox, oy, oz, sx, sy, &xk, &yk);
+    __m256 fk = edge8(x0, y0, xk, yk);
+    __m256 zer = _mm256_cmp_ps(fk, zero, _CMP_EQ_UQ);
     __m256i wn = _mm256_setzero_si256();
-    __m256 uns = _mm256_setzero_ps();
-    for (uint32_t c = 0; c < 3; c++)
-        poly_edge(x[c], y[c], x[c + 1], y[c + 1], &wn, &uns);
-    __m256 px = x[3], py = y[3];
-    for (uint32_t c = 4; c < d; c++) {
-        __m256 qx, qy;
-        poly_project(b0, b1, c, kx, ky, kz, ox, oy, oz, sx, sy, &qx, &qy);
-        poly_edge(px, py, qx, qy, &wn, &uns);
-        px = qx;
-        py = qy;
+    for (uint32_t k = 1; k + 1 < d; k++) {
+        __m256 xn, yn;
+        poly_project(b0, b1, k + 1, kx, ky, kz, ox, oy, oz, sx, sy, &xn, &yn);
+        const __m256 bk = edge8(xk, yk, xn, yn), fn = edge8(x0, y0, xn, yn);
+        zer = _mm256_or_ps(zer, _mm256_or_ps(_mm256_cmp_ps(bk, zero, _CMP_EQ_UQ), _mm256_cmp_ps(fn, zero, _CMP_EQ_UQ)));
+        /* Sign bits: +1 when f_k, b_k >= 0 and f_{k+1} < 0; -1 the reverse. */
+        const __m256 pos = _mm256_andnot_ps(_mm256_or_ps(fk, bk), fn), neg = _mm256_andnot_ps(fn, _mm256_and_ps(fk, bk));
+        fan[k - 1] = (uint16_t)((unsigned)_mm256_movemask_ps(pos) | (unsigned)_mm256_movemask_ps(neg) << 8);
+        wn = _mm256_add_epi32(wn, _mm256_srli_epi32(_mm256_castps_si256(pos), 31));
+        wn = _mm256_sub_epi32(wn, _mm256_srli_epi32(_mm256_castps_si256(neg), 31));
+        xk = xn;
+        yk = yn;
+        fk = fn;
     }
-    poly_edge(px, py, x[0], y[0], &wn, &uns);
     _mm256_storeu_si256((__m256i *)(void *)w, wn);
     const __m256i out = rule == PH_RULE_NONZERO
                             ? _mm256_cmpeq_epi32(wn, _mm256_setzero_si256())
                             : _mm256_cmpeq_epi32(_mm256_and_si256(wn, _mm256_set1_epi32(1)), _mm256_setzero_si256());
-    *unsure = (unsigned)_mm256_movemask_ps(uns);
+    *unsure = (unsigned)_mm256_movemask_ps(zer);
     return ~(unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(out)) & 0xFFu & ~*unsure;
-}
-
-/* ph__rs_polygon_t on the 4 lanes of a polygon block of degree d at once,
- * operation for operation in double (4 lanes a register), so each lane's t
- * is the scalar kernel's: the ray-space Newell normal and centroid of the
- * projected corners (the last corner first as the previous one), the plane's
- * t at the centroid, clamped between where the ray enters and leaves the
- * face's box (in either order: see ph__rs_polygon_t). Returns the lanes whose
- * plane is not edge-on (nz != 0); t in t[]. */
-SIMD_INLINE unsigned simd_poly_t(const uint32_t *b, uint32_t d, const ph_rs_ray *rs, float t[4])
-{
-    const int kx = rs->kx, ky = rs->ky, kz = rs->kz;
-    const __m128 ox = _mm_set1_ps(rs->org[kx]), oy = _mm_set1_ps(rs->org[ky]), oz = _mm_set1_ps(rs->org[kz]);
-    const __m128 sx = _mm_set1_ps(rs->sx), sy = _mm_set1_ps(rs->sy), sz = _mm_set1_ps(rs->sz);
-    __m256d lo[3], hi[3];
-    for (int a = 0; a < 3; a++) {
-        lo[a] = _mm256_set1_pd(INFINITY);
-        hi[a] = _mm256_set1_pd(-INFINITY);
-    }
-    __m256d nx = _mm256_setzero_pd(), ny = nx, nz = nx, cx = nx, cy = nx, cz = nx, px = nx, py = nx, pz = nx;
-    for (uint32_t i = 0; i <= d; i++) {
-        /* i == 0: corner d - 1, the previous one of corner 0. */
-        const uint32_t c = i == 0 ? d - 1 : i - 1;
-        const __m128 az = _mm_sub_ps(_mm_loadu_ps(ph__poly_row(b, c, (uint32_t)kz)), oz);
-        const __m128 ax = _mm_sub_ps(_mm_loadu_ps(ph__poly_row(b, c, (uint32_t)kx)), ox);
-        const __m128 ay = _mm_sub_ps(_mm_loadu_ps(ph__poly_row(b, c, (uint32_t)ky)), oy);
-        const __m256d qx = _mm256_cvtps_pd(_mm_sub_ps(ax, _mm_mul_ps(sx, az)));
-        const __m256d qy = _mm256_cvtps_pd(_mm_sub_ps(ay, _mm_mul_ps(sy, az)));
-        const __m256d qz = _mm256_cvtps_pd(_mm_mul_ps(sz, az));
-        if (i > 0) {
-            nx = _mm256_add_pd(nx, _mm256_mul_pd(_mm256_sub_pd(py, qy), _mm256_add_pd(pz, qz)));
-            ny = _mm256_add_pd(ny, _mm256_mul_pd(_mm256_sub_pd(pz, qz), _mm256_add_pd(px, qx)));
-            nz = _mm256_add_pd(nz, _mm256_mul_pd(_mm256_sub_pd(px, qx), _mm256_add_pd(py, qy)));
-            cx = _mm256_add_pd(cx, qx);
-            cy = _mm256_add_pd(cy, qy);
-            cz = _mm256_add_pd(cz, qz);
-            for (int a = 0; a < 3; a++) {
-                const __m256d w = _mm256_cvtps_pd(_mm_loadu_ps(ph__poly_row(b, c, (uint32_t)a)));
-                lo[a] = _mm256_min_pd(w, lo[a]); /* w < lo ? w : lo, as the scalar loop */
-                hi[a] = _mm256_max_pd(w, hi[a]);
-            }
-        }
-        px = qx;
-        py = qy;
-        pz = qz;
-    }
-    const unsigned ok = (unsigned)_mm256_movemask_pd(_mm256_cmp_pd(nz, _mm256_setzero_pd(), _CMP_NEQ_UQ));
-    const __m256d inv_n = _mm256_set1_pd(1.0 / (double)d);
-    cx = _mm256_mul_pd(cx, inv_n);
-    cy = _mm256_mul_pd(cy, inv_n);
-    cz = _mm256_mul_pd(cz, inv_n);
-    __m256d tp = _mm256_add_pd(cz, _mm256_div_pd(_mm256_add_pd(_mm256_mul_pd(nx, cx), _mm256_mul_pd(ny, cy)), nz));
-    __m256d enter = _mm256_set1_pd(-INFINITY), leave = _mm256_set1_pd(INFINITY);
-    for (int a = 0; a < 3; a++) {
-        if (rs->dir[a] == 0.0f)
-            continue;
-        const __m256d o = _mm256_set1_pd((double)rs->org[a]), dd = _mm256_set1_pd((double)rs->dir[a]);
-        const __m256d ea = _mm256_div_pd(_mm256_sub_pd(lo[a], o), dd), eb = _mm256_div_pd(_mm256_sub_pd(hi[a], o), dd);
-        enter = _mm256_max_pd(_mm256_min_pd(eb, ea), enter); /* the smaller of the two, then the larger entry */
-        leave = _mm256_min_pd(_mm256_max_pd(ea, eb), leave);
-    }
-    /* Clamped to [min, max] of entry and exit, as the scalar kernel does. */
-    const __m256d swap = _mm256_cmp_pd(leave, enter, _CMP_LT_OQ);
-    const __m256d t_lo = _mm256_blendv_pd(enter, leave, swap), t_hi = _mm256_blendv_pd(leave, enter, swap);
-    tp = _mm256_blendv_pd(t_lo, tp, _mm256_cmp_pd(tp, t_lo, _CMP_GE_OQ));
-    tp = _mm256_blendv_pd(t_hi, tp, _mm256_cmp_pd(tp, t_hi, _CMP_LE_OQ));
-    _mm_storeu_ps(t, _mm256_cvtpd_ps(tp));
-    return ok;
 }
 
 /* Row of a node at byte offset off. */
@@ -347,10 +287,10 @@ static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_r
     const uint32_t *b1 = n > PH_WIDE_LANES ? b0 + (size_t)units * PH_POLY_UNIT_WORDS : NULL;
     unsigned unsure;
     int wl[8];
+    uint16_t fan[PH_POLY_MAX_DEGREE - 2];
     const unsigned valid = (1u << n) - 1u;
-    const unsigned in = simd_polys(b0, b1, d, kx, ky, kz, ox, oy, oz, sx, sy, rule, &unsure, wl) & valid;
-    unsigned m = in | (unsure & valid), tok = 0, tblock = 2;
-    float tq[4];
+    const unsigned in = simd_polys(b0, b1, d, kx, ky, kz, ox, oy, oz, sx, sy, rule, &unsure, wl, fan) & valid;
+    unsigned m = in | (unsure & valid);
     int result = LEAF_NONE;
     while (m) {
         const uint32_t l = (uint32_t)__builtin_ctz(m);
@@ -358,20 +298,25 @@ static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_r
         const uint32_t k = l / PH_WIDE_LANES, bl = l % PH_WIDE_LANES, unit = index + k * units;
         const uint32_t *blk = k ? b1 : b0;
         ph_bvh_hit h;
+        uint32_t f = 0;
         if (in >> l & 1u) {
-            /* Inside: t as ph__rs_polygon finds it, for the lane's whole
-             * block at once. */
-            if (tblock != k) {
-                tok = simd_poly_t(blk, d, rs, tq);
-                tblock = k;
-            }
-            const float t = tq[bl];
-            if (!(tok >> bl & 1u) || !(t >= rs->tmin && t <= rs->tmax))
+            /* The first fan triangle wound like the face, as ph__rs_polygon
+             * finds it (one exists: see simd_polys). */
+            const unsigned want = wl[l] > 0 ? 1u << l : 1u << (l + 8);
+            while (f + 2 < d && !(fan[f] & want))
+                f++;
+        }
+        if (in >> l & 1u && f + 2 < d) {
+            /* Its t and weights, as ph__rs_polygon computes them. */
+            float v[3 * PH_POLY_MAX_DEGREE], t, fu, fv;
+            ph__poly_corners(blk, d, bl, v);
+            if (!ph__rs_fan_hit(rs, v, NULL, d, f, &t, &fu, &fv) || !(t >= rs->tmin && t <= rs->tmax))
                 continue;
             h.t = t;
             h.winding = PH__RS_FRONT_SIGN * wl[l];
-            h.u = 0.0f;
-            h.v = 0.0f;
+            h.u = fu;
+            h.v = fv;
+            h.fan = f;
             h.mesh_id = ph__poly_mesh_id(blk, d, bl);
             h.face_id = ph__poly_face_id(blk, d, bl);
             h.ref = PH_BVH_HIT_LANE | PH_BVH_HIT_POLY | unit << 2 | bl;
@@ -449,6 +394,7 @@ SIMD_INLINE int simd_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, const 
             h.t = lt[l];
             h.u = lu[l];
             h.v = lv[l];
+            h.fan = 0;
             h.winding = pos >> l & 1u ? PH__RS_FRONT_SIGN : -PH__RS_FRONT_SIGN;
             h.mesh_id = bvh->blocks[bi].mesh_id[bl];
             h.face_id = bvh->blocks[bi].face_id[bl];
@@ -692,7 +638,7 @@ bool PH_WIDE_SIMD_QUERY1(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule
                        : hit ? simd_trace(bvh, &rs, &br, rule, 1, &bh, NULL, 0)
                              : simd_trace(bvh, &rs, &br, rule, 1, NULL, NULL, 0);
     if (found && hit)
-        ph__bvh_hit_fill(bvh, &rs, &bh, hit);
+        ph__bvh_hit_fill(bvh, &bh, hit);
     return found;
 }
 

@@ -168,40 +168,56 @@ static inline bool ph__rs_triangle_d(const float a[3], const float b[3], const f
     return true;
 }
 
+/* Projected triangle a, b, c: its winding number around the origin by the
+ * crossing rule, and in e[] the edge functions of the edges opposite a, b
+ * and c (the unnormalised barycentric weights of a, b and c). */
+static inline int ph__rs_tri_winding(const float a[3], const float b[3], const float c[3], float e[3])
+{
+    e[0] = ph__rs_edge(b[0], b[1], c[0], c[1]);
+    e[1] = ph__rs_edge(c[0], c[1], a[0], a[1]);
+    e[2] = ph__rs_edge(a[0], a[1], b[0], b[1]);
+    int w = 0;
+    const int cab = ph__rs_crossing(a[1], b[1]);
+    const int cbc = ph__rs_crossing(b[1], c[1]);
+    const int cca = ph__rs_crossing(c[1], a[1]);
+    if (cab && ph__rs_edge_sign(e[2], a[0], a[1], b[0], b[1]) == cab) w += cab;
+    if (cbc && ph__rs_edge_sign(e[0], b[0], b[1], c[0], c[1]) == cbc) w += cbc;
+    if (cca && ph__rs_edge_sign(e[1], c[0], c[1], a[0], a[1]) == cca) w += cca;
+    return w;
+}
+
+/* t and the weights of b and c of projected triangle a, b, c with edge
+ * functions e[] (ph__rs_tri_winding): in float, or when an edge function is
+ * zero (on an edge or a vertex) or the determinant overflows, from the exact
+ * double products. False when the projected triangle has no area. */
+static inline bool ph__rs_tri_tuv(const float a[3], const float b[3], const float c[3], const float e[3],
+                                  float *t, float *u, float *v)
+{
+    const float det = e[0] + e[1] + e[2];
+    if (PH__RS_LIKELY(e[0] != 0.0f && e[1] != 0.0f && e[2] != 0.0f && isfinite(det) && det != 0.0f)) {
+        const float inv = 1.0f / det;
+        *t = (e[0] * a[2] + e[1] * b[2] + e[2] * c[2]) * inv;
+        *u = e[1] * inv;
+        *v = e[2] * inv;
+        return true;
+    }
+    return ph__rs_triangle_d(a, b, c, t, u, v);
+}
+
 /* Triangle a, b, c (3 floats each). On a hit within the interval fills *out. */
 static inline bool ph__rs_triangle(const ph_rs_ray *rs, const float *pa, const float *pb,
                                    const float *pc, ph_fill_rule rule, ph_ray_space_hit *out)
 {
-    float a[3], b[3], c[3];
+    float a[3], b[3], c[3], e[3];
     ph__rs_project(rs, pa, a);
     ph__rs_project(rs, pb, b);
     ph__rs_project(rs, pc, c);
-    /* Edge functions of the edges opposite a, b and c: the unnormalised
-     * barycentric weights of a, b and c. */
-    const float ea = ph__rs_edge(b[0], b[1], c[0], c[1]);
-    const float eb = ph__rs_edge(c[0], c[1], a[0], a[1]);
-    const float ec = ph__rs_edge(a[0], a[1], b[0], b[1]);
-    int w = 0;
-    int cab = ph__rs_crossing(a[1], b[1]);
-    int cbc = ph__rs_crossing(b[1], c[1]);
-    int cca = ph__rs_crossing(c[1], a[1]);
-    if (cab && ph__rs_edge_sign(ec, a[0], a[1], b[0], b[1]) == cab) w += cab;
-    if (cbc && ph__rs_edge_sign(ea, b[0], b[1], c[0], c[1]) == cbc) w += cbc;
-    if (cca && ph__rs_edge_sign(eb, c[0], c[1], a[0], a[1]) == cca) w += cca;
+    const int w = ph__rs_tri_winding(a, b, c, e);
     if (!ph__rs_rule_inside(w, rule))
         return false;
     float t, u, v;
-    const float det = ea + eb + ec;
-    if (PH__RS_LIKELY(ea != 0.0f && eb != 0.0f && ec != 0.0f && isfinite(det) && det != 0.0f)) {
-        const float inv = 1.0f / det;
-        t = (ea * a[2] + eb * b[2] + ec * c[2]) * inv;
-        u = eb * inv;
-        v = ec * inv;
-    } else if (!ph__rs_triangle_d(a, b, c, &t, &u, &v)) {
-        /* On an edge or a vertex, or overflowing in float: weights and t from
-         * the exact double products, unless the triangle has no area. */
+    if (!ph__rs_tri_tuv(a, b, c, e, &t, &u, &v))
         return false;
-    }
     if (!(t >= rs->tmin && t <= rs->tmax))
         return false;
     if (out) {
@@ -209,54 +225,43 @@ static inline bool ph__rs_triangle(const ph_rs_ray *rs, const float *pa, const f
         out->winding = PH__RS_FRONT_SIGN * w;
         out->u = u;
         out->v = v;
+        out->fan = 0;
     }
     return true;
 }
 
-/* t of a polygon hit: where the ray meets the Newell plane of the ray-space
- * vertices through their centroid, in double, clamped to the interval in which
- * the ray crosses the polygon's bounding box. For a planar polygon the clamp
- * never acts (the hit point is on the polygon). For a non-planar one the plane
- * can be met far from the polygon; the clamp keeps the reported point inside
- * the polygon's box, so a BVH that culls boxes beyond the closest t found so
- * far never misses the face that all-hit queries would list first. A ray that
- * the crossing rule puts inside the polygon meets its box, but one through a
- * corner or an edge of the box may leave it, in double, before it enters:
- * then t is clamped between the two, which is within rounding of that corner
- * or edge (clamping only when entry <= exit let a far plane's t through, and
- * the closest hit then missed a face that the all-hit list had first). False
- * when the projected polygon has no area. */
-static inline bool ph__rs_polygon_t(const ph_rs_ray *rs, const float *pos, const uint32_t *idx,
-                                    size_t n, float *t)
+/* t, clamped to the interval in which the ray crosses the bounding box of
+ * polygon pos/idx (n corners), in double. For a polygon that lies in an axis
+ * plane (a flat box) t becomes where the ray meets that plane, rounded once,
+ * so a face through the ray's origin is met at exactly t = 0 (points on such
+ * faces, docs/inside.md). Elsewhere the clamp acts only within rounding of
+ * the box. A ray through a corner or an edge of the box may leave it, in
+ * double, before it enters: then t is clamped between the two, which is
+ * within rounding of that corner or edge (clamping only when entry <= exit
+ * once let a far t through, and the closest hit then missed a face that the
+ * all-hit list had first). A NaN t becomes the lower end. */
+static inline float ph__rs_box_clamp(const ph_rs_ray *rs, const float *pos, const uint32_t *idx, size_t n,
+                                     float t)
 {
-    double cx = 0, cy = 0, cz = 0, nx = 0, ny = 0, nz = 0;
     double lo[3] = { INFINITY, INFINITY, INFINITY }, hi[3] = { -INFINITY, -INFINITY, -INFINITY };
-    double px, py, pz;
-    {
-        float p0[3];
-        ph__rs_project(rs, ph__rs_vertex(pos, idx, n - 1), p0);
-        px = p0[0]; py = p0[1]; pz = p0[2];
-    }
     for (size_t i = 0; i < n; i++) {
         const float *w = ph__rs_vertex(pos, idx, i);
-        float q[3];
-        ph__rs_project(rs, w, q);
-        const double qx = q[0], qy = q[1], qz = q[2];
-        nx += (py - qy) * (pz + qz);
-        ny += (pz - qz) * (px + qx);
-        nz += (px - qx) * (py + qy);
-        cx += qx; cy += qy; cz += qz;
-        px = qx; py = qy; pz = qz;
         for (int k = 0; k < 3; k++) { /* fmin/fmax without the calls: a NaN is skipped */
             lo[k] = w[k] < lo[k] ? w[k] : lo[k];
             hi[k] = w[k] > hi[k] ? w[k] : hi[k];
         }
     }
-    if (!(nz != 0.0))
-        return false;
-    const double inv_n = 1.0 / (double)n;
-    cx *= inv_n; cy *= inv_n; cz *= inv_n;
-    double tp = cz + (nx * cx + ny * cy) / nz;
+    /* t within the box's slab on every axis, decided without a division: the
+     * product of two floats is exact in double, so lo - o <= t d <= hi - o
+     * implies that t lies between the two quotients, and then the clamp
+     * below leaves t as it is. */
+    bool within = true;
+    for (int k = 0; k < 3; k++) {
+        const double p = (double)t * rs->dir[k];
+        within = within && lo[k] - rs->org[k] <= p && p <= hi[k] - rs->org[k];
+    }
+    if (within)
+        return t;
     double enter = -INFINITY, leave = INFINITY;
     for (int k = 0; k < 3; k++) {
         if (rs->dir[k] == 0.0f)
@@ -270,17 +275,42 @@ static inline bool ph__rs_polygon_t(const ph_rs_ray *rs, const float *pos, const
         enter = a > enter ? a : enter;
         leave = b < leave ? b : leave;
     }
-    /* Clamped to [min, max] of the two; a NaN tp becomes the lower end. */
     const double t_lo = leave < enter ? leave : enter, t_hi = leave < enter ? enter : leave;
+    double tp = t;
     tp = tp >= t_lo ? tp : t_lo;
     tp = tp <= t_hi ? tp : t_hi;
-    *t = (float)tp;
+    return (float)tp;
+}
+
+/* The hit of polygon pos/idx (n corners) on its fan triangle (0, k+1, k+2):
+ * that triangle's t and weights as ph__rs_triangle computes them (t clamped
+ * by ph__rs_box_clamp). False when the projected triangle has no area. */
+static inline bool ph__rs_fan_hit(const ph_rs_ray *rs, const float *pos, const uint32_t *idx, size_t n,
+                                  size_t k, float *t, float *u, float *v)
+{
+    float a[3], b[3], c[3], e[3];
+    ph__rs_project(rs, ph__rs_vertex(pos, idx, 0), a);
+    ph__rs_project(rs, ph__rs_vertex(pos, idx, k + 1), b);
+    ph__rs_project(rs, ph__rs_vertex(pos, idx, k + 2), c);
+    e[0] = ph__rs_edge(b[0], b[1], c[0], c[1]);
+    e[1] = ph__rs_edge(c[0], c[1], a[0], a[1]);
+    e[2] = ph__rs_edge(a[0], a[1], b[0], b[1]);
+    if (!ph__rs_tri_tuv(a, b, c, e, t, u, v))
+        return false;
+    *t = ph__rs_box_clamp(rs, pos, idx, n, *t);
     return true;
 }
 
 /* Any polygon of n >= 3 vertices, vertex i at ph__rs_vertex(pos, idx, i). The
- * winding number comes from one pass over the edges; t, for hits only, from a
- * second (ph__rs_polygon_t). No allocation. */
+ * winding number w comes from one pass over the edges. For a hit, a second
+ * pass over the fan triangles (0, k+1, k+2) finds the first whose own winding
+ * number has w's sign, and t, u and v are that triangle's (ph__rs_fan_hit):
+ * the hit point lies on the fan triangulation of the polygon (for a planar
+ * polygon, on the polygon). One such triangle exists: the polygon's boundary
+ * is the sum of its fan triangles' boundaries, each diagonal run once each
+ * way, and the crossing rule's contributions of an edge and of its reverse
+ * cancel exactly (the same floats, opposite signs), so w is the sum of the
+ * fan triangles' windings, on edges and vertices too. No allocation. */
 static inline bool ph__rs_polygon(const ph_rs_ray *rs, const float *pos, const uint32_t *idx,
                                   size_t n, ph_fill_rule rule, ph_ray_space_hit *out)
 {
@@ -306,18 +336,27 @@ static inline bool ph__rs_polygon(const ph_rs_ray *rs, const float *pos, const u
     }
     if (!ph__rs_rule_inside(w, rule))
         return false;
-    float t;
-    if (!ph__rs_polygon_t(rs, pos, idx, n, &t))
-        return false;
-    if (!(t >= rs->tmin && t <= rs->tmax))
-        return false;
-    if (out) {
-        out->t = t;
-        out->winding = PH__RS_FRONT_SIGN * w;
-        out->u = 0.0f;
-        out->v = 0.0f;
+    ph__rs_project(rs, ph__rs_vertex(pos, idx, 1), a);
+    for (size_t k = 0; k + 2 < n; k++) {
+        float e[3];
+        ph__rs_project(rs, ph__rs_vertex(pos, idx, k + 2), b);
+        const int wk = ph__rs_tri_winding(first, a, b, e);
+        if (wk != 0 && (wk > 0) == (w > 0)) {
+            float t, u, v;
+            if (!ph__rs_fan_hit(rs, pos, idx, n, k, &t, &u, &v) || !(t >= rs->tmin && t <= rs->tmax))
+                return false;
+            if (out) {
+                out->t = t;
+                out->winding = PH__RS_FRONT_SIGN * w;
+                out->u = u;
+                out->v = v;
+                out->fan = (uint32_t)k;
+            }
+            return true;
+        }
+        a[0] = b[0]; a[1] = b[1]; a[2] = b[2];
     }
-    return true;
+    return false; /* not reached: see above */
 }
 
 #endif /* PH_GEOM_RAY_SPACE_H */

@@ -340,7 +340,7 @@ static bool intersect_generic(const ph_scene *scene, const ph_ray *ray, unsigned
         ph__bvh_stats_add(stats, 0, 0, 0);
     if (hit) {
         if (found)
-            ph__bvh_hit_fill(&scene->bvh, &rs, &bh, hit);
+            ph__bvh_hit_fill(&scene->bvh, &bh, hit);
         else
             hit_clear(hit);
     }
@@ -414,7 +414,7 @@ static void batch8(const ph_scene *scene, const ph_ray *rays, size_t n, ph_hit *
         if (!hits)
             occluded[k] = (uint8_t)(found >> k & 1u);
         else if (found >> k & 1u)
-            ph__bvh_hit_fill(&scene->bvh, &rs[k], &bh[k], &hits[k]);
+            ph__bvh_hit_fill(&scene->bvh, &bh[k], &hits[k]);
         else
             hit_clear(&hits[k]);
     }
