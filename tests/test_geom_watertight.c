@@ -7,6 +7,8 @@
 
 #include <polyhit/polyhit.h>
 
+#include <math.h>
+
 static ph_vec3 V(float x, float y, float z) { return ph_vec3_make(x, y, z); }
 
 static ph_ray R(ph_vec3 o, ph_vec3 d)
@@ -247,6 +249,86 @@ static void test_hostile_numbers(void)
     CHECK(!ph_intersect_watertight(NULL, t, 3, PH_RULE_EVEN_ODD, NULL));
 }
 
+/* A polygon's winding number is the sum of its fan triangles' (the crossing
+ * rule's contributions of a diagonal and of its reverse cancel exactly), on
+ * vertices and diagonals too, for non-planar, concave and self-intersecting
+ * polygons alike; a hit reports the first fan triangle wound like the
+ * polygon, with that triangle's weights and, up to the box clamp, its t. */
+static void test_polygon_fan_sum(void)
+{
+    unsigned long long s = 7;
+    int bad_sum = 0, bad_fan = 0, bad_uv = 0, bad_t = 0, hits = 0;
+    for (int iter = 0; iter < 20000; iter++) {
+        const size_t n = 4 + (size_t)(iter % 5);
+        ph_vec3 p[8];
+        for (size_t i = 0; i < n; i++) {
+            /* Every third polygon convex and nearly planar, the others random. */
+            if (iter % 3 == 0) {
+                const double a = 6.283185307179586 * ((double)i + test_rng_uniform(&s, 0, 0.5)) / (double)n;
+                p[i] = V((float)cos(a), (float)sin(a), (float)test_rng_uniform(&s, -0.05, 0.05));
+            } else {
+                p[i] = V((float)test_rng_uniform(&s, -1, 1), (float)test_rng_uniform(&s, -1, 1),
+                         (float)test_rng_uniform(&s, -0.5, 0.5));
+            }
+        }
+        /* Aim at a corner, a diagonal's midpoint or a random point. */
+        ph_vec3 target;
+        const size_t j = 1 + (size_t)(iter / 5) % (n - 1);
+        switch (iter % 4) {
+        case 0: target = p[j]; break;
+        case 1: target = ph_vec3_scale(ph_vec3_add(p[0], p[j]), 0.5f); break;
+        default:
+            target = V((float)test_rng_uniform(&s, -1, 1), (float)test_rng_uniform(&s, -1, 1),
+                       (float)test_rng_uniform(&s, -0.2, 0.2));
+        }
+        const ph_vec3 org = V((float)test_rng_uniform(&s, -3, 3), (float)test_rng_uniform(&s, -3, 3),
+                              (float)test_rng_uniform(&s, 2, 4) * (iter & 1 ? 1.0f : -1.0f));
+        ph_ray line = R(org, ph_vec3_sub(target, org));
+        line.tmin = -INFINITY;
+        ph_ray_space_hit h, th[8];
+        const int w = ph_intersect_watertight(&line, p, n, PH_RULE_NONZERO, &h) ? h.winding : 0;
+        int sum = 0, first = -1;
+        for (size_t k = 0; k + 2 < n; k++) {
+            const ph_vec3 tri[3] = { p[0], p[k + 1], p[k + 2] };
+            const int wk = ph_intersect_watertight(&line, tri, 3, PH_RULE_NONZERO, &th[k]) ? th[k].winding : 0;
+            sum += wk;
+            if (first < 0 && wk != 0 && (wk > 0) == (w > 0))
+                first = (int)k;
+        }
+        bad_sum += sum != w;
+        if (w == 0 || first < 0)
+            continue;
+        hits++;
+        bad_fan += h.fan != (uint32_t)first;
+        bad_uv += h.u != th[first].u || h.v != th[first].v;
+        bad_t += !(fabsf(h.t - th[first].t) <= 1e-5f * (1.0f + fabsf(h.t)));
+    }
+    CHECK(hits > 5000);
+    CHECK_EQ_INT(bad_sum, 0);
+    CHECK_EQ_INT(bad_fan, 0);
+    CHECK_EQ_INT(bad_uv, 0);
+    CHECK_EQ_INT(bad_t, 0);
+}
+
+/* A face in an axis plane is met where the ray meets that plane: exactly t =
+ * 0 from a point on it, whatever the ray's direction (the fan triangle's
+ * interpolated t alone would be off by rounding). */
+static void test_polygon_axis_plane(void)
+{
+    const ph_vec3 quad[4] = { V(-1, -1, 0.5f), V(1, -1, 0.5f), V(1, 1, 0.5f), V(-1, 1, 0.5f) };
+    unsigned long long s = 11;
+    int bad = 0;
+    for (int i = 0; i < 2000; i++) {
+        const ph_vec3 o = V((float)test_rng_uniform(&s, -0.9, 0.9), (float)test_rng_uniform(&s, -0.9, 0.9), 0.5f);
+        const ph_vec3 d = V((float)test_rng_uniform(&s, -1, 1), (float)test_rng_uniform(&s, -1, 1),
+                            (float)test_rng_uniform(&s, 0.1, 1) * (i & 1 ? 1.0f : -1.0f));
+        ph_ray r = R(o, d);
+        ph_ray_space_hit h;
+        bad += !ph_intersect_watertight(&r, quad, 4, PH_RULE_NONZERO, &h) || h.t != 0.0f;
+    }
+    CHECK_EQ_INT(bad, 0);
+}
+
 int main(void)
 {
     RUN(test_shared_edge_exactly_once);
@@ -260,5 +342,7 @@ int main(void)
     RUN(test_pbrt_collinear);
     RUN(test_parallel_and_in_plane);
     RUN(test_hostile_numbers);
+    RUN(test_polygon_fan_sum);
+    RUN(test_polygon_axis_plane);
     return test_report();
 }
