@@ -43,12 +43,12 @@
  * subtractions.
  *
  * Polygons: a leaf of up to 8 faces of one degree d, 4 <= d <= 8, tests all
- * of them in one register by the crossing rule of ph__rs_polygon (every edge
- * of every lane; a crossing edge with a zero or NaN edge function sends the
- * lane to the scalar kernel, which decides it exactly), and a lane inside
- * gets its t from ph__rs_polygon_t's operations run in double on the block's
- * 4 lanes at once. That leaf code is out of line, so that the triangle path
- * keeps its registers.
+ * of them in one register: a face's winding number is the sum of its fan
+ * triangles', each decided by the signs of its edge functions as above (a
+ * lane with an edge function of zero or NaN goes to the scalar kernel), and
+ * a lane inside gets its t and weights from the first fan triangle wound
+ * like the face by the scalar kernel's own functions (ph__rs_fan_hit). That
+ * leaf code is out of line, so that the triangle path keeps its registers.
  */
 #if !defined(PH_WIDE_SIMD_NAME) || !defined(PH_WIDE_SIMD_QUERY1) || !defined(PH_WIDE_SIMD_NAME8) || \
     !defined(PH_WIDE_SIMD_PREPARE8)
@@ -180,7 +180,7 @@ SIMD_INLINE __m256 edge8(__m256 ax, __m256 ay, __m256 bx, __m256 by)
 
 /* The winding numbers of the 8 lanes of up to two polygon blocks of degree
  * d about the ray, as the crossing rule of ph__rs_polygon counts them, from
- * the face's fan triangles (0, k, k+1) instead of its edges. Each corner is
+ * the face's fan triangles (0, k, k+1), 1 <= k <= d - 2. Each corner is
  * projected as ph__rs_project projects it, and every edge function is the
  * float of ph__rs_edge: the d - 1 functions f_k = e(0, k), of the first edge
  * and the diagonals and (negated, exactly, as e(b, a) = -e(a, b) in floats)
@@ -196,8 +196,8 @@ SIMD_INLINE __m256 edge8(__m256 ax, __m256 ay, __m256 bx, __m256 by)
  * self-intersecting projections alike. A lane with a zero or NaN edge
  * function goes to the scalar kernel (*unsure), which decides it exactly.
  * Returns the other lanes inside under the rule; winding numbers in w[];
- * fan[k]: the lanes whose triangle k has winding +1 (bits 0-7) and -1 (bits
- * 8-15), for ph__bvh_fan_weights' choice of the hit's triangle. */
+ * fan[k - 1]: the lanes whose triangle k has winding +1 (bits 0-7) and -1
+ * (bits 8-15), from which simd_poly_leaf picks the hit's fan triangle. */
 SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, uint32_t d, int kx, int ky, int kz,
                                 __m256 ox, __m256 oy, __m256 oz, __m256 sx, __m256 sy, ph_fill_rule rule,
                                 unsigned *unsure, int w[8], uint16_t fan[PH_POLY_MAX_DEGREE - 2])

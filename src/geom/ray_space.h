@@ -45,7 +45,7 @@
 /* A ray prepared for ray-space tests: computed once per ray. */
 typedef struct ph_rs_ray {
     float org[3];   /* ray origin */
-    float dir[3];   /* ray direction (for world-space t of n-gons) */
+    float dir[3];   /* ray direction (for the box clamp of n-gons) */
     int   kx, ky, kz; /* axis permutation: kz is the dominant axis of dir */
     float sx, sy, sz; /* shear: dir[kx]/dir[kz], dir[ky]/dir[kz], 1/dir[kz] */
     float tmin, tmax; /* the closed interval */
