@@ -271,17 +271,33 @@ SIMD_INLINE int take_hit(const ph_bvh *bvh, const ph_bvh_hit *h, ph_rs_ray *rs, 
     return LEAF_NONE;
 }
 
-/* A leaf of polygon blocks at unit `index` with n faces, for simd_leaf; out
- * of line, so that the triangle path keeps its registers. */
+/* A ray's leaf-test operands, broadcast once per ray: its origin on the
+ * ray-space axes (kx, ky, kz), its shear and tmin (tmax, which narrows, is
+ * taken from the ray at each leaf). */
+typedef struct leaf_ray {
+    __m256 ox, oy, oz, sx, sy, sz, tmin;
+} leaf_ray;
+
+SIMD_INLINE void leaf_ray_init(const ph_rs_ray *rs, leaf_ray *lr)
+{
+    lr->ox = _mm256_set1_ps(rs->org[rs->kx]);
+    lr->oy = _mm256_set1_ps(rs->org[rs->ky]);
+    lr->oz = _mm256_set1_ps(rs->org[rs->kz]);
+    lr->sx = _mm256_set1_ps(rs->sx);
+    lr->sy = _mm256_set1_ps(rs->sy);
+    lr->sz = _mm256_set1_ps(rs->sz);
+    lr->tmin = _mm256_set1_ps(rs->tmin);
+}
+
+/* A leaf of polygon blocks at unit `index` with n faces, for simd_leaf
+ * (`occlusion` as there); out of line, so that the triangle path keeps its
+ * registers. */
 #if defined(__GNUC__)
 __attribute__((noinline))
 #endif
-static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_ray *rs, ph_fill_rule rule,
-                          int any, ph_bvh_hit *best, bool *found)
+static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_ray *rs, const leaf_ray *lr,
+                          ph_fill_rule rule, int any, int occlusion, ph_bvh_hit *best, bool *found)
 {
-    const int kx = rs->kx, ky = rs->ky, kz = rs->kz;
-    const __m256 ox = _mm256_set1_ps(rs->org[kx]), oy = _mm256_set1_ps(rs->org[ky]), oz = _mm256_set1_ps(rs->org[kz]);
-    const __m256 sx = _mm256_set1_ps(rs->sx), sy = _mm256_set1_ps(rs->sy);
     const uint32_t *b0 = ph__poly_block(bvh, index);
     const uint32_t d = b0[0], units = ph__poly_block_units(d);
     const uint32_t *b1 = n > PH_WIDE_LANES ? b0 + (size_t)units * PH_POLY_UNIT_WORDS : NULL;
@@ -289,7 +305,9 @@ static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_r
     int wl[8];
     uint16_t fan[PH_POLY_MAX_DEGREE - 2];
     const unsigned valid = (1u << n) - 1u;
-    const unsigned in = simd_polys(b0, b1, d, kx, ky, kz, ox, oy, oz, sx, sy, rule, &unsure, wl, fan) & valid;
+    const unsigned in = simd_polys(b0, b1, d, rs->kx, rs->ky, rs->kz, lr->ox, lr->oy, lr->oz, lr->sx, lr->sy, rule,
+                                   &unsure, wl, fan) &
+                        valid;
     unsigned m = in | (unsure & valid);
     int result = LEAF_NONE;
     while (m) {
@@ -307,11 +325,27 @@ static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_r
                 f++;
         }
         if (in >> l & 1u && f + 2 < d) {
-            /* Its t and weights, as ph__rs_polygon computes them. */
-            float v[3 * PH_POLY_MAX_DEGREE], t, fu, fv;
-            ph__poly_corners(blk, d, bl, v);
-            if (!ph__rs_fan_hit(rs, v, NULL, d, f, &t, &fu, &fv) || !(t >= rs->tmin && t <= rs->tmax))
+            /* Its t and weights, as ph__rs_polygon computes them (the
+             * whole face's corners only when the box clamp needs them). */
+            float q[3][3], t, fu, fv;
+            const uint32_t c[3] = { 0, f + 1, f + 2 };
+            for (int i = 0; i < 3; i++)
+                for (uint32_t a = 0; a < 3; a++)
+                    q[i][a] = ph__poly_row(blk, c[i], a)[bl];
+            const int r = ph__rs_fan_tri(rs, q[0], q[1], q[2], &t, &fu, &fv);
+            if (r == PH__RS_FAN_NONE)
                 continue;
+            if (r == PH__RS_FAN_CLAMP) {
+                float v[3 * PH_POLY_MAX_DEGREE];
+                ph__poly_corners(blk, d, bl, v);
+                t = ph__rs_box_clamp(rs, v, NULL, d, t);
+            }
+            if (!(t >= rs->tmin && t <= rs->tmax))
+                continue;
+            if (occlusion) {
+                *found = true;
+                return LEAF_DONE;
+            }
             h.t = t;
             h.winding = PH__RS_FRONT_SIGN * wl[l];
             h.u = fu;
@@ -329,24 +363,6 @@ static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_r
         result |= r;
     }
     return result;
-}
-
-/* A ray's leaf-test operands, broadcast once per ray: its origin on the
- * ray-space axes (kx, ky, kz), its shear and tmin (tmax, which narrows, is
- * taken from the ray at each leaf). */
-typedef struct leaf_ray {
-    __m256 ox, oy, oz, sx, sy, sz, tmin;
-} leaf_ray;
-
-SIMD_INLINE void leaf_ray_init(const ph_rs_ray *rs, leaf_ray *lr)
-{
-    lr->ox = _mm256_set1_ps(rs->org[rs->kx]);
-    lr->oy = _mm256_set1_ps(rs->org[rs->ky]);
-    lr->oz = _mm256_set1_ps(rs->org[rs->kz]);
-    lr->sx = _mm256_set1_ps(rs->sx);
-    lr->sy = _mm256_set1_ps(rs->sy);
-    lr->sz = _mm256_set1_ps(rs->sz);
-    lr->tmin = _mm256_set1_ps(rs->tmin);
 }
 
 /* The leaf `cur` (a child reference) for one ray, within [rs->tmin,
@@ -371,7 +387,7 @@ SIMD_INLINE int simd_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, const 
         return result;
     }
     if (cur & PH_WIDE_POLYS)
-        return simd_poly_leaf(bvh, index, n, rs, rule, any, best, found);
+        return simd_poly_leaf(bvh, index, n, rs, lr, rule, any, occlusion, best, found);
     const ph_tri_block *blk = &bvh->blocks[index];
     unsigned unsure, pos = 0;
     float lt[8], lu[8], lv[8];

@@ -230,6 +230,22 @@ static inline bool ph__rs_triangle(const ph_rs_ray *rs, const float *pa, const f
     return true;
 }
 
+/* Whether o + t d lies in box [lo, hi] on every axis, decided without a
+ * division: the product of two floats is exact in double, so lo - o <= t d
+ * <= hi - o implies that t lies between the two quotients (lo - o) / d and
+ * (hi - o) / d, as ph__rs_box_clamp computes them (rounding is monotonic).
+ * Then ph__rs_box_clamp leaves t as it is, for this box and any box that
+ * contains it. */
+static inline bool ph__rs_within(const ph_rs_ray *rs, const double lo[3], const double hi[3], float t)
+{
+    bool within = true;
+    for (int k = 0; k < 3; k++) {
+        const double p = (double)t * rs->dir[k];
+        within = within && lo[k] - rs->org[k] <= p && p <= hi[k] - rs->org[k];
+    }
+    return within;
+}
+
 /* t, clamped to the interval in which the ray crosses the bounding box of
  * polygon pos/idx (n corners), in double. For a polygon that lies in an axis
  * plane (a flat box) t becomes where the ray meets that plane, rounded once,
@@ -251,16 +267,7 @@ static inline float ph__rs_box_clamp(const ph_rs_ray *rs, const float *pos, cons
             hi[k] = w[k] > hi[k] ? w[k] : hi[k];
         }
     }
-    /* t within the box's slab on every axis, decided without a division: the
-     * product of two floats is exact in double, so lo - o <= t d <= hi - o
-     * implies that t lies between the two quotients, and then the clamp
-     * below leaves t as it is. */
-    bool within = true;
-    for (int k = 0; k < 3; k++) {
-        const double p = (double)t * rs->dir[k];
-        within = within && lo[k] - rs->org[k] <= p && p <= hi[k] - rs->org[k];
-    }
-    if (within)
+    if (ph__rs_within(rs, lo, hi, t))
         return t;
     double enter = -INFINITY, leave = INFINITY;
     for (int k = 0; k < 3; k++) {
@@ -282,23 +289,47 @@ static inline float ph__rs_box_clamp(const ph_rs_ray *rs, const float *pos, cons
     return (float)tp;
 }
 
-/* The hit of polygon pos/idx (n corners) on its fan triangle (0, k+1, k+2):
- * that triangle's t and weights as ph__rs_triangle computes them (t clamped
- * by ph__rs_box_clamp). False when the projected triangle has no area. */
-static inline bool ph__rs_fan_hit(const ph_rs_ray *rs, const float *pos, const uint32_t *idx, size_t n,
-                                  size_t k, float *t, float *u, float *v)
+/* What ph__rs_fan_tri found. */
+enum { PH__RS_FAN_NONE = 0, PH__RS_FAN_DONE = 1, PH__RS_FAN_CLAMP = 2 };
+
+/* A polygon's fan triangle with corners p0, p1, p2: its t and weights as
+ * ph__rs_triangle computes them. PH__RS_FAN_NONE when the projected triangle
+ * has no area; PH__RS_FAN_DONE when the point lies in the triangle's box (in
+ * the sense of ph__rs_within), which the polygon's box contains, so that t
+ * is final; else PH__RS_FAN_CLAMP: t still needs ph__rs_box_clamp over the
+ * polygon's corners. */
+static inline int ph__rs_fan_tri(const ph_rs_ray *rs, const float *p0, const float *p1, const float *p2,
+                                 float *t, float *u, float *v)
 {
     float a[3], b[3], c[3], e[3];
-    ph__rs_project(rs, ph__rs_vertex(pos, idx, 0), a);
-    ph__rs_project(rs, ph__rs_vertex(pos, idx, k + 1), b);
-    ph__rs_project(rs, ph__rs_vertex(pos, idx, k + 2), c);
+    ph__rs_project(rs, p0, a);
+    ph__rs_project(rs, p1, b);
+    ph__rs_project(rs, p2, c);
     e[0] = ph__rs_edge(b[0], b[1], c[0], c[1]);
     e[1] = ph__rs_edge(c[0], c[1], a[0], a[1]);
     e[2] = ph__rs_edge(a[0], a[1], b[0], b[1]);
     if (!ph__rs_tri_tuv(a, b, c, e, t, u, v))
-        return false;
-    *t = ph__rs_box_clamp(rs, pos, idx, n, *t);
-    return true;
+        return PH__RS_FAN_NONE;
+    double lo[3], hi[3];
+    for (int k = 0; k < 3; k++) {
+        const float m = p0[k] < p1[k] ? p0[k] : p1[k], x = p0[k] > p1[k] ? p0[k] : p1[k];
+        lo[k] = m < p2[k] ? m : p2[k];
+        hi[k] = x > p2[k] ? x : p2[k];
+    }
+    return ph__rs_within(rs, lo, hi, *t) ? PH__RS_FAN_DONE : PH__RS_FAN_CLAMP;
+}
+
+/* The hit of polygon pos/idx (n corners) on its fan triangle (0, k+1, k+2):
+ * that triangle's t (clamped by ph__rs_box_clamp) and weights. False when
+ * the projected triangle has no area. */
+static inline bool ph__rs_fan_hit(const ph_rs_ray *rs, const float *pos, const uint32_t *idx, size_t n,
+                                  size_t k, float *t, float *u, float *v)
+{
+    const int r = ph__rs_fan_tri(rs, ph__rs_vertex(pos, idx, 0), ph__rs_vertex(pos, idx, k + 1),
+                                 ph__rs_vertex(pos, idx, k + 2), t, u, v);
+    if (r == PH__RS_FAN_CLAMP)
+        *t = ph__rs_box_clamp(rs, pos, idx, n, *t);
+    return r != PH__RS_FAN_NONE;
 }
 
 /* Any polygon of n >= 3 vertices, vertex i at ph__rs_vertex(pos, idx, i). The
