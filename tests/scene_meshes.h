@@ -408,6 +408,49 @@ static inline void tm_soup(tm_mesh *m, int n, unsigned long long seed)
     }
 }
 
+/* n long thin boxes ("planks", 1.6 x 0.06 x 0.03) at random places and
+ * orientations in [-1, 1]^3, each as 6 quads or (triangles) 12 triangles:
+ * long diagonal faces whose boxes overlap many others, where a
+ * high-quality build splits references. */
+static inline void tm_planks(tm_mesh *m, int n, int triangles, unsigned long long seed)
+{
+    tm_init(m);
+    for (int i = 0; i < n; i++) {
+        const double c[3] = { test_rng_uniform(&seed, -0.6, 0.6), test_rng_uniform(&seed, -0.6, 0.6),
+                              test_rng_uniform(&seed, -0.6, 0.6) };
+        /* An orthonormal frame from two random angles and a twist. */
+        const double a = test_rng_uniform(&seed, 0, 6.283185307179586), b = test_rng_uniform(&seed, -1.2, 1.2);
+        const double w = test_rng_uniform(&seed, 0, 6.283185307179586);
+        const double e0[3] = { cos(a) * cos(b), sin(a) * cos(b), sin(b) };
+        const double u0[3] = { -sin(a), cos(a), 0 };
+        const double v0[3] = { e0[1] * u0[2] - e0[2] * u0[1], e0[2] * u0[0] - e0[0] * u0[2],
+                               e0[0] * u0[1] - e0[1] * u0[0] };
+        double e1[3], e2[3];
+        for (int k = 0; k < 3; k++) {
+            e1[k] = cos(w) * u0[k] + sin(w) * v0[k];
+            e2[k] = -sin(w) * u0[k] + cos(w) * v0[k];
+        }
+        uint32_t v[8];
+        for (int q = 0; q < 8; q++) {
+            const double s0 = (q & 1 ? 0.8 : -0.8), s1 = (q & 2 ? 0.03 : -0.03), s2 = (q & 4 ? 0.015 : -0.015);
+            v[q] = tm_vertex(m, (float)(c[0] + s0 * e0[0] + s1 * e1[0] + s2 * e2[0]),
+                             (float)(c[1] + s0 * e0[1] + s1 * e1[1] + s2 * e2[1]),
+                             (float)(c[2] + s0 * e0[2] + s1 * e1[2] + s2 * e2[2]));
+        }
+        /* Outward, counter-clockwise seen from outside. */
+        static const int quad[6][4] = { { 0, 2, 3, 1 }, { 4, 5, 7, 6 }, { 0, 1, 5, 4 },
+                                        { 2, 6, 7, 3 }, { 0, 4, 6, 2 }, { 1, 3, 7, 5 } };
+        for (int f = 0; f < 6; f++) {
+            if (triangles) {
+                tm_tri(m, v[quad[f][0]], v[quad[f][1]], v[quad[f][2]]);
+                tm_tri(m, v[quad[f][0]], v[quad[f][2]], v[quad[f][3]]);
+            } else {
+                tm_quad(m, v[quad[f][0]], v[quad[f][1]], v[quad[f][2]], v[quad[f][3]]);
+            }
+        }
+    }
+}
+
 /* ----------------------------------------------------------- brute force */
 
 /* The scene's answer computed over every face of every mesh, in order. */
@@ -434,7 +477,7 @@ static inline int bf_hit_cmp(const void *pa, const void *pb)
 }
 
 /* All hits, sorted as the scene sorts them; returns the count. hits gets at
- * most capacity of them (t, mesh, face, winding only). */
+ * most capacity of them (t, mesh, face, weights, fan triangle and winding). */
 static inline size_t bf_all(const bf_scene *s, const ph_ray *r, ph_hit *hits, size_t capacity)
 {
     ph_rs_ray rs;
@@ -458,6 +501,7 @@ static inline size_t bf_all(const bf_scene *s, const ph_ray *r, ph_hit *hits, si
                 hits[n].face_id = (uint32_t)f;
                 hits[n].u = h.u;
                 hits[n].v = h.v;
+                hits[n].fan = (uint16_t)h.fan;
                 hits[n].winding = (int8_t)h.winding;
             }
             n++;

@@ -8,6 +8,7 @@
 #include "scene_meshes.h"
 
 #include "accel/bvh.h"
+#include "scene/scene_internal.h"
 
 /* Random pentagrams {5/2}: self-intersecting, so even-odd and nonzero differ
  * in their centre. */
@@ -66,11 +67,10 @@ static void compare_scene(const tm_mesh *const *meshes, size_t count, ph_fill_ru
         if (hit != (nb > 0)) {
             mc->closest++;
         } else if (hit) {
-            bool same = h.t == ref[0].t && h.mesh_id == ref[0].mesh_id &&
-                        h.face_id == ref[0].face_id && h.winding == ref[0].winding;
-            const size_t deg = meshes[h.mesh_id]->off[h.face_id + 1] - meshes[h.mesh_id]->off[h.face_id];
-            if (deg == 3)
-                same = same && h.u == ref[0].u && h.v == ref[0].v && h.fan == 0;
+            /* Triangles and polygons alike: the same weights and fan triangle. */
+            const bool same = h.t == ref[0].t && h.mesh_id == ref[0].mesh_id && h.face_id == ref[0].face_id &&
+                              h.winding == ref[0].winding && h.u == ref[0].u && h.v == ref[0].v &&
+                              h.fan == ref[0].fan;
             if (!same)
                 mc->closest++;
         } else if (!(h.t == INFINITY && h.mesh_id == PH_INDEX_NONE && h.face_id == PH_INDEX_NONE)) {
@@ -313,6 +313,55 @@ static void test_nonplanar_box_corners(void)
     CHECK_EQ_INT(mismatches, 0);
 }
 
+/* Long thin faces whose boxes overlap many others: the high-quality build
+ * keeps the tree over split references (several references a face), and
+ * every answer still equals the brute force; in the all-hit lists and the
+ * crossing counts each face counts once, at rays aimed exactly at vertices
+ * and edge midpoints too, where a face's references meet. */
+static void test_split_references(void)
+{
+    for (int tri = 0; tri < 2; tri++) {
+        tm_mesh m;
+        tm_planks(&m, 150, tri, 31u + (unsigned)tri);
+        const tm_mesh *set[1] = { &m };
+        ph_scene_options opt;
+        memset(&opt, 0, sizeof opt);
+        opt.quality = PH_BUILD_QUALITY_HIGH;
+        ph_scene *s = NULL;
+        ph_error err = { 0 };
+        const ph_mesh pm = tm_view(&m);
+        CHECK_EQ_INT(ph_scene_create(&opt, &s, &err), PH_OK);
+        CHECK_EQ_INT(ph_scene_add_mesh(s, &pm, NULL, &err), PH_OK);
+        CHECK_EQ_INT(ph_scene_commit(s, &err), PH_OK);
+        /* The split tree was kept: more references than faces. */
+        CHECK(s->bvh.pieces != NULL && s->bvh.prim_count > m.nf);
+        /* Rays from outside through every vertex and edge midpoint. */
+        float *targets;
+        const size_t nt = tm_exact_targets(&m, &targets);
+        const bf_scene bf = { set, 1, PH_RULE_EVEN_ODD };
+        unsigned long long seed = 77;
+        int bad = 0;
+        for (size_t i = 0; i < nt; i++) {
+            ph_ray r = tm_random_ray(&seed, 4.0f);
+            const ph_vec3 t = { targets[3 * i], targets[3 * i + 1], targets[3 * i + 2] };
+            r.dir = ph_vec3_sub(t, r.org);
+            r.tmin = 0.0f;
+            r.tmax = INFINITY;
+            ph_hit ref[64];
+            const size_t nb = bf_all(&bf, &r, ref, 64);
+            size_t total = 0;
+            ph_scene_intersect_all(s, &r, NULL, 0, &total);
+            bad += total != nb;
+            bad += ph_scene_count_crossings(s, &r, NULL) != nb;
+        }
+        free(targets);
+        CHECK_EQ_INT(bad, 0);
+        ph_scene_destroy(s);
+        run_set(tri ? "planks (triangles)" : "planks (quads)", set, 1, 1500);
+        tm_free(&m);
+    }
+}
+
 int main(void)
 {
     RUN(test_triangle_sphere);
@@ -322,5 +371,6 @@ int main(void)
     RUN(test_mixed_scene);
     RUN(test_trace_stats);
     RUN(test_nonplanar_box_corners);
+    RUN(test_split_references);
     return test_report();
 }

@@ -636,19 +636,27 @@ void ph__bvh_free(ph_bvh *bvh, const ph_allocator *a)
         ph__free(a, bvh->nodes, bvh->node_count * sizeof *bvh->nodes);
     if (bvh->prims_mem)
         ph__free(a, bvh->prims_mem, bvh->prims_bytes);
+    if (bvh->pieces)
+        ph__free(a, bvh->pieces, bvh->piece_count * sizeof *bvh->pieces);
     ph__bvh_free_wide(bvh, a);
     memset(bvh, 0, sizeof *bvh);
 }
 
-/* The build records of sources [b0, b1). */
-static void make_records(const ph_bvh_source *src, float *rec, size_t b0, size_t b1)
+/* The build records of sources [b0, b1), with the boxes `box` when not NULL
+ * (split references), else the faces' own. */
+static void make_records(const ph_bvh_source *src, const float (*box)[6], float *rec, size_t b0, size_t b1)
 {
     for (size_t i = b0; i < b1; i++) {
         float lo[3], hi[3];
-        box_empty(lo, hi);
-        for (uint32_t j = 0; j < src[i].degree; j++) {
-            const float *p = src[i].pos + 3 * (size_t)src[i].idx[j];
-            box_grow(lo, hi, p, p);
+        if (box) {
+            memcpy(lo, box[i], sizeof lo);
+            memcpy(hi, box[i] + 3, sizeof hi);
+        } else {
+            box_empty(lo, hi);
+            for (uint32_t j = 0; j < src[i].degree; j++) {
+                const float *p = src[i].pos + 3 * (size_t)src[i].idx[j];
+                box_grow(lo, hi, p, p);
+            }
         }
         float *r = rec + PH_BVH_REC * i;
         const uint32_t id = PH_BVH_REC_TAG | (uint32_t)i;
@@ -661,12 +669,84 @@ static void make_records(const ph_bvh_source *src, float *rec, size_t b0, size_t
     }
 }
 
+static ph_status build_over(ph_bvh *out, const ph_bvh_source *src, size_t n, const ph_bvh_refs *refs,
+                            const ph_bvh_params *params, int threads, const ph_allocator *a, ph_error *err);
+
+/* The pieces of the split faces (refs), padded as the nodes' boxes are, and
+ * piece[r] for each reference r. */
+static bool make_pieces(ph_bvh *out, const ph_bvh_refs *refs, uint32_t *piece, const ph_allocator *a)
+{
+    size_t np = 0;
+    for (size_t r = 0; r < refs->count; r++)
+        piece[r] = refs->face_first[r] == UINT32_MAX ? PH_BVH_NO_PIECE : (uint32_t)np++;
+    out->pieces = ph__alloc_array(a, np, sizeof *out->pieces);
+    if (!out->pieces)
+        return false;
+    out->piece_count = np;
+    for (size_t r = 0; r < refs->count; r++) {
+        if (piece[r] == PH_BVH_NO_PIECE)
+            continue;
+        bvh_bounds b;
+        memcpy(b.lo, refs->box[r], 3 * sizeof(float));
+        memcpy(b.hi, refs->box[r] + 3, 3 * sizeof(float));
+        ph_bvh_node nd;
+        node_store_box(&nd, &b);
+        ph_bvh_piece *pc = &out->pieces[piece[r]];
+        memcpy(pc->lo, nd.lo, sizeof pc->lo);
+        memcpy(pc->hi, nd.hi, sizeof pc->hi);
+        pc->first = piece[refs->face_first[r]];
+        pc->pad = 0;
+    }
+    return true;
+}
+
 ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
                         const ph_bvh_params *params, const ph_allocator *a, ph_error *err)
 {
     memset(out, 0, sizeof *out);
     if (n == 0)
         return PH_OK;
+#if defined(PH_HAVE_OPENMP)
+    const int threads = params && params->thread_count > 0 ? params->thread_count : omp_get_max_threads();
+#else
+    const int threads = 1;
+#endif
+    if (!params || params->quality != PH_BUILD_QUALITY_HIGH || n > UINT32_MAX / 2)
+        return build_over(out, src, n, NULL, params, threads, a, err);
+    /* The high-quality build: the tree over the faces and the tree over
+     * their split references (bvh_split.c), of which the one of lower SAH
+     * cost is kept. Splitting pays where large or long faces overlap many
+     * others, and costs where the faces are small and alike. */
+    ph_bvh_refs refs;
+    ph_status st = ph__bvh_split_refs(src, n, threads, a, &refs, err);
+    if (st != PH_OK)
+        return st;
+    if (!refs.count)
+        return build_over(out, src, n, NULL, params, threads, a, err);
+    st = build_over(out, refs.src, refs.count, &refs, params, threads, a, err);
+    ph__bvh_refs_free(&refs, a);
+    if (st != PH_OK)
+        return st;
+    ph_bvh plain;
+    st = build_over(&plain, src, n, NULL, params, threads, a, err);
+    if (st != PH_OK) {
+        ph__bvh_free(out, a);
+        return st;
+    }
+    if (plain.sah_cost <= out->sah_cost) {
+        ph__bvh_free(out, a);
+        *out = plain;
+    } else {
+        ph__bvh_free(&plain, a);
+    }
+    return PH_OK;
+}
+
+/* The build over n sources; refs: the split references that src is, or NULL. */
+static ph_status build_over(ph_bvh *out, const ph_bvh_source *src, size_t n, const ph_bvh_refs *refs,
+                            const ph_bvh_params *params, int threads, const ph_allocator *a, ph_error *err)
+{
+    memset(out, 0, sizeof *out);
     if (n > UINT32_MAX / 2)
         return ph__error_set(err, PH_ERROR_LIMIT, "%zu primitives exceed the BVH limit of %u", n,
                              (unsigned)(UINT32_MAX / 2));
@@ -700,11 +780,7 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
     case PH_BUILD_QUALITY_HIGH: ctx.bins = PH_BVH_BINS_HIGH; ctx.all_axes = true; break;
     default: ctx.bins = PH_BVH_BINS_DEFAULT; ctx.all_axes = true; break;
     }
-#if defined(PH_HAVE_OPENMP)
-    const int threads = params && params->thread_count > 0 ? params->thread_count : omp_get_max_threads();
-#else
-    const int threads = 1;
-#endif
+    const float (*boxes)[6] = refs ? (const float (*)[6])refs->box : NULL;
     /* One parallel region for the record pass, the build and the leaf-order
      * pass: every region start and barrier is a wait for the slowest thread,
      * costly when another process holds a core. */
@@ -716,7 +792,7 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
         const ptrdiff_t np = (ptrdiff_t)n;
         (void)threads;
         PH_OMP(omp parallel num_threads(threads) if(n >= PH_BVH_TASK_MIN_PRIMS && threads > 1) \
-               default(none) shared(part, src, rec, idx, deg, n, step, np, cp, root, st))
+               default(none) shared(part, src, boxes, rec, idx, deg, n, step, np, cp, root, st))
         {
             /* Records and the root's bounds in PH_BVH_INIT_CHUNKS fixed ranges,
              * their bounds merged in range order: the same floats (signed zeros
@@ -725,7 +801,7 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
             for (int t = 0; t < PH_BVH_INIT_CHUNKS; t++) {
                 const size_t b0 = (size_t)t * step < n ? (size_t)t * step : n;
                 const size_t b1 = b0 + step < n ? b0 + step : n;
-                make_records(src, rec, b0, b1);
+                make_records(src, boxes, rec, b0, b1);
                 part[t] = bounds_of(rec, (uint32_t)b0, (uint32_t)b1);
             }
             PH_OMP(omp single)
@@ -753,10 +829,21 @@ ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
     out->leaf_count = st.leaves;
     out->max_depth = st.depth;
     out->sah_cost = root_area > 0.0 ? st.cost / root_area : 0.0;
+    uint32_t *piece = NULL;
+    if (refs) {
+        piece = ph__alloc_array(a, n, sizeof *piece);
+        if (!piece || !make_pieces(out, refs, piece, a)) {
+            if (piece)
+                ph__free(a, piece, n * sizeof *piece);
+            goto oom;
+        }
+    }
     ph__free(a, rec, n * PH_BVH_REC * sizeof(float));
     ph__free(a, rec2, n * PH_BVH_REC * sizeof(float));
     {
-        const ph_status wst = ph__bvh_build_wide(out, tmp, src, idx, deg, threads, a, err);
+        const ph_status wst = ph__bvh_build_wide(out, tmp, src, idx, deg, piece, threads, a, err);
+        if (piece)
+            ph__free(a, piece, n * sizeof *piece);
         ph__free(a, idx, n * sizeof(uint32_t));
         ph__free(a, deg, n * sizeof(uint32_t));
         ph__free(a, tmp, tmp_nodes * sizeof(ph_bvh_node));

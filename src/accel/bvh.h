@@ -65,7 +65,7 @@ typedef struct ph_bvh_prim {
     uint32_t mesh_id; /* the mesh it came from */
     uint32_t face_id; /* its index in that mesh */
     float    ng[3];   /* unit normal */
-    uint32_t pad;     /* to 32 bytes: one record never straddles a cache line */
+    uint32_t piece;   /* its piece (ph_bvh.pieces), or PH_BVH_NO_PIECE; 32 bytes in all */
 } ph_bvh_prim;
 
 /* One primitive as the scene hands it to the build, in any order. */
@@ -77,6 +77,34 @@ typedef struct ph_bvh_source {
     uint32_t        face_id;
     float           ng[3];   /* unit normal */
 } ph_bvh_source;
+
+/* The references of a PH_BUILD_QUALITY_HIGH build (accel/bvh_split.c): the
+ * faces, large ones several times, each reference with the box of its part
+ * of the face. */
+typedef struct ph_bvh_refs {
+    ph_bvh_source *src;        /* count references: a face's are consecutive copies of its source */
+    float        (*box)[6];    /* each reference's box: lo, hi */
+    uint32_t      *face_first; /* a split face's first reference; UINT32_MAX for a face not split */
+    size_t         count;      /* 0: no face was split */
+} ph_bvh_refs;
+
+/* Splits the large faces of src[0..n) into references within the build's
+ * budget; out->count stays 0 when none is split. Errors: out of memory. */
+ph_status ph__bvh_split_refs(const ph_bvh_source *src, size_t n, int threads, const ph_allocator *a,
+                             ph_bvh_refs *out, ph_error *err);
+void ph__bvh_refs_free(ph_bvh_refs *r, const ph_allocator *a);
+
+/* A reference of a split face, for the queries that list every hit: the
+ * face is reported from the first of its references whose (padded) box the
+ * ray enters. */
+typedef struct ph_bvh_piece {
+    float    lo[3];
+    uint32_t first; /* the face's first piece */
+    float    hi[3];
+    uint32_t pad;
+} ph_bvh_piece;
+
+#define PH_BVH_NO_PIECE UINT32_MAX
 
 /* The wide BVH (accel/bvh_wide.c): the binary tree collapsed into nodes of up
  * to PH_WIDE children, each node holding its children's boxes as one SIMD
@@ -192,6 +220,12 @@ typedef struct ph_bvh {
     void        *pblocks_mem;
     size_t       pblocks_bytes;
     size_t       punit_count;
+    ph_bvh_piece *pieces;    /* piece_count references of split faces (PH_BUILD_QUALITY_HIGH), or NULL */
+    size_t       piece_count;
+    uint32_t    *lane_piece; /* with pieces: the piece of each triangle-block lane (block * 4 + lane),
+                                then of each polygon-block lane ((block_count + unit) * 4 + lane);
+                                records keep theirs in ph_bvh_prim.piece */
+    size_t       lane_piece_count;
     ph_wide_trace_fn wide_trace; /* the kernel chosen at build for this CPU */
     ph_wide_query1_fn wide_query1; /* its whole single-ray query; NULL for the scalar kernel */
     ph_wide_trace8_fn wide_trace8; /* its 8-ray form; NULL for the scalar kernel (rays one by one) */
@@ -250,10 +284,12 @@ bool ph__bvh_ray_prepare_ref(const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br);
  * from the sources (order[i]: the source of leaf-order primitive i, degree[i]
  * its corners) on up to `threads` threads (the same bytes for any number),
  * and picks the traversal kernel (PH_FORCE_SCALAR in the environment or at
- * build time forces the scalar one). Called by ph__bvh_build, which owns and
+ * build time forces the scalar one). With piece (NULL when no face is split:
+ * piece[s], the piece of source s or PH_BVH_NO_PIECE) it also records each
+ * lane's piece (bvh->lane_piece). Called by ph__bvh_build, which owns and
  * frees `nodes`. */
 ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh_source *src,
-                             const uint32_t *order, const uint32_t *degree, int threads,
+                             const uint32_t *order, const uint32_t *degree, const uint32_t *piece, int threads,
                              const ph_allocator *a, ph_error *err);
 void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a);
 

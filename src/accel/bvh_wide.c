@@ -103,8 +103,8 @@ static int leaf_kind(const uint32_t *degree, const ph_bvh_node *c)
  * leaf-order positions [first, first + count): triangle blocks from `block`
  * (d = 3) or polygon blocks from unit `block`. Lanes past the leaf's
  * primitives repeat its last one. */
-static void fill_block_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *order, uint32_t d,
-                            uint32_t block, uint32_t first, uint32_t count)
+static void fill_block_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *order, const uint32_t *piece,
+                            uint32_t d, uint32_t block, uint32_t first, uint32_t count)
 {
     const uint32_t units = d == 3 ? 0 : ph__poly_block_units(d);
     for (uint32_t i = 0; i < count; i += PH_WIDE_LANES) {
@@ -121,6 +121,11 @@ static void fill_block_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_
             const ph_bvh_source *s = &src[order[p]];
             mesh_id[l] = s->mesh_id;
             face_id[l] = s->face_id;
+            if (piece) {
+                const size_t lane = d == 3 ? ((size_t)block + k) * PH_WIDE_LANES + l
+                                           : (bvh->block_count + block + (size_t)k * units) * PH_WIDE_LANES + l;
+                bvh->lane_piece[lane] = piece[order[p]];
+            }
             for (uint32_t c = 0; c < d; c++) {
                 const float *v = s->pos + 3 * (size_t)s->idx[c];
                 for (uint32_t a = 0; a < 3; a++) {
@@ -199,10 +204,11 @@ static inline void prefetch_leaf(const ph_bvh_source *src, const uint32_t *order
 
 /* Copies leaf l's triangles or polygons into its blocks, or makes its
  * records and copies their corners. */
-static void fill_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *order, const wide_leaf *l)
+static void fill_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *order, const uint32_t *piece,
+                      const wide_leaf *l)
 {
     if (l->vstart == UINT32_MAX) {
-        fill_block_leaf(bvh, src, order, l->degree, l->dst, l->first, l->count);
+        fill_block_leaf(bvh, src, order, piece, l->degree, l->dst, l->first, l->count);
         return;
     }
     uint32_t v = l->vstart;
@@ -214,7 +220,7 @@ static void fill_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *ord
         p->mesh_id = s->mesh_id;
         p->face_id = s->face_id;
         memcpy(p->ng, s->ng, sizeof p->ng);
-        p->pad = 0;
+        p->piece = piece ? piece[order[l->first + i]] : PH_BVH_NO_PIECE;
         for (uint32_t j = 0; j < p->degree; j++)
             memcpy(bvh->verts + 3 * ((size_t)v + j), s->pos + 3 * (size_t)s->idx[j], 3 * sizeof(float));
         v += p->degree;
@@ -396,6 +402,10 @@ void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a)
         ph__free(a, bvh->pblocks_mem, bvh->pblocks_bytes);
     if (bvh->verts)
         ph__free(a, bvh->verts, bvh->vert_count * 3 * sizeof(float));
+    if (bvh->lane_piece)
+        ph__free(a, bvh->lane_piece, bvh->lane_piece_count * sizeof *bvh->lane_piece);
+    bvh->lane_piece = NULL;
+    bvh->lane_piece_count = 0;
     bvh->wide = NULL;
     bvh->wide_mem = NULL;
     bvh->blocks = NULL;
@@ -457,7 +467,7 @@ bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name)
 }
 
 ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh_source *src,
-                             const uint32_t *order, const uint32_t *degree, int threads,
+                             const uint32_t *order, const uint32_t *degree, const uint32_t *piece, int threads,
                              const ph_allocator *a, ph_error *err)
 {
     if (bvh->node_count == 0)
@@ -533,8 +543,12 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
                          : NULL;
     /* The exact number of nodes, on cache-line boundaries. */
     bvh->wide = ph__bvh_alloc_aligned(a, cc.next_wide, sizeof(ph_wide_node), &bvh->wide_mem, &bvh->wide_bytes);
+    if (piece && blocks + punits) {
+        bvh->lane_piece_count = (blocks + punits) * PH_WIDE_LANES;
+        bvh->lane_piece = ph__alloc_array(a, bvh->lane_piece_count, sizeof *bvh->lane_piece);
+    }
     if ((blocks && !bvh->blocks) || (punits && !bvh->pblocks) || (corners && !bvh->verts) ||
-        (records && !bvh->prims) || !bvh->wide)
+        (records && !bvh->prims) || !bvh->wide || (bvh->lane_piece_count && !bvh->lane_piece))
         goto oom;
     memcpy(bvh->wide, cc.wide, cc.next_wide * sizeof *cc.wide);
     bvh->wide_count = cc.next_wide;
@@ -548,7 +562,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
         const ptrdiff_t nl = (ptrdiff_t)cc.leaf_count;
         (void)threads;
         PH_OMP(omp parallel for schedule(dynamic, PH_WIDE_FILL_CHUNK) num_threads(threads) \
-               if(nl >= PH_WIDE_FILL_PARALLEL_MIN && threads > 1) default(none) shared(bv, leaves, nl, src, order))
+               if(nl >= PH_WIDE_FILL_PARALLEL_MIN && threads > 1) default(none) shared(bv, leaves, nl, src, order, piece))
         for (ptrdiff_t i = 0; i < nl; i++) {
             if (i + PH_WIDE_PREFETCH_SRC < nl)
                 prefetch_leaf(src, order, &leaves[i + PH_WIDE_PREFETCH_SRC], 0);
@@ -556,7 +570,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
                 prefetch_leaf(src, order, &leaves[i + PH_WIDE_PREFETCH_IDX], 1);
             if (i + PH_WIDE_PREFETCH_POS < nl)
                 prefetch_leaf(src, order, &leaves[i + PH_WIDE_PREFETCH_POS], 2);
-            fill_leaf(bv, src, order, &leaves[i]);
+            fill_leaf(bv, src, order, piece, &leaves[i]);
         }
     }
     ph__free(a, cc.leaves, bvh->leaf_count * sizeof *cc.leaves);
@@ -727,25 +741,55 @@ done:
 }
 
 typedef struct visit_ctx {
-    ph_bvh_visit_fn fn;
-    void           *user;
-    size_t          count;
+    ph_bvh_visit_fn    fn;
+    void              *user;
+    size_t             count;
+    const ph_bvh_ray  *br;
+    float              cull_tmin, cull_tmax;
 } visit_ctx;
+
+/* The piece (ph_bvh.pieces) that hit h came from, or PH_BVH_NO_PIECE. */
+static uint32_t hit_piece(const ph_bvh *bvh, const ph_bvh_hit *h)
+{
+    if (!(h->ref & PH_BVH_HIT_LANE))
+        return bvh->prims[h->ref].piece;
+    const uint32_t lane = h->ref & 3u;
+    if (h->ref & PH_BVH_HIT_POLY)
+        return bvh->lane_piece[(bvh->block_count + ((h->ref & ~(PH_BVH_HIT_LANE | PH_BVH_HIT_POLY)) >> 2)) *
+                                   PH_WIDE_LANES + lane];
+    return bvh->lane_piece[((h->ref & ~PH_BVH_HIT_LANE) >> 2) * PH_WIDE_LANES + lane];
+}
 
 static bool count_visit(void *user, const ph_bvh *bvh, const ph_bvh_hit *h)
 {
     visit_ctx *v = user;
+    if (bvh->pieces) {
+        /* A split face counts from the first of its pieces whose box the
+         * ray enters: the traversal visits that piece's leaf (whose box holds
+         * the piece's padded box), where the face gives this same hit. The
+         * ray meets the box of at least one piece, as the pieces' boxes
+         * cover the face. */
+        const uint32_t p = hit_piece(bvh, h);
+        if (p != PH_BVH_NO_PIECE) {
+            float t;
+            if (!slab_box(v->br, bvh->pieces[p].lo, bvh->pieces[p].hi, v->cull_tmin, v->cull_tmax, &t))
+                return true;
+            for (uint32_t j = bvh->pieces[p].first; j < p; j++)
+                if (slab_box(v->br, bvh->pieces[j].lo, bvh->pieces[j].hi, v->cull_tmin, v->cull_tmax, &t))
+                    return true;
+        }
+    }
     v->count++;
     return v->fn(v->user, bvh, h);
 }
 
 /* Every hit, in no particular order: the wide tree without ordering or
  * culling against a best hit, so each leaf whose box meets the interval is
- * tested once and each face, living in exactly one leaf, is reported once. */
+ * tested once and each face, living in exactly one leaf (a split face: once,
+ * see count_visit), is reported once. */
 size_t ph__bvh_visit(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
                      ph_fill_rule rule, ph_bvh_visit_fn visit, void *user)
 {
-    visit_ctx v = { visit, user, 0 };
     const ph_wide_node *wide = bvh->wide;
     uint64_t tested = 0;
     uint32_t stack[PH_WIDE_STACK_SIZE];
@@ -753,6 +797,7 @@ size_t ph__bvh_visit(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *b
     float tn;
     const float cull_tmin = rs->tmin - fabsf(rs->tmin) * PH_BVH_CULL_SLACK;
     const float cull_tmax = rs->tmax + fabsf(rs->tmax) * PH_BVH_CULL_SLACK;
+    visit_ctx v = { visit, user, 0, br, cull_tmin, cull_tmax };
     if (!wide || !slab_box(br, bvh->root_lo, bvh->root_hi, cull_tmin, cull_tmax, &tn))
         return 0;
     stack[sp++] = 0;

@@ -1,0 +1,303 @@
+/*
+ * bvh_split.c - split references for PH_BUILD_QUALITY_HIGH: a face whose box
+ * is large is entered into the build several times, each reference with the
+ * box of the part of the face in one half (quarter, eighth) of its box, so
+ * that the tree can separate a large or long diagonal face from its
+ * neighbours instead of enclosing all of them in its box. This is the early
+ * split clipping of Ernst & Greiner, "Early Split Clipping for Bounding Volume
+ * Hierarchies" (IEEE Symposium on Interactive Ray Tracing, 2007), with the
+ * clipping of Sutherland & Hodgman, "Reentrant Polygon Clipping" (CACM 17(1),
+ * 1974); the reference boxes are then built over as any primitives are.
+ *
+ * A face's pieces split its box at the midpoint of the longest axis of the
+ * part's box, down to PH_BVH_SPLIT_DEPTH levels, while the part's box has more
+ * half area than a threshold: the smallest of mean * 2^k (mean: of all faces'
+ * boxes, k >= PH_BVH_SPLIT_MIN_SHIFT) whose extra references stay within
+ * PH_BVH_SPLIT_BUDGET of the face count. Each part's box is conservative: the
+ * face is clipped in double against the region widened by a margin far above
+ * the clipping's rounding, the box of the result widened by that margin,
+ * rounded outwards to float and cut to the region. A region the face misses
+ * even so gets no reference. So every point of a face lies in the box of at
+ * least one of its references; the queries that list every hit report a face
+ * once, from the first of its references whose box the ray enters (bvh_wide.c,
+ * ph__bvh_visit), while closest and any hit need no such rule: every
+ * reference of a face gives the same answer.
+ */
+#include "accel/bvh.h"
+
+#include "core/internal.h"
+
+#include <math.h>
+#include <string.h>
+#include <stdlib.h>
+#include <stdio.h>
+
+#if defined(PH_HAVE_OPENMP)
+#  define PH_OMP(x) _Pragma(#x)
+#else
+#  define PH_OMP(x)
+#endif
+
+#define PH_BVH_SPLIT_DEPTH 3         /* a face becomes at most 2^3 references */
+#define PH_BVH_SPLIT_BUDGET 0.5      /* extra references, relative to the faces */
+#define PH_BVH_SPLIT_MIN_SHIFT (-2)  /* parts are split above mean * 2^k of half area, the least */
+#define PH_BVH_SPLIT_MAX_SHIFT 40    /* such k within the budget (mean: of the faces' boxes) */
+#define PH_BVH_SPLIT_MAX_DEGREE 32   /* larger faces are not split */
+#define PH_BVH_SPLIT_MARGIN 0x1p-40  /* clipping margin, relative to the face's largest |coordinate| */
+#define PH_BVH_SPLIT_PIECES (1u << PH_BVH_SPLIT_DEPTH)
+
+typedef struct split_box {
+    float lo[3], hi[3];
+} split_box;
+
+/* Which parts of faces are split: those whose box has more than amin of
+ * half area. */
+typedef struct split_rule {
+    double amin;
+} split_rule;
+
+static double half_area(const split_box *b)
+{
+    const double dx = (double)b->hi[0] - b->lo[0], dy = (double)b->hi[1] - b->lo[1], dz = (double)b->hi[2] - b->lo[2];
+    return dx * dy + dy * dz + dz * dx;
+}
+
+static void face_box(const ph_bvh_source *s, split_box *b)
+{
+    for (int k = 0; k < 3; k++) {
+        b->lo[k] = INFINITY;
+        b->hi[k] = -INFINITY;
+    }
+    for (uint32_t j = 0; j < s->degree; j++) {
+        const float *p = s->pos + 3 * (size_t)s->idx[j];
+        for (int k = 0; k < 3; k++) {
+            b->lo[k] = p[k] < b->lo[k] ? p[k] : b->lo[k];
+            b->hi[k] = p[k] > b->hi[k] ? p[k] : b->hi[k];
+        }
+    }
+}
+
+/* The conservative box of the part of face s in region r, into *out; false
+ * when the face misses the region (widened by the margin). */
+static bool clip_face(const ph_bvh_source *s, const split_box *r, split_box *out)
+{
+    double poly[2][PH_BVH_SPLIT_MAX_DEGREE + 6][3];
+    uint32_t n = s->degree;
+    double scale = 0.0;
+    for (uint32_t j = 0; j < n; j++) {
+        const float *p = s->pos + 3 * (size_t)s->idx[j];
+        for (int k = 0; k < 3; k++) {
+            poly[0][j][k] = p[k];
+            scale = fabs((double)p[k]) > scale ? fabs((double)p[k]) : scale;
+        }
+    }
+    const double eps = scale * PH_BVH_SPLIT_MARGIN + 0x1p-126;
+    int cur = 0;
+    for (int k = 0; k < 3; k++)
+        for (int side = 0; side < 2; side++) {
+            /* Keep x[k] >= lo - eps (side 0) or x[k] <= hi + eps (side 1). */
+            const double plane = side ? (double)r->hi[k] + eps : (double)r->lo[k] - eps;
+            const double (*in)[3] = (const double (*)[3])poly[cur];
+            double (*o)[3] = poly[1 - cur];
+            uint32_t m = 0;
+            for (uint32_t j = 0; j < n; j++) {
+                const double *a = in[j], *b = in[(j + 1) % n];
+                const double da = side ? plane - a[k] : a[k] - plane, db = side ? plane - b[k] : b[k] - plane;
+                if (da >= 0.0)
+                    memcpy(o[m++], a, sizeof o[0]);
+                if ((da >= 0.0) != (db >= 0.0)) {
+                    /* The edge crosses the plane: its point there. */
+                    const double f = da / (da - db);
+                    for (int c = 0; c < 3; c++)
+                        o[m][c] = a[c] + f * (b[c] - a[c]);
+                    o[m][k] = plane;
+                    m++;
+                }
+            }
+            if (m == 0)
+                return false;
+            n = m;
+            cur = 1 - cur;
+        }
+    for (int k = 0; k < 3; k++) {
+        double lo = INFINITY, hi = -INFINITY;
+        for (uint32_t j = 0; j < n; j++) {
+            lo = poly[cur][j][k] < lo ? poly[cur][j][k] : lo;
+            hi = poly[cur][j][k] > hi ? poly[cur][j][k] : hi;
+        }
+        /* Widened, then rounded outwards (a conversion rounds to nearest). */
+        float fl = (float)(lo - eps), fh = (float)(hi + eps);
+        if ((double)fl > lo - eps)
+            fl = nextafterf(fl, -INFINITY);
+        if ((double)fh < hi + eps)
+            fh = nextafterf(fh, INFINITY);
+        out->lo[k] = fl > r->lo[k] ? fl : r->lo[k];
+        out->hi[k] = fh < r->hi[k] ? fh : r->hi[k];
+        if (!(out->lo[k] <= out->hi[k]))
+            return false;
+    }
+    return true;
+}
+
+/* Whether a part of a face (box b) is split. */
+static bool worth_splitting(const split_box *b, const split_rule *rule)
+{
+    return half_area(b) > rule->amin;
+}
+
+/* The pieces of face s (box b of its part in region r, at depth `depth`)
+ * into out[*n ..] when out is not NULL; counts them into *n. */
+static void pieces_of(const ph_bvh_source *s, const split_box *r, const split_box *b, uint32_t depth,
+                      const split_rule *rule, split_box *out, uint32_t *n)
+{
+    int a = 0;
+    for (int k = 1; k < 3; k++)
+        if ((double)b->hi[k] - b->lo[k] > (double)b->hi[a] - b->lo[a])
+            a = k;
+    const float mid = b->lo[a] + 0.5f * (b->hi[a] - b->lo[a]);
+    if (depth == PH_BVH_SPLIT_DEPTH || !worth_splitting(b, rule) || !(mid > b->lo[a] && mid < b->hi[a])) {
+        if (out)
+            out[*n] = *b;
+        (*n)++;
+        return;
+    }
+    for (int side = 0; side < 2; side++) {
+        split_box sr = *r, sb;
+        if (side)
+            sr.lo[a] = mid;
+        else
+            sr.hi[a] = mid;
+        if (clip_face(s, &sr, &sb))
+            pieces_of(s, &sr, &sb, depth + 1, rule, out, n);
+    }
+}
+
+/* The references of face s under `rule`: 1 when it is not split. */
+static uint32_t face_pieces(const ph_bvh_source *s, const split_rule *rule, split_box *out)
+{
+    split_box b;
+    face_box(s, &b);
+    uint32_t n = 0;
+    if (s->degree <= PH_BVH_SPLIT_MAX_DEGREE && half_area(&b) > rule->amin) {
+        pieces_of(s, &b, &b, 0, rule, out, &n);
+    }
+    if (n == 0) { /* not split (or rounding took every part away): the face's own box */
+        if (out)
+            out[0] = b;
+        n = 1;
+    }
+    return n;
+}
+
+/* At least as many extra references as `rule` makes (the parts' boxes
+ * halved without clipping, which only shrinks them), found quickly. */
+static size_t extra_bound(const ph_bvh_source *src, size_t n, const split_rule *rule)
+{
+    size_t extra = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (src[i].degree > PH_BVH_SPLIT_MAX_DEGREE)
+            continue;
+        split_box b;
+        face_box(&src[i], &b);
+        uint32_t depth = 0;
+        while (depth < PH_BVH_SPLIT_DEPTH && worth_splitting(&b, rule)) {
+            int a = 0;
+            for (int k = 1; k < 3; k++)
+                if ((double)b.hi[k] - b.lo[k] > (double)b.hi[a] - b.lo[a])
+                    a = k;
+            b.hi[a] = b.lo[a] + 0.5f * (b.hi[a] - b.lo[a]);
+            depth++;
+        }
+        extra += ((size_t)1 << depth) - 1;
+    }
+    return extra;
+}
+
+void ph__bvh_refs_free(ph_bvh_refs *r, const ph_allocator *a)
+{
+    if (r->src)
+        ph__free(a, r->src, r->count * sizeof *r->src);
+    if (r->box)
+        ph__free(a, r->box, r->count * sizeof *r->box);
+    if (r->face_first)
+        ph__free(a, r->face_first, r->count * sizeof *r->face_first);
+    memset(r, 0, sizeof *r);
+}
+
+ph_status ph__bvh_split_refs(const ph_bvh_source *src, size_t n, int threads, const ph_allocator *a,
+                             ph_bvh_refs *out, ph_error *err)
+{
+    memset(out, 0, sizeof *out);
+    if (n == 0)
+        return PH_OK;
+    double sum = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        split_box b;
+        face_box(&src[i], &b);
+        sum += half_area(&b);
+    }
+    const double mean = sum / (double)n;
+    if (!(mean > 0.0) || !isfinite(mean))
+        return PH_OK;
+    /* The smallest threshold mean * 2^k within the budget. */
+    const size_t budget = (size_t)(PH_BVH_SPLIT_BUDGET * (double)n);
+    split_rule rule = { INFINITY };
+    for (int k = PH_BVH_SPLIT_MIN_SHIFT; k <= PH_BVH_SPLIT_MAX_SHIFT; k++) {
+        const split_rule rk = { ldexp(mean, k) };
+        if (extra_bound(src, n, &rk) <= budget) {
+            rule = rk;
+            break;
+        }
+    }
+    if (!isfinite(rule.amin))
+        return PH_OK;
+    uint32_t *first = ph__alloc_array(a, n, sizeof *first);
+    if (!first)
+        return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory splitting %zu faces", n);
+    /* Each face's references, counted (in parallel), then each face's first
+     * by a prefix sum in the faces' order. */
+    const ptrdiff_t np = (ptrdiff_t)n;
+    (void)threads;
+    PH_OMP(omp parallel for schedule(dynamic, 4096) num_threads(threads) if(threads > 1 && n >= 65536) \
+           default(none) shared(src, np, rule, first))
+    for (ptrdiff_t i = 0; i < np; i++)
+        first[i] = face_pieces(&src[i], &rule, NULL);
+    size_t extra = 0;
+    for (size_t i = 0; i < n; i++)
+        extra += first[i] - 1;
+    if (extra == 0 || n + extra > UINT32_MAX / 2) {
+        ph__free(a, first, n * sizeof *first);
+        return PH_OK; /* nothing split, or beyond the build's limits: the faces alone */
+    }
+    const size_t count = n + extra;
+    out->src = ph__alloc_array(a, count, sizeof *out->src);
+    out->box = ph__alloc_array(a, count, sizeof *out->box);
+    out->face_first = ph__alloc_array(a, count, sizeof *out->face_first);
+    out->count = count;
+    if (!out->src || !out->box || !out->face_first) {
+        ph__free(a, first, n * sizeof *first);
+        ph__bvh_refs_free(out, a);
+        return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory splitting %zu faces into %zu references",
+                             n, count);
+    }
+    uint32_t acc = 0;
+    for (size_t i = 0; i < n; i++) {
+        const uint32_t c = first[i];
+        first[i] = acc;
+        acc += c;
+    }
+    PH_OMP(omp parallel for schedule(dynamic, 4096) num_threads(threads) if(threads > 1 && n >= 65536) \
+           default(none) shared(src, np, rule, first, out))
+    for (ptrdiff_t i = 0; i < np; i++) {
+        split_box b[PH_BVH_SPLIT_PIECES];
+        const uint32_t c = face_pieces(&src[i], &rule, b), f = first[i];
+        for (uint32_t j = 0; j < c; j++) {
+            out->src[f + j] = src[i];
+            memcpy(out->box[f + j], b[j].lo, sizeof b[j].lo);
+            memcpy(out->box[f + j] + 3, b[j].hi, sizeof b[j].hi);
+            out->face_first[f + j] = c > 1 ? f : UINT32_MAX;
+        }
+    }
+    ph__free(a, first, n * sizeof *first);
+    return PH_OK;
+}
