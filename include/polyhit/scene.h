@@ -39,7 +39,9 @@ typedef struct ph_scene ph_scene;
 typedef enum ph_build_quality {
     PH_BUILD_QUALITY_DEFAULT = 0, /* binned SAH over all three axes */
     PH_BUILD_QUALITY_FAST,        /* binned SAH over the widest axis only, fewer bins */
-    PH_BUILD_QUALITY_HIGH         /* binned SAH over all three axes, more bins */
+    PH_BUILD_QUALITY_HIGH         /* for static scenes: more bins, and large faces entered
+                                     several times (split references) when that lowers the
+                                     tree's SAH cost; builds twice (docs/scene.md) */
 } ph_build_quality;
 
 /* Options for ph_scene_create. A zero-initialised struct means the defaults. */
