@@ -31,7 +31,21 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 /* A failed invariant: abort, which libFuzzer and the replay driver report. */
 #define FUZZ_ASSERT(c) do { if (!(c)) abort(); } while (0)
 
-static inline void fuzz_trace(const ph_scene *scene, const ph_mesh *m)
+/* Ray k of the fuzz rays at mesh m (centre c of its finite box): from the
+ * centre in fixed directions, and through vertices, where kernels go wrong. */
+static inline ph_ray fuzz_ray(int k, ph_vec3 c, const ph_mesh *m)
+{
+    const float a = 0.3927f * (float)k;
+    ph_ray r = { c, 0.0f, { cosf(a), sinf(a), 0.5f - (float)(k & 3) * 0.25f }, INFINITY };
+    if (k & 1 && m->vertex_count) {
+        const float *p = m->positions + 3 * ((size_t)k % m->vertex_count);
+        r.dir.x = p[0] - c.x; r.dir.y = p[1] - c.y; r.dir.z = p[2] - c.z;
+    }
+    return r;
+}
+
+/* The centre of the box of m's finite vertices ([-1, 1]^3 if none). */
+static inline ph_vec3 fuzz_centre(const ph_mesh *m)
 {
     ph_aabb box = { { INFINITY, INFINITY, INFINITY }, { -INFINITY, -INFINITY, -INFINITY } };
     for (size_t i = 0; i < m->vertex_count; i++) {
@@ -46,16 +60,15 @@ static inline void fuzz_trace(const ph_scene *scene, const ph_mesh *m)
         box.lo.x = box.lo.y = box.lo.z = -1, box.hi.x = box.hi.y = box.hi.z = 1;
     const ph_vec3 c = { 0.5f * box.lo.x + 0.5f * box.hi.x, 0.5f * box.lo.y + 0.5f * box.hi.y,
                         0.5f * box.lo.z + 0.5f * box.hi.z };
+    return c;
+}
+
+static inline void fuzz_trace(const ph_scene *scene, const ph_mesh *m)
+{
+    const ph_vec3 c = fuzz_centre(m);
     ph_hit hits[FUZZ_ALL_HITS];
     for (int k = 0; k < FUZZ_RAYS; k++) {
-        /* Rays from the box's centre and from each vertex in fixed directions:
-         * through vertices and along edges is where kernels go wrong. */
-        const float a = 0.3927f * (float)k;
-        ph_ray r = { c, 0.0f, { cosf(a), sinf(a), 0.5f - (float)(k & 3) * 0.25f }, INFINITY };
-        if (k & 1 && m->vertex_count) {
-            const float *p = m->positions + 3 * ((size_t)k % m->vertex_count);
-            r.dir.x = p[0] - c.x; r.dir.y = p[1] - c.y; r.dir.z = p[2] - c.z;
-        }
+        const ph_ray r = fuzz_ray(k, c, m);
         ph_hit h;
         const bool hit = ph_scene_intersect(scene, &r, &h);
         const bool occ = ph_scene_occluded(scene, &r);
@@ -69,6 +82,27 @@ static inline void fuzz_trace(const ph_scene *scene, const ph_mesh *m)
         }
         for (size_t i = 1; i < total && i < FUZZ_ALL_HITS; i++)
             FUZZ_ASSERT(hits[i - 1].t <= hits[i].t);
+    }
+}
+
+/* Two scenes of the same mesh built differently (the default and the
+ * high-quality build, which may split faces into several references): the
+ * same closest hit, the same occlusion, the same number of hits. */
+static inline void fuzz_compare(const ph_scene *a, const ph_scene *b, const ph_mesh *m)
+{
+    const ph_vec3 c = fuzz_centre(m);
+    for (int k = 0; k < FUZZ_RAYS; k++) {
+        const ph_ray r = fuzz_ray(k, c, m);
+        ph_hit ha, hb;
+        const bool xa = ph_scene_intersect(a, &r, &ha), xb = ph_scene_intersect(b, &r, &hb);
+        FUZZ_ASSERT(xa == xb);
+        if (xa)
+            FUZZ_ASSERT(ha.t == hb.t && ha.mesh_id == hb.mesh_id && ha.face_id == hb.face_id);
+        FUZZ_ASSERT(ph_scene_occluded(a, &r) == ph_scene_occluded(b, &r));
+        size_t na = 0, nb = 0;
+        ph_scene_intersect_all(a, &r, NULL, 0, &na);
+        ph_scene_intersect_all(b, &r, NULL, 0, &nb);
+        FUZZ_ASSERT(na == nb);
     }
 }
 
@@ -98,6 +132,14 @@ static inline void fuzz_use_mesh(ph_mesh *m)
             FUZZ_ASSERT(ph_scene_get_stats(scene, &st, &err) == PH_OK);
             FUZZ_ASSERT(st.primitive_count + st.degenerate_count == m->face_count);
             fuzz_trace(scene, m);
+            ph_scene_options hq;
+            memset(&hq, 0, sizeof hq);
+            hq.quality = PH_BUILD_QUALITY_HIGH;
+            ph_scene *high = NULL;
+            if (m->corner_count <= FUZZ_MAX_ANALYZE_CORNERS && ph_scene_create(&hq, &high, &err) == PH_OK &&
+                ph_scene_add_mesh(high, m, NULL, &err) == PH_OK && ph_scene_commit(high, &err) == PH_OK)
+                fuzz_compare(scene, high, m);
+            ph_scene_destroy(high);
         }
         ph_scene_destroy(scene);
     }

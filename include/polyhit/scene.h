@@ -134,7 +134,9 @@ PH_API ph_status ph_scene_add_mesh(ph_scene *scene, const ph_mesh *mesh, uint32_
  * available). Committing an empty scene is fine (every query misses), and
  * committing again is a no-op. On failure (PH_ERROR_OUT_OF_MEMORY, or
  * PH_ERROR_INVALID_ARGUMENT for a NULL scene) the scene stays uncommitted and
- * unchanged, and commit may be called again. Commit also picks the scene's
+ * unchanged, and commit may be called again. On success the scene frees its
+ * copies of the meshes: the BVH holds every coordinate the queries read, so
+ * a committed scene's memory is its acceleration structure. Commit also picks the scene's
  * traversal kernels from the CPU's features (AVX-512, AVX2 or the scalar
  * reference; every kernel gives bit-identical answers): the environment
  * variable PH_FORCE_SCALAR=1, read here, or the CMake option PH_FORCE_SCALAR

@@ -276,11 +276,12 @@ ph_status ph_scene_commit(ph_scene *scene, ph_error *err)
     st.leaf_count = scene->bvh.leaf_count;
     st.max_depth = scene->bvh.max_depth;
     st.sah_cost = scene->bvh.sah_cost;
+    /* The BVH holds every coordinate that a query reads (in its blocks, or
+     * copied for the records), so the meshes' copies are not needed any
+     * more: a committed scene keeps only its acceleration structure. */
+    for (size_t mi = 0; mi < scene->mesh_count; mi++)
+        mesh_free(a, &scene->meshes[mi]);
     size_t bytes = sizeof *scene + scene->mesh_capacity * sizeof(scene_mesh);
-    for (size_t mi = 0; mi < scene->mesh_count; mi++) {
-        const scene_mesh *m = &scene->meshes[mi];
-        bytes += m->vertex_count * 3 * sizeof(float) + (m->face_count + 1 + m->corner_count) * sizeof(uint32_t);
-    }
     /* The binary nodes are gone by now: only the wide tree is counted. */
     bytes += scene->bvh.prims_bytes + scene->bvh.vert_count * 3 * sizeof(float) + scene->bvh.wide_bytes +
              scene->bvh.blocks_bytes + scene->bvh.pblocks_bytes + scene->bvh.piece_count * sizeof(ph_bvh_piece) +
