@@ -18,10 +18,11 @@
  * midpoint, direction = target - origin in float; a ray that reports no hit
  * escaped. Counted for polyhit, Embree's default mode and RTC_SCENE_FLAG_ROBUST.
  *
- * Memory: polyhit's ph_scene_stats.memory_bytes (its own copy of the mesh
- * included); Embree's through rtcSetDeviceMemoryMonitorFunction, the peak
- * bytes that the build holds (Embree shares the caller's vertex buffer, which
- * is not counted).
+ * Memory: polyhit's ph_scene_stats.memory_bytes (what a committed scene
+ * holds: its acceleration structure, the mesh copies being freed at commit);
+ * Embree's through rtcSetDeviceMemoryMonitorFunction, the peak bytes that the
+ * build holds (Embree shares the caller's vertex buffer, which is not
+ * counted).
  *
  *   embree_compare MESH [--rays N] [--repeats R] [--threads 1,2] [--name NAME]
  *                  [--watertight-max-faces N]   (default 1000000)
