@@ -320,9 +320,33 @@ static void test_nonplanar_box_corners(void)
  * and edge midpoints too, where a face's references meet. */
 static void test_split_references(void)
 {
-    for (int tri = 0; tri < 2; tri++) {
+    for (int variant = 0; variant < 3; variant++) {
+        /* Quads, triangles, and quads with 40 strongly non-planar "kites"
+         * among them, whose fan diagonal runs far from their outline (a
+         * split reference's box must hold the part of the fan, not of the
+         * outline). */
+        const int tri = variant == 1;
         tm_mesh m;
-        tm_planks(&m, 150, tri, 31u + (unsigned)tri);
+        tm_planks(&m, 150, tri, 31u + (unsigned)variant);
+        float kite_target[40][3];
+        if (variant == 2) {
+            unsigned long long ks = 9;
+            for (int i = 0; i < 40; i++) {
+                const float x = (float)test_rng_uniform(&ks, -0.8, 0.6), y = (float)test_rng_uniform(&ks, -0.8, 0.6),
+                            z = (float)test_rng_uniform(&ks, -2.2, -1.8), u = 0.08f;
+                const float c[4][3] = { { x, y + 6 * u, z }, { x + u, y, z }, { x + 5 * u, y, z + 50 * u }, { x, y, z } };
+                uint32_t v[4];
+                for (int q = 0; q < 4; q++)
+                    v[q] = tm_vertex(&m, c[q][0], c[q][1], c[q][2]);
+                tm_face(&m, v, 4);
+                /* A point of the fan triangle (0, 1, 2) near its diagonal 0-2,
+                 * in the upper half, where the outline is the edges 1-2-3
+                 * alone (y = y) and the fan is up to 0.2 away from them. */
+                const float l = (float)test_rng_uniform(&ks, 0.55, 0.85);
+                for (int k = 0; k < 3; k++)
+                    kite_target[i][k] = c[0][k] + l * (c[2][k] - c[0][k]) + 0.02f * (c[1][k] - c[0][k]);
+            }
+        }
         const tm_mesh *set[1] = { &m };
         ph_scene_options opt;
         memset(&opt, 0, sizeof opt);
@@ -355,9 +379,27 @@ static void test_split_references(void)
             bad += ph_scene_count_crossings(s, &r, NULL) != nb;
         }
         free(targets);
+        for (int i = 0; variant == 2 && i < 40; i++)
+            for (int j = 0; j < 20; j++) {
+                /* Short segments through the point, so that they meet no
+                 * other reference's box of the kite on the way. */
+                ph_ray r = tm_random_ray(&seed, 4.0f);
+                const ph_vec3 t = { kite_target[i][0], kite_target[i][1], kite_target[i][2] };
+                const ph_vec3 d = ph_vec3_normalize(ph_vec3_sub(t, r.org));
+                r.org = ph_vec3_sub(t, ph_vec3_scale(d, 0.05f));
+                r.dir = d;
+                r.tmin = 0.0f;
+                r.tmax = 0.1f;
+                ph_hit ref[64];
+                const size_t nb = bf_all(&bf, &r, ref, 64);
+                size_t total = 0;
+                ph_scene_intersect_all(s, &r, NULL, 0, &total);
+                bad += total != nb;
+            }
         CHECK_EQ_INT(bad, 0);
         ph_scene_destroy(s);
-        run_set(tri ? "planks (triangles)" : "planks (quads)", set, 1, 1500);
+        static const char *const names[3] = { "planks (quads)", "planks (triangles)", "planks and kites" };
+        run_set(names[variant], set, 1, 1500);
         tm_free(&m);
     }
 }

@@ -14,9 +14,10 @@
  * half area than a threshold: the smallest of mean * 2^k (mean: of all faces'
  * boxes, k >= PH_BVH_SPLIT_MIN_SHIFT) whose extra references stay within
  * PH_BVH_SPLIT_BUDGET of the face count. Each part's box is conservative: the
- * face is clipped in double against the region widened by a margin far above
- * the clipping's rounding, the box of the result widened by that margin,
- * rounded outwards to float and cut to the region. A region the face misses
+ * face's fan triangles (the surface its hits lie on) are clipped in double
+ * against the region widened by a margin far above the clipping's rounding,
+ * the box of what is left widened by that margin, rounded outwards to float
+ * and cut to the region. A region the face misses
  * even so gets no reference. So every point of a face lies in the box of at
  * least one of its references; the queries that list every hit report a face
  * once, from the first of its references whose box the ray enters (bvh_wide.c,
@@ -77,21 +78,15 @@ static void face_box(const ph_bvh_source *s, split_box *b)
     }
 }
 
-/* The conservative box of the part of face s in region r, into *out; false
- * when the face misses the region (widened by the margin). */
-static bool clip_face(const ph_bvh_source *s, const split_box *r, split_box *out)
+/* Triangle tri (3 corners, double) clipped to region r widened by eps:
+ * the box of what is left grown into lo/hi (double); false when nothing is
+ * left. Every corner of the result lies within rounding of the triangle,
+ * whose plane the clipping keeps (a triangle is planar). */
+static bool clip_triangle(const double tri[3][3], const split_box *r, double eps, double lo[3], double hi[3])
 {
-    double poly[2][PH_BVH_SPLIT_MAX_DEGREE + 6][3];
-    uint32_t n = s->degree;
-    double scale = 0.0;
-    for (uint32_t j = 0; j < n; j++) {
-        const float *p = s->pos + 3 * (size_t)s->idx[j];
-        for (int k = 0; k < 3; k++) {
-            poly[0][j][k] = p[k];
-            scale = fabs((double)p[k]) > scale ? fabs((double)p[k]) : scale;
-        }
-    }
-    const double eps = scale * PH_BVH_SPLIT_MARGIN + 0x1p-126;
+    double poly[2][9][3]; /* a triangle clipped by 6 planes has at most 9 corners */
+    memcpy(poly[0], tri, 3 * sizeof poly[0][0]);
+    uint32_t n = 3;
     int cur = 0;
     for (int k = 0; k < 3; k++)
         for (int side = 0; side < 2; side++) {
@@ -119,17 +114,48 @@ static bool clip_face(const ph_bvh_source *s, const split_box *r, split_box *out
             n = m;
             cur = 1 - cur;
         }
-    for (int k = 0; k < 3; k++) {
-        double lo = INFINITY, hi = -INFINITY;
-        for (uint32_t j = 0; j < n; j++) {
-            lo = poly[cur][j][k] < lo ? poly[cur][j][k] : lo;
-            hi = poly[cur][j][k] > hi ? poly[cur][j][k] : hi;
+    for (uint32_t j = 0; j < n; j++)
+        for (int k = 0; k < 3; k++) {
+            lo[k] = poly[cur][j][k] < lo[k] ? poly[cur][j][k] : lo[k];
+            hi[k] = poly[cur][j][k] > hi[k] ? poly[cur][j][k] : hi[k];
         }
+    return true;
+}
+
+/* The conservative box of the part of face s in region r, into *out; false
+ * when the face misses the region (widened by the margin). The surface that
+ * the queries hit is the face's fan triangulation (a polygon's hit lies on
+ * one of its fan triangles (0, k+1, k+2), geom/ray_space.h), so the fan
+ * triangles are clipped, not the outline: a non-planar face's fan reaches
+ * where its outline does not. */
+static bool clip_face(const ph_bvh_source *s, const split_box *r, split_box *out)
+{
+    double v[PH_BVH_SPLIT_MAX_DEGREE][3];
+    double scale = 0.0;
+    for (uint32_t j = 0; j < s->degree; j++) {
+        const float *p = s->pos + 3 * (size_t)s->idx[j];
+        for (int k = 0; k < 3; k++) {
+            v[j][k] = p[k];
+            scale = fabs((double)p[k]) > scale ? fabs((double)p[k]) : scale;
+        }
+    }
+    const double eps = scale * PH_BVH_SPLIT_MARGIN + 0x1p-126;
+    double lo[3] = { INFINITY, INFINITY, INFINITY }, hi[3] = { -INFINITY, -INFINITY, -INFINITY };
+    bool any = false;
+    for (uint32_t k = 0; k + 2 < s->degree; k++) {
+        const double tri[3][3] = { { v[0][0], v[0][1], v[0][2] },
+                                   { v[k + 1][0], v[k + 1][1], v[k + 1][2] },
+                                   { v[k + 2][0], v[k + 2][1], v[k + 2][2] } };
+        any = clip_triangle(tri, r, eps, lo, hi) || any;
+    }
+    if (!any)
+        return false;
+    for (int k = 0; k < 3; k++) {
         /* Widened, then rounded outwards (a conversion rounds to nearest). */
-        float fl = (float)(lo - eps), fh = (float)(hi + eps);
-        if ((double)fl > lo - eps)
+        float fl = (float)(lo[k] - eps), fh = (float)(hi[k] + eps);
+        if ((double)fl > lo[k] - eps)
             fl = nextafterf(fl, -INFINITY);
-        if ((double)fh < hi + eps)
+        if ((double)fh < hi[k] + eps)
             fh = nextafterf(fh, INFINITY);
         out->lo[k] = fl > r->lo[k] ? fl : r->lo[k];
         out->hi[k] = fh < r->hi[k] ? fh : r->hi[k];
