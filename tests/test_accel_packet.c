@@ -35,8 +35,6 @@ static void bvh_of(const tm_mesh *m, ph_bvh *bvh)
         s->degree = m->off[f + 1] - m->off[f];
         s->mesh_id = 0;
         s->face_id = (uint32_t)f;
-        s->ng[0] = s->ng[1] = 0.0f;
-        s->ng[2] = 1.0f;
     }
     ph_bvh_params params = { PH_BUILD_QUALITY_DEFAULT, 1 };
     ph_error err = { 0 };

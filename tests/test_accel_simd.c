@@ -31,8 +31,6 @@ static void bvh_of(const tm_mesh *m, ph_bvh *bvh)
         s->degree = m->off[f + 1] - m->off[f];
         s->mesh_id = 0;
         s->face_id = (uint32_t)f;
-        s->ng[0] = s->ng[1] = 0.0f;
-        s->ng[2] = 1.0f;
     }
     ph_bvh_params params = { PH_BUILD_QUALITY_DEFAULT, 1 };
     ph_error err = { 0 };
@@ -261,7 +259,6 @@ static void test_parallel_build_same_tree(void)
         src[f].idx = m.idx + m.off[f];
         src[f].degree = m.off[f + 1] - m.off[f];
         src[f].face_id = (uint32_t)f;
-        src[f].ng[2] = 1.0f;
     }
     ph_bvh ref;
     ph_bvh_params p1 = { PH_BUILD_QUALITY_DEFAULT, 1 };

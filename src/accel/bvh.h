@@ -75,7 +75,6 @@ typedef struct ph_bvh_source {
     uint32_t        degree;  /* >= 3 */
     uint32_t        mesh_id;
     uint32_t        face_id;
-    float           ng[3];   /* unit normal */
 } ph_bvh_source;
 
 /* The references of a PH_BUILD_QUALITY_HIGH build (accel/bvh_split.c): the

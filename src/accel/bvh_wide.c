@@ -27,6 +27,7 @@
 #include "accel/bvh.h"
 
 #include "core/internal.h"
+#include "geom/internal.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -219,7 +220,15 @@ static void fill_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_t *ord
         p->degree = s->degree;
         p->mesh_id = s->mesh_id;
         p->face_id = s->face_id;
-        memcpy(p->ng, s->ng, sizeof p->ng);
+        /* The unit Newell normal, as the scene's zero-area test computes the
+         * Newell normal (only records keep theirs; block lanes recompute it). */
+        double nd[3];
+        if (s->degree == 3)
+            ph__newell_normal_tri_d(s->pos + 3 * (size_t)s->idx[0], s->pos + 3 * (size_t)s->idx[1],
+                                    s->pos + 3 * (size_t)s->idx[2], nd);
+        else
+            ph__newell_normal_indexed_d(s->pos, s->idx, s->degree, nd);
+        ph__bvh_unit_normal(nd, p->ng);
         p->piece = piece ? piece[order[l->first + i]] : PH_BVH_NO_PIECE;
         for (uint32_t j = 0; j < p->degree; j++)
             memcpy(bvh->verts + 3 * ((size_t)v + j), s->pos + 3 * (size_t)s->idx[j], 3 * sizeof(float));

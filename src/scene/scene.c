@@ -214,8 +214,8 @@ ph_status ph_scene_commit(ph_scene *scene, ph_error *err)
     if (!src)
         return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory committing %zu faces",
                              scene->total_faces);
-    /* Per-face precompute, in parallel: each face's degeneracy and unit normal
-     * go to its own slot (degree 0 marks a skipped face); then one ordered pass
+    /* Per-face precompute, in parallel: each face's degeneracy goes to its
+     * own slot (degree 0 marks a skipped face); then one ordered pass
      * compacts the slots, so the result does not depend on the thread count. */
     const int threads = ph__scene_batch_threads(scene, scene->thread_count);
     (void)threads;
@@ -232,17 +232,13 @@ ph_status ph_scene_commit(ph_scene *scene, ph_error *err)
             const uint32_t b = m->face_offsets[f];
             const size_t degree = m->face_offsets[f + 1] - b;
             ph_bvh_source *s = &ms[f];
-            double nd[3];
             s->pos = m->positions;
             s->idx = m->corner_vertex + b;
             s->mesh_id = (uint32_t)mi;
             s->face_id = (uint32_t)f;
-            if (ph__polygon_has_zero_area_indexed(m->positions, m->corner_vertex + b, degree, nd)) {
-                s->degree = 0;
-                continue;
-            }
-            s->degree = (uint32_t)degree;
-            ph__bvh_unit_normal(nd, s->ng);
+            s->degree = ph__polygon_has_zero_area_indexed(m->positions, m->corner_vertex + b, degree, NULL)
+                            ? 0
+                            : (uint32_t)degree;
         }
         base += m->face_count;
     }
