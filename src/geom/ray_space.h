@@ -204,6 +204,19 @@ static inline bool ph__rs_tri_tuv(const float a[3], const float b[3], const floa
     return ph__rs_triangle_d(a, b, c, t, u, v);
 }
 
+/* A hit into *out (may be NULL): t, the reported winding of ray-space
+ * winding number w, the weights and the fan triangle. */
+static inline void ph__rs_hit_out(ph_ray_space_hit *out, float t, int w, float u, float v, size_t fan)
+{
+    if (out) {
+        out->t = t;
+        out->winding = PH__RS_FRONT_SIGN * w;
+        out->u = u;
+        out->v = v;
+        out->fan = (uint32_t)fan;
+    }
+}
+
 /* Triangle a, b, c (3 floats each). On a hit within the interval fills *out. */
 static inline bool ph__rs_triangle(const ph_rs_ray *rs, const float *pa, const float *pb,
                                    const float *pc, ph_fill_rule rule, ph_ray_space_hit *out)
@@ -220,13 +233,7 @@ static inline bool ph__rs_triangle(const ph_rs_ray *rs, const float *pa, const f
         return false;
     if (!(t >= rs->tmin && t <= rs->tmax))
         return false;
-    if (out) {
-        out->t = t;
-        out->winding = PH__RS_FRONT_SIGN * w;
-        out->u = u;
-        out->v = v;
-        out->fan = 0;
-    }
+    ph__rs_hit_out(out, t, w, u, v, 0);
     return true;
 }
 
@@ -376,13 +383,7 @@ static inline bool ph__rs_polygon(const ph_rs_ray *rs, const float *pos, const u
             float t, u, v;
             if (!ph__rs_fan_hit(rs, pos, idx, n, k, &t, &u, &v) || !(t >= rs->tmin && t <= rs->tmax))
                 return false;
-            if (out) {
-                out->t = t;
-                out->winding = PH__RS_FRONT_SIGN * w;
-                out->u = u;
-                out->v = v;
-                out->fan = (uint32_t)k;
-            }
+            ph__rs_hit_out(out, t, w, u, v, k);
             return true;
         }
         a[0] = b[0]; a[1] = b[1]; a[2] = b[2];
