@@ -1014,9 +1014,8 @@ unsigned ph__bvh_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_fi
 }
 
 typedef struct all_ctx {
-    const ph_rs_ray *rs;
-    ph_hit          *all;
-    size_t           capacity, found;
+    ph_hit *all;
+    size_t  capacity, found;
 } all_ctx;
 
 /* Keeps the `capacity` nearest in (t, mesh, face) order; counts them all. */
@@ -1043,7 +1042,7 @@ static bool all_visit(void *user, const ph_bvh *bvh, const ph_bvh_hit *h)
 size_t ph__bvh_all(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
                    ph_fill_rule rule, ph_hit *hits, size_t capacity)
 {
-    all_ctx c = { rs, hits, capacity, 0 };
+    all_ctx c = { hits, capacity, 0 };
     ph__bvh_visit(bvh, rs, br, rule, all_visit, &c);
     return c.found;
 }
