@@ -73,6 +73,7 @@ expect_error "unknown mode" 2 "unknown mode 'shiny'" -o "$o" --shade shiny
 expect_error "size without x" 2 "--size: '800' is not WIDTHxHEIGHT" -o "$o" --size 800
 expect_error "size zero" 2 "--size width" -o "$o" --size 0x10
 expect_error "size letters" 2 "--size height" -o "$o" --size 10xab
+expect_error "quality unknown" 2 "--quality: 'best' is not fast, default or high" -o "$o" --quality best
 expect_error "size too large" 2 "out of range" -o "$o" --size 100000x10
 expect_error "camera too few" 2 "--camera: expected 10 finite numbers" -o "$o" --camera "0 0 5  0 0 0  0 1 0"
 expect_error "camera too many" 2 "--camera: expected 10 numbers, found more" -o "$o" --camera "0 0 5  0 0 0  0 1 0  40 1"
@@ -113,6 +114,9 @@ fi
 expect_ok "threads 1" "$tmp/t1.ppm" --size 40x24 --spp 3 --threads 1
 expect_ok "threads 2" "$tmp/t2.ppm" --size 40x24 --spp 3 --threads 2
 cmp -s "$tmp/t1.ppm" "$tmp/t2.ppm" || fail "1 and 2 threads wrote different images"
+# ... and for any build quality (the tree changes, the hits do not).
+expect_ok "quality high" "$tmp/t3.ppm" --size 40x24 --spp 3 --quality high
+cmp -s "$tmp/t1.ppm" "$tmp/t3.ppm" || fail "the high-quality build changed the image"
 
 checks=$((checks + 1))
 help=$("$bin" render --help)

@@ -64,6 +64,10 @@ check "trace size" size_is "$tmp/h1.hits" 16000
 check "trace stats" python3 -c 'import sys; kv=dict(p.split("=") for p in sys.argv[1].split()); assert set(kv)>={"faces","rays","build_ms","trace_ms","mrays","hits"} and kv["rays"]=="1000" and kv["faces"]=="6", kv' "$out"
 "$bin" trace "$data/cube.obj" "$tmp/random.rays" -o "$tmp/h2.hits" --threads 2
 check "trace threads" cmp -s "$tmp/h1.hits" "$tmp/h2.hits"
+"$bin" trace "$data/cube.obj" "$tmp/random.rays" -o "$tmp/h3.hits" --quality high
+check "trace quality high" cmp -s "$tmp/h1.hits" "$tmp/h3.hits"
+"$bin" trace "$data/cube.obj" "$tmp/random.rays" -o "$tmp/h4.hits" --quality fast
+check "trace quality fast" cmp -s "$tmp/h1.hits" "$tmp/h4.hits"
 "$bin" trace "$data/cube.obj" "$tmp/r.txt" -o "$tmp/h.txt"
 check "trace text" [ "$(grep -vc '^#' "$tmp/h.txt")" = 10 ]
 "$bin" trace "$data/cube.obj" "$tmp/random.rays" -o "$tmp/o.occ" --occluded
@@ -96,6 +100,7 @@ bad "rays bad n" 2 "-n" rays "$data/cube.obj" --kind random -n 0 -o "$tmp/x.rays
 bad "rays bad kind" 2 "--kind" rays "$data/cube.obj" --kind sideways -n 5 -o "$tmp/x.rays"
 bad "rays bad seed" 2 "--seed" rays "$data/cube.obj" --kind random -n 5 --seed 1x -o "$tmp/x.rays"
 bad "trace bad rule" 2 "--rule" trace "$data/cube.obj" "$tmp/random.rays" -o "$tmp/x.hits" --rule odd
+bad "trace bad quality" 2 "--quality" trace "$data/cube.obj" "$tmp/random.rays" -o "$tmp/x.hits" --quality best
 bad "trace bad threads" 2 "--threads" trace "$data/cube.obj" "$tmp/random.rays" -o "$tmp/x.hits" --threads -1
 head -c 70 "$tmp/random.rays" > "$tmp/trunc.rays"
 bad "trace truncated rays" 1 "byte 64" trace "$data/cube.obj" "$tmp/trunc.rays" -o "$tmp/x.hits"

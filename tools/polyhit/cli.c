@@ -169,13 +169,28 @@ double cli_now_ms(void)
     return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
 }
 
-bool cli_make_scene(const char *cmd, const ph_mesh *mesh, ph_fill_rule rule, int threads,
-                    ph_scene **scene, double *build_ms)
+bool cli_parse_quality(const char *cmd, const char *s, ph_build_quality *quality)
+{
+    static const char *const names[3] = { "default", "fast", "high" };
+    static const ph_build_quality values[3] = { PH_BUILD_QUALITY_DEFAULT, PH_BUILD_QUALITY_FAST,
+                                                PH_BUILD_QUALITY_HIGH };
+    for (int i = 0; i < 3; i++)
+        if (!strcmp(s, names[i])) {
+            *quality = values[i];
+            return true;
+        }
+    cli_error(cmd, "--quality: '%s' is not fast, default or high", s);
+    return false;
+}
+
+bool cli_make_scene(const char *cmd, const ph_mesh *mesh, ph_fill_rule rule, ph_build_quality quality,
+                    int threads, ph_scene **scene, double *build_ms)
 {
     ph_error err = { 0 };
     ph_scene_options opt;
     memset(&opt, 0, sizeof opt);
     opt.rule = rule;
+    opt.quality = quality;
     opt.thread_count = threads;
     *scene = NULL;
     if (ph_scene_create(&opt, scene, &err) != PH_OK || ph_scene_add_mesh(*scene, mesh, NULL, &err) != PH_OK) {

@@ -36,13 +36,16 @@ bool cli_parse_floats(const char *cmd, const char *what, const char *s, float *o
 /* "evenodd" / "even-odd" / "nonzero". */
 bool cli_parse_rule(const char *cmd, const char *s, ph_fill_rule *rule);
 
+/* "fast" / "default" / "high" (ph_build_quality). */
+bool cli_parse_quality(const char *cmd, const char *s, ph_build_quality *quality);
+
 /* Loads a mesh file; on failure (or for a mesh without faces) prints one error
  * line and returns false. */
 bool cli_load_mesh(const char *cmd, const char *path, ph_mesh *mesh);
 
 /* Builds and commits a one-mesh scene; times the build in *build_ms (may be NULL). */
-bool cli_make_scene(const char *cmd, const ph_mesh *mesh, ph_fill_rule rule, int threads,
-                    ph_scene **scene, double *build_ms);
+bool cli_make_scene(const char *cmd, const ph_mesh *mesh, ph_fill_rule rule, ph_build_quality quality,
+                    int threads, ph_scene **scene, double *build_ms);
 
 /* Monotonic wall-clock time in milliseconds. */
 double cli_now_ms(void);

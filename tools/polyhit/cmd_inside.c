@@ -115,7 +115,7 @@ int ph_cmd_inside(int argc, char **argv)
         fprintf(stderr, "): containment is not meaningful\n");
     }
     ph_scene *scene;
-    if (!cli_make_scene("inside", &mesh, PH_RULE_EVEN_ODD, threads, &scene, NULL)) {
+    if (!cli_make_scene("inside", &mesh, PH_RULE_EVEN_ODD, PH_BUILD_QUALITY_DEFAULT, threads, &scene, NULL)) {
         ph_mesh_destroy(&mesh);
         ph_array_free(NULL, points, n * sizeof *points);
         return 1;

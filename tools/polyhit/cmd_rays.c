@@ -83,7 +83,7 @@ int ph_cmd_rays(int argc, char **argv)
     if (!cli_load_mesh("rays", mesh_path, &mesh))
         return 1;
     ph_scene *scene = NULL;
-    if (kind == PH_RAYS_DIFFUSE && !cli_make_scene("rays", &mesh, PH_RULE_EVEN_ODD, threads, &scene, NULL)) {
+    if (kind == PH_RAYS_DIFFUSE && !cli_make_scene("rays", &mesh, PH_RULE_EVEN_ODD, PH_BUILD_QUALITY_DEFAULT, threads, &scene, NULL)) {
         ph_mesh_destroy(&mesh);
         return 1;
     }

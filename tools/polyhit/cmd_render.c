@@ -23,6 +23,7 @@ static const char *const render_help =
     "usage: polyhit render [MESH] [-o OUT] [--size WxH] [--shade MODE]\n"
     "                      [--camera \"ex ey ez  lx ly lz  ux uy uz  fov\"] [--spp N]\n"
     "                      [--threads N] [--rule evenodd|nonzero] [--bits 8|16]\n"
+    "                      [--quality fast|default|high]\n"
     "                      [--light \"x y z\"] [--cost-scale C] [--seed S]\n"
     "\n"
     "Ray-casts MESH (OBJ, OFF, PLY, STL), or with no MESH the built-in scene: a room\n"
@@ -42,6 +43,9 @@ static const char *const render_help =
     "  --threads N   worker threads (default: all cores); the image does not depend on N\n"
     "  --rule R      fill rule for faces that wind around a point more than once:\n"
     "                evenodd (default, what the crossing test gives) or nonzero\n"
+    "  --quality Q   BVH build: fast, default, or high (for static scenes: also tries\n"
+    "                splitting large faces into several references); only the cost\n"
+    "                mode's image depends on Q\n"
     "  --light P     position of the point light (default: the demo scene's light, or\n"
     "                above and right of the camera)\n"
     "  --cost-scale C  cost mode: the work drawn white (default: the 99.5th percentile\n"
@@ -152,6 +156,7 @@ int ph_cmd_render(int argc, char **argv)
     opt.height = PH_RENDER_DEFAULT_HEIGHT;
     opt.spp = DEFAULT_SPP;
     ph_fill_rule rule = PH_RULE_EVEN_ODD;
+    ph_build_quality quality = PH_BUILD_QUALITY_DEFAULT;
     int bits = 8;
     for (int i = 1; i < argc && !bad; i++) {
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
@@ -182,6 +187,8 @@ int ph_cmd_render(int argc, char **argv)
             opt.spp = (uint32_t)spp;
         } else if (cli_opt(argc, argv, &i, "--threads", &val, &bad, "render")) {
             bad = bad || !cli_parse_int("render", "--threads", val, 1, 4096, &opt.thread_count);
+        } else if (cli_opt(argc, argv, &i, "--quality", &val, &bad, "render")) {
+            bad = bad || !cli_parse_quality("render", val, &quality);
         } else if (cli_opt(argc, argv, &i, "--rule", &val, &bad, "render")) {
             bad = bad || !cli_parse_rule("render", val, &rule);
         } else if (cli_opt(argc, argv, &i, "--bits", &val, &bad, "render")) {
@@ -258,6 +265,7 @@ int ph_cmd_render(int argc, char **argv)
     ph_scene_options sopt;
     memset(&sopt, 0, sizeof sopt);
     sopt.rule = rule;
+    sopt.quality = quality;
     sopt.thread_count = opt.thread_count;
     if (ph_scene_create(&sopt, &scene, &err) != PH_OK)
         goto fail;

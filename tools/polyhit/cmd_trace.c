@@ -12,7 +12,7 @@
 
 static const char *const trace_help =
     "usage: polyhit trace MESH RAYS -o OUT [--occluded | --count] [--rule evenodd|nonzero]\n"
-    "                     [--threads N] [--stats]\n"
+    "                     [--quality fast|default|high] [--threads N] [--stats]\n"
     "\n"
     "Casts every ray of RAYS against MESH and writes one record a ray to OUT, in the\n"
     "rays' order (formats: docs/formats.md; names ending in .txt are text):\n"
@@ -24,6 +24,9 @@ static const char *const trace_help =
     "\n"
     "  --rule R     fill rule for faces that wind more than once: evenodd (default)\n"
     "               or nonzero\n"
+    "  --quality Q  BVH build: fast, default, or high (for static scenes: also tries\n"
+    "               splitting large faces into several references, docs/scene.md);\n"
+    "               the output does not depend on Q\n"
     "  --threads N  worker threads (default: all cores); the output does not depend on N\n"
     "  --stats      print one line: faces= rays= build_ms= trace_ms= mrays= hits=\n"
     "               (trace_ms and mrays cover tracing only; with --count, hits= is\n"
@@ -71,6 +74,7 @@ int ph_cmd_trace(int argc, char **argv)
     const char *mesh_path = NULL, *rays_path = NULL, *out_path = NULL, *val;
     bool occluded = false, count = false, stats = false, bad = false;
     ph_fill_rule rule = PH_RULE_EVEN_ODD;
+    ph_build_quality quality = PH_BUILD_QUALITY_DEFAULT;
     int threads = 0;
     for (int i = 1; i < argc && !bad; i++) {
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
@@ -87,6 +91,8 @@ int ph_cmd_trace(int argc, char **argv)
             out_path = val;
         } else if (cli_opt(argc, argv, &i, "--rule", &val, &bad, "trace")) {
             bad = bad || !cli_parse_rule("trace", val, &rule);
+        } else if (cli_opt(argc, argv, &i, "--quality", &val, &bad, "trace")) {
+            bad = bad || !cli_parse_quality("trace", val, &quality);
         } else if (cli_opt(argc, argv, &i, "--threads", &val, &bad, "trace")) {
             bad = bad || !cli_parse_int("trace", "--threads", val, 1, 4096, &threads);
         } else if (argv[i][0] == '-' && argv[i][1]) {
@@ -125,7 +131,7 @@ int ph_cmd_trace(int argc, char **argv)
     }
     ph_scene *scene;
     double build_ms = 0;
-    if (!cli_make_scene("trace", &mesh, rule, threads, &scene, &build_ms)) {
+    if (!cli_make_scene("trace", &mesh, rule, quality, threads, &scene, &build_ms)) {
         ph_mesh_destroy(&mesh);
         ph_array_free(NULL, rays, n * sizeof *rays);
         return 1;
