@@ -9,8 +9,10 @@
  * clipping of Sutherland & Hodgman, "Reentrant Polygon Clipping" (CACM 17(1),
  * 1974); the reference boxes are then built over as any primitives are.
  *
- * A face's pieces split its box at the midpoint of the longest axis of the
- * part's box, down to PH_BVH_SPLIT_DEPTH levels, while the part's box has more
+ * Faces of more than PH_BVH_SPLIT_MAX_DEGREE corners and slivers (see
+ * well_shaped) are not split. A face's pieces split its box at the midpoint
+ * of the longest axis of the part's box, down to PH_BVH_SPLIT_DEPTH levels,
+ * while the part's box has more
  * half area than a threshold: the smallest of mean * 2^k (mean: of all faces'
  * boxes, k >= PH_BVH_SPLIT_MIN_SHIFT) whose extra references stay within
  * PH_BVH_SPLIT_BUDGET of the face count. Each part's box is conservative: the
@@ -45,6 +47,7 @@
 #define PH_BVH_SPLIT_MAX_SHIFT 40    /* such k within the budget (mean: of the faces' boxes) */
 #define PH_BVH_SPLIT_MAX_DEGREE 32   /* larger faces are not split */
 #define PH_BVH_SPLIT_MARGIN 0x1p-40  /* clipping margin, relative to the face's largest |coordinate| */
+#define PH_BVH_SPLIT_MIN_SHAPE 0x1p-8 /* slivers are not split (well_shaped) */
 #define PH_BVH_SPLIT_PIECES (1u << PH_BVH_SPLIT_DEPTH)
 
 typedef struct split_box {
@@ -198,15 +201,52 @@ static void pieces_of(const ph_bvh_source *s, const split_box *r, const split_bo
     }
 }
 
+/* Whether every fan triangle of face s is well shaped: twice its area at
+ * least PH_BVH_SPLIT_MIN_SHAPE times its longest edge squared. The leaf test
+ * may accept a ray that misses a face by a few ulps of the coordinates, which
+ * the boxes' padding covers; for a sliver (a triangle thin against its length)
+ * the accepted point, and its t, can be far more off than that, by rounding
+ * in the sliver's edge functions. A face's own box has held such points where
+ * the box of one of its parts would not (a fuzzed sliver 10^9 long, whose
+ * point was 16,000 off the part), so slivers are not split. */
+static bool well_shaped(const ph_bvh_source *s)
+{
+    const float *p0 = s->pos + 3 * (size_t)s->idx[0];
+    for (uint32_t k = 0; k + 2 < s->degree; k++) {
+        const float *p1 = s->pos + 3 * (size_t)s->idx[k + 1], *p2 = s->pos + 3 * (size_t)s->idx[k + 2];
+        double e[3][3];
+        for (int a = 0; a < 3; a++) {
+            e[0][a] = (double)p1[a] - p0[a];
+            e[1][a] = (double)p2[a] - p1[a];
+            e[2][a] = (double)p0[a] - p2[a];
+        }
+        const double cx = e[0][1] * e[2][2] - e[0][2] * e[2][1], cy = e[0][2] * e[2][0] - e[0][0] * e[2][2],
+                     cz = e[0][0] * e[2][1] - e[0][1] * e[2][0];
+        double longest = 0.0;
+        for (int i = 0; i < 3; i++) {
+            const double l = e[i][0] * e[i][0] + e[i][1] * e[i][1] + e[i][2] * e[i][2];
+            longest = l > longest ? l : longest;
+        }
+        if (!(sqrt(cx * cx + cy * cy + cz * cz) >= PH_BVH_SPLIT_MIN_SHAPE * longest))
+            return false;
+    }
+    return true;
+}
+
+/* Whether face s may be split at all: small enough a degree, well shaped. */
+static bool splittable(const ph_bvh_source *s)
+{
+    return s->degree <= PH_BVH_SPLIT_MAX_DEGREE && well_shaped(s);
+}
+
 /* The references of face s under `rule`: 1 when it is not split. */
 static uint32_t face_pieces(const ph_bvh_source *s, const split_rule *rule, split_box *out)
 {
     split_box b;
     face_box(s, &b);
     uint32_t n = 0;
-    if (s->degree <= PH_BVH_SPLIT_MAX_DEGREE && half_area(&b) > rule->amin) {
+    if (half_area(&b) > rule->amin && splittable(s))
         pieces_of(s, &b, &b, 0, rule, out, &n);
-    }
     if (n == 0) { /* not split (or rounding took every part away): the face's own box */
         if (out)
             out[0] = b;
@@ -221,10 +261,10 @@ static size_t extra_bound(const ph_bvh_source *src, size_t n, const split_rule *
 {
     size_t extra = 0;
     for (size_t i = 0; i < n; i++) {
-        if (src[i].degree > PH_BVH_SPLIT_MAX_DEGREE)
-            continue;
         split_box b;
         face_box(&src[i], &b);
+        if (!(half_area(&b) > rule->amin) || !splittable(&src[i]))
+            continue;
         uint32_t depth = 0;
         while (depth < PH_BVH_SPLIT_DEPTH && worth_splitting(&b, rule)) {
             int a = 0;
