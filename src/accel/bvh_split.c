@@ -10,7 +10,7 @@
  * 1974); the reference boxes are then built over as any primitives are.
  *
  * Faces of more than PH_BVH_SPLIT_MAX_DEGREE corners and slivers (see
- * well_shaped) are not split. A face's pieces split its box at the midpoint
+ * shape_of) are not split. A face's pieces split its box at the midpoint
  * of the longest axis of the part's box, down to PH_BVH_SPLIT_DEPTH levels,
  * while the part's box has more
  * half area than a threshold: the smallest of mean * 2^k (mean: of all faces'
@@ -19,7 +19,8 @@
  * face's fan triangles (the surface its hits lie on) are clipped in double
  * against the region widened by a margin far above the clipping's rounding,
  * the box of what is left widened by that margin, rounded outwards to float
- * and cut to the region. A region the face misses
+ * and cut to the region, and then widened by the face's shape for the leaf
+ * test's own rounding (widen_pieces). A region the face misses
  * even so gets no reference. So every point of a face lies in the box of at
  * least one of its references; the queries that list every hit report a face
  * once, from the first of its references whose box the ray enters (bvh_wide.c,
@@ -47,7 +48,7 @@
 #define PH_BVH_SPLIT_MAX_SHIFT 40    /* such k within the budget (mean: of the faces' boxes) */
 #define PH_BVH_SPLIT_MAX_DEGREE 32   /* larger faces are not split */
 #define PH_BVH_SPLIT_MARGIN 0x1p-40  /* clipping margin, relative to the face's largest |coordinate| */
-#define PH_BVH_SPLIT_MIN_SHAPE 0x1p-8 /* slivers are not split (well_shaped) */
+#define PH_BVH_SPLIT_MIN_SHAPE 0x1p-8 /* slivers are not split (shape_of) */
 #define PH_BVH_SPLIT_PIECES (1u << PH_BVH_SPLIT_DEPTH)
 
 typedef struct split_box {
@@ -201,16 +202,18 @@ static void pieces_of(const ph_bvh_source *s, const split_box *r, const split_bo
     }
 }
 
-/* Whether every fan triangle of face s is well shaped: twice its area at
- * least PH_BVH_SPLIT_MIN_SHAPE times its longest edge squared. The leaf test
- * may accept a ray that misses a face by a few ulps of the coordinates, which
- * the boxes' padding covers; for a sliver (a triangle thin against its length)
- * the accepted point, and its t, can be far more off than that, by rounding
- * in the sliver's edge functions. A face's own box has held such points where
- * the box of one of its parts would not (a fuzzed sliver 10^9 long, whose
- * point was 16,000 off the part), so slivers are not split. */
-static bool well_shaped(const ph_bvh_source *s)
+/* The worst shape of face s's fan triangles: twice the area over the longest
+ * edge squared (0 for a degenerate one). The leaf test may accept a ray that
+ * misses a face by a few ulps of the coordinates, which the boxes' padding
+ * covers; off a sliver (a triangle thin against its length) the accepted
+ * point, and its t, can be far more off than that, by rounding in the
+ * sliver's edge functions. A face's own box has held such a point where the
+ * box of one of its parts would not (a fuzzed sliver 10^9 long, whose point
+ * was 16,000 off the part), so slivers are not split, and the parts of the
+ * others are widened by their shape (widen_pieces). */
+static double shape_of(const ph_bvh_source *s)
 {
+    double worst = INFINITY;
     const float *p0 = s->pos + 3 * (size_t)s->idx[0];
     for (uint32_t k = 0; k + 2 < s->degree; k++) {
         const float *p1 = s->pos + 3 * (size_t)s->idx[k + 1], *p2 = s->pos + 3 * (size_t)s->idx[k + 2];
@@ -227,16 +230,45 @@ static bool well_shaped(const ph_bvh_source *s)
             const double l = e[i][0] * e[i][0] + e[i][1] * e[i][1] + e[i][2] * e[i][2];
             longest = l > longest ? l : longest;
         }
-        if (!(sqrt(cx * cx + cy * cy + cz * cz) >= PH_BVH_SPLIT_MIN_SHAPE * longest))
-            return false;
+        const double r = sqrt(cx * cx + cy * cy + cz * cz) / longest;
+        worst = r < worst ? r : worst; /* a NaN (a zero edge) is no better than 0 */
+        if (!(r >= 0.0))
+            worst = 0.0;
     }
-    return true;
+    return worst;
 }
 
-/* Whether face s may be split at all: small enough a degree, well shaped. */
+/* Whether face s may be split at all: small enough a degree, and no fan
+ * triangle a sliver (shape_of at least PH_BVH_SPLIT_MIN_SHAPE). */
 static bool splittable(const ph_bvh_source *s)
 {
-    return s->degree <= PH_BVH_SPLIT_MAX_DEGREE && well_shaped(s);
+    return s->degree <= PH_BVH_SPLIT_MAX_DEGREE && shape_of(s) >= PH_BVH_SPLIT_MIN_SHAPE;
+}
+
+/* Widens the pieces b[0..n) of face s by 2^-20 of its largest |coordinate|
+ * over its fan triangles' worst shape: the leaf test's error off a thin face
+ * grows with its thinness, the boxes' own padding (a few ulps of the
+ * coordinates) covers a well-shaped one. */
+static void widen_pieces(const ph_bvh_source *s, split_box *b, uint32_t n)
+{
+    double scale = 0.0;
+    for (uint32_t j = 0; j < s->degree; j++)
+        for (int k = 0; k < 3; k++) {
+            const double c = fabs((double)s->pos[3 * (size_t)s->idx[j] + k]);
+            scale = c > scale ? c : scale;
+        }
+    const double w = scale * PH_BVH_BOX_PAD_REL / shape_of(s);
+    for (uint32_t i = 0; i < n; i++)
+        for (int k = 0; k < 3; k++) {
+            const double lo = (double)b[i].lo[k] - w, hi = (double)b[i].hi[k] + w;
+            float fl = (float)lo, fh = (float)hi;
+            if ((double)fl > lo)
+                fl = nextafterf(fl, -INFINITY);
+            if ((double)fh < hi)
+                fh = nextafterf(fh, INFINITY);
+            b[i].lo[k] = fl;
+            b[i].hi[k] = fh;
+        }
 }
 
 /* The references of face s under `rule`: 1 when it is not split. */
@@ -247,10 +279,12 @@ static uint32_t face_pieces(const ph_bvh_source *s, const split_rule *rule, spli
     uint32_t n = 0;
     if (half_area(&b) > rule->amin && splittable(s))
         pieces_of(s, &b, &b, 0, rule, out, &n);
-    if (n == 0) { /* not split (or rounding took every part away): the face's own box */
+    if (n <= 1) { /* not split, or one part left: the face's own box */
         if (out)
             out[0] = b;
         n = 1;
+    } else if (out) {
+        widen_pieces(s, out, n);
     }
     return n;
 }
