@@ -245,11 +245,25 @@ static bool splittable(const ph_bvh_source *s)
     return s->degree <= PH_BVH_SPLIT_MAX_DEGREE && shape_of(s) >= PH_BVH_SPLIT_MIN_SHAPE;
 }
 
-/* Widens the pieces b[0..n) of face s by 2^-20 of its largest |coordinate|
- * over its fan triangles' worst shape: the leaf test's error off a thin face
- * grows with its thinness, the boxes' own padding (a few ulps of the
- * coordinates) covers a well-shaped one. */
-static void widen_pieces(const ph_bvh_source *s, split_box *b, uint32_t n)
+/* x - w rounded down (sign -1) or x + w rounded up (sign +1), to float. */
+static float widened(double x, double w, int sign)
+{
+    const double y = x + sign * w;
+    float f = (float)y;
+    if (sign < 0 && (double)f > y)
+        f = nextafterf(f, -INFINITY);
+    if (sign > 0 && (double)f < y)
+        f = nextafterf(f, INFINITY);
+    return f;
+}
+
+/* Widens the pieces b[0..n) of face s (box fb) by 2^-20 of its largest
+ * |coordinate| over its fan triangles' worst shape: the leaf test's error off
+ * a thin face grows with its thinness, the boxes' own padding (a few ulps of
+ * the coordinates) covers a well-shaped one. No piece grows past the face's
+ * own box padded by 2^-20 of that coordinate, so the tree over the pieces
+ * reaches no point that the tree over the faces does not. */
+static void widen_pieces(const ph_bvh_source *s, const split_box *fb, split_box *b, uint32_t n)
 {
     double scale = 0.0;
     for (uint32_t j = 0; j < s->degree; j++)
@@ -257,18 +271,15 @@ static void widen_pieces(const ph_bvh_source *s, split_box *b, uint32_t n)
             const double c = fabs((double)s->pos[3 * (size_t)s->idx[j] + k]);
             scale = c > scale ? c : scale;
         }
-    const double w = scale * PH_BVH_BOX_PAD_REL / shape_of(s);
-    for (uint32_t i = 0; i < n; i++)
-        for (int k = 0; k < 3; k++) {
-            const double lo = (double)b[i].lo[k] - w, hi = (double)b[i].hi[k] + w;
-            float fl = (float)lo, fh = (float)hi;
-            if ((double)fl > lo)
-                fl = nextafterf(fl, -INFINITY);
-            if ((double)fh < hi)
-                fh = nextafterf(fh, INFINITY);
-            b[i].lo[k] = fl;
-            b[i].hi[k] = fh;
+    const double pad = scale * PH_BVH_BOX_PAD_REL, w = pad / shape_of(s);
+    for (int k = 0; k < 3; k++) {
+        const float cap_lo = widened(fb->lo[k], pad, -1), cap_hi = widened(fb->hi[k], pad, 1);
+        for (uint32_t i = 0; i < n; i++) {
+            const float lo = widened(b[i].lo[k], w, -1), hi = widened(b[i].hi[k], w, 1);
+            b[i].lo[k] = lo > cap_lo ? lo : cap_lo;
+            b[i].hi[k] = hi < cap_hi ? hi : cap_hi;
         }
+    }
 }
 
 /* The references of face s under `rule`: 1 when it is not split. */
@@ -284,7 +295,7 @@ static uint32_t face_pieces(const ph_bvh_source *s, const split_rule *rule, spli
             out[0] = b;
         n = 1;
     } else if (out) {
-        widen_pieces(s, out, n);
+        widen_pieces(s, &b, out, n);
     }
     return n;
 }
