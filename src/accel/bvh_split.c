@@ -238,11 +238,15 @@ static double shape_of(const ph_bvh_source *s)
     return worst;
 }
 
-/* Whether face s may be split at all: small enough a degree, and no fan
- * triangle a sliver (shape_of at least PH_BVH_SPLIT_MIN_SHAPE). */
-static bool splittable(const ph_bvh_source *s)
+/* Face s's shape (shape_of) when it may be split at all, else 0: it may when
+ * its degree is small enough and no fan triangle is a sliver (shape at least
+ * PH_BVH_SPLIT_MIN_SHAPE). */
+static double split_shape(const ph_bvh_source *s)
 {
-    return s->degree <= PH_BVH_SPLIT_MAX_DEGREE && shape_of(s) >= PH_BVH_SPLIT_MIN_SHAPE;
+    if (s->degree > PH_BVH_SPLIT_MAX_DEGREE)
+        return 0.0;
+    const double shape = shape_of(s);
+    return shape >= PH_BVH_SPLIT_MIN_SHAPE ? shape : 0.0;
 }
 
 /* x - w rounded down (sign -1) or x + w rounded up (sign +1), to float. */
@@ -257,13 +261,13 @@ static float widened(double x, double w, int sign)
     return f;
 }
 
-/* Widens the pieces b[0..n) of face s (box fb) by 2^-20 of its largest
- * |coordinate| over its fan triangles' worst shape: the leaf test's error off
+/* Widens the pieces b[0..n) of face s (box fb, shape `shape`) by 2^-20 of
+ * its largest |coordinate| over its fan triangles' worst shape: the leaf test's error off
  * a thin face grows with its thinness, the boxes' own padding (a few ulps of
  * the coordinates) covers a well-shaped one. No piece grows past the face's
  * own box padded by 2^-20 of that coordinate, so the tree over the pieces
  * reaches no point that the tree over the faces does not. */
-static void widen_pieces(const ph_bvh_source *s, const split_box *fb, split_box *b, uint32_t n)
+static void widen_pieces(const ph_bvh_source *s, double shape, const split_box *fb, split_box *b, uint32_t n)
 {
     double scale = 0.0;
     for (uint32_t j = 0; j < s->degree; j++)
@@ -271,7 +275,7 @@ static void widen_pieces(const ph_bvh_source *s, const split_box *fb, split_box 
             const double c = fabs((double)s->pos[3 * (size_t)s->idx[j] + k]);
             scale = c > scale ? c : scale;
         }
-    const double pad = scale * PH_BVH_BOX_PAD_REL, w = pad / shape_of(s);
+    const double pad = scale * PH_BVH_BOX_PAD_REL, w = pad / shape;
     for (int k = 0; k < 3; k++) {
         const float cap_lo = widened(fb->lo[k], pad, -1), cap_hi = widened(fb->hi[k], pad, 1);
         for (uint32_t i = 0; i < n; i++) {
@@ -288,14 +292,15 @@ static uint32_t face_pieces(const ph_bvh_source *s, const split_rule *rule, spli
     split_box b;
     face_box(s, &b);
     uint32_t n = 0;
-    if (half_area(&b) > rule->amin && splittable(s))
+    const double shape = half_area(&b) > rule->amin ? split_shape(s) : 0.0;
+    if (shape > 0.0)
         pieces_of(s, &b, &b, 0, rule, out, &n);
     if (n <= 1) { /* not split, or one part left: the face's own box */
         if (out)
             out[0] = b;
         n = 1;
     } else if (out) {
-        widen_pieces(s, &b, out, n);
+        widen_pieces(s, shape, &b, out, n);
     }
     return n;
 }
@@ -308,7 +313,7 @@ static size_t extra_bound(const ph_bvh_source *src, size_t n, const split_rule *
     for (size_t i = 0; i < n; i++) {
         split_box b;
         face_box(&src[i], &b);
-        if (!(half_area(&b) > rule->amin) || !splittable(&src[i]))
+        if (!(half_area(&b) > rule->amin) || !(split_shape(&src[i]) > 0.0))
             continue;
         uint32_t depth = 0;
         while (depth < PH_BVH_SPLIT_DEPTH && worth_splitting(&b, rule)) {
