@@ -316,15 +316,16 @@ static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_r
         const uint32_t k = l / PH_WIDE_LANES, bl = l % PH_WIDE_LANES, unit = index + k * units;
         const uint32_t *blk = k ? b1 : b0;
         ph_bvh_hit h;
-        uint32_t f = 0;
+        /* An inside lane's first fan triangle wound like the face, as
+         * ph__rs_polygon finds it (one exists: see simd_polys); none (d) for
+         * a lane left to the scalar kernel. */
+        uint32_t f = d;
         if (in >> l & 1u) {
-            /* The first fan triangle wound like the face, as ph__rs_polygon
-             * finds it (one exists: see simd_polys). */
             const unsigned want = wl[l] > 0 ? 1u << l : 1u << (l + 8);
-            while (f + 2 < d && !(fan[f] & want))
-                f++;
+            for (f = 0; f + 2 < d && !(fan[f] & want); f++)
+                ;
         }
-        if (in >> l & 1u && f + 2 < d) {
+        if (f + 2 < d) {
             /* Its t and weights, as ph__rs_polygon computes them (the
              * whole face's corners only when the box clamp needs them). */
             float q[3][3], t, fu, fv;
