@@ -2,7 +2,8 @@
  * fuzz_common.h - what every fuzz target does with a mesh that loaded: check
  * it, report on it, commit it into a scene and trace a few rays at it, so that
  * the scene and the BVH see hostile meshes too (NaN and huge coordinates,
- * repeated vertices, faces of thousands of corners).
+ * repeated vertices, faces of thousands of corners); small meshes' answers are
+ * checked against a brute-force loop and the high-quality build.
  *
  * The targets follow libFuzzer's interface, LLVMFuzzerTestOneInput (Serebryany,
  * "Continuous fuzzing with libFuzzer and AddressSanitizer", SecDev 2016); the
@@ -106,6 +107,46 @@ static inline void fuzz_compare(const ph_scene *a, const ph_scene *b, const ph_m
     }
 }
 
+/* The scene of mesh m alone against a brute-force loop over its faces with
+ * ph_intersect_watertight, the lecture-layer test of one polygon (the scene's
+ * default fill rule, even-odd; faces that ph_polygon_analyze rejects skipped,
+ * as the scene skips them): the same closest hit (t, then the lowest face on
+ * a tie, as the scene orders hits). The BVH only decides which faces are
+ * tested, so its boxes must never cull a hit that the face's own test
+ * reports. */
+static inline void fuzz_brute(const ph_scene *scene, const ph_mesh *m)
+{
+    const ph_vec3 c = fuzz_centre(m);
+    ph_vec3 v[FUZZ_MAX_ANALYZE_CORNERS];
+    for (int k = 0; k < FUZZ_RAYS; k++) {
+        const ph_ray r = fuzz_ray(k, c, m);
+        bool found = false;
+        ph_ray_space_hit best = { 0 };
+        size_t best_face = 0;
+        for (size_t f = 0; f < m->face_count; f++) {
+            const size_t b = m->face_offsets[f], n = m->face_offsets[f + 1] - b;
+            for (size_t i = 0; i < n; i++) {
+                const float *p = m->positions + 3 * (size_t)m->corner_vertex[b + i];
+                v[i] = ph_vec3_make(p[0], p[1], p[2]);
+            }
+            ph_polygon_info info;
+            if (ph_polygon_analyze(v, n, 0.0f, &info) & PH_DEFECTS_REJECTED)
+                continue;
+            ph_ray_space_hit h;
+            if (ph_intersect_watertight(&r, v, n, PH_RULE_EVEN_ODD, &h) && (!found || h.t < best.t)) {
+                best = h;
+                best_face = f;
+                found = true;
+            }
+        }
+        ph_hit h;
+        const bool hit = ph_scene_intersect(scene, &r, &h);
+        FUZZ_ASSERT(hit == found);
+        if (hit)
+            FUZZ_ASSERT(h.t == best.t && h.face_id == best_face);
+    }
+}
+
 /* Everything a loaded mesh goes through; frees it. */
 static inline void fuzz_use_mesh(ph_mesh *m)
 {
@@ -132,6 +173,8 @@ static inline void fuzz_use_mesh(ph_mesh *m)
             FUZZ_ASSERT(ph_scene_get_stats(scene, &st, &err) == PH_OK);
             FUZZ_ASSERT(st.primitive_count + st.degenerate_count == m->face_count);
             fuzz_trace(scene, m);
+            if (m->corner_count <= FUZZ_MAX_ANALYZE_CORNERS)
+                fuzz_brute(scene, m);
             ph_scene_options hq;
             memset(&hq, 0, sizeof hq);
             hq.quality = PH_BUILD_QUALITY_HIGH;

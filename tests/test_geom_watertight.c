@@ -311,22 +311,94 @@ static void test_polygon_fan_sum(void)
 }
 
 /* A face in an axis plane is met where the ray meets that plane: exactly t =
- * 0 from a point on it, whatever the ray's direction (the fan triangle's
- * interpolated t alone would be off by rounding). */
-static void test_polygon_axis_plane(void)
+ * 0 from a point on it, whatever the ray's direction (the interpolated t
+ * alone would be off by rounding), for a quad (on its fan triangle) and for
+ * a triangle alike: both are clamped to the face's flat box. Origins at
+ * (x, y) in [-x_hi, x_hi] x [-0.9, y_hi], inside the face. */
+static int axis_plane_misses(const ph_vec3 *v, size_t n, double x_hi, double y_hi, unsigned long long s)
 {
-    const ph_vec3 quad[4] = { V(-1, -1, 0.5f), V(1, -1, 0.5f), V(1, 1, 0.5f), V(-1, 1, 0.5f) };
-    unsigned long long s = 11;
     int bad = 0;
     for (int i = 0; i < 2000; i++) {
-        const ph_vec3 o = V((float)test_rng_uniform(&s, -0.9, 0.9), (float)test_rng_uniform(&s, -0.9, 0.9), 0.5f);
+        const double y = test_rng_uniform(&s, -0.9, y_hi), x = test_rng_uniform(&s, -x_hi, x_hi);
+        const ph_vec3 o = V((float)x, (float)y, 0.5f);
         const ph_vec3 d = V((float)test_rng_uniform(&s, -1, 1), (float)test_rng_uniform(&s, -1, 1),
                             (float)test_rng_uniform(&s, 0.1, 1) * (i & 1 ? 1.0f : -1.0f));
         ph_ray r = R(o, d);
         ph_ray_space_hit h;
-        bad += !ph_intersect_watertight(&r, quad, 4, PH_RULE_NONZERO, &h) || h.t != 0.0f;
+        bad += !ph_intersect_watertight(&r, v, n, PH_RULE_NONZERO, &h) || h.t != 0.0f;
     }
+    return bad;
+}
+
+static void test_axis_plane(void)
+{
+    const ph_vec3 quad[4] = { V(-1, -1, 0.5f), V(1, -1, 0.5f), V(1, 1, 0.5f), V(-1, 1, 0.5f) };
+    const ph_vec3 tri[3] = { V(-1, -1, 0.5f), V(1, -1, 0.5f), V(0, 1, 0.5f) };
+    CHECK_EQ_INT(axis_plane_misses(quad, 4, 0.9, 0.9, 11), 0);
+    /* The triangle holds x in [-0.4, 0.4] for y <= 0. */
+    CHECK_EQ_INT(axis_plane_misses(tri, 3, 0.4, 0.0, 12), 0);
+}
+
+/* A hit point lies in the face's bounding box (up to the rounding of one
+ * division, 2^-20 of the coordinates here), for slivers at large
+ * coordinates too, whose interpolated t can be off by far more than the
+ * sliver's width: long thin triangles and quads at up to 2^20 from the
+ * origin, rays from random points through random points of them. And the
+ * case that fuzzing found: t was 0 where the ray's line meets the sliver's
+ * plane at t = -2, so the ray (from t = 0) must miss. */
+static void test_sliver_point_in_box(void)
+{
+    unsigned long long s = 13;
+    int bad = 0, hits = 0;
+    for (int i = 0; i < 20000; i++) {
+        const double scale = ldexp(1.0, (int)test_rng_uniform(&s, 0, 21));
+        const double c[3] = { test_rng_uniform(&s, -scale, scale), test_rng_uniform(&s, -scale, scale),
+                              test_rng_uniform(&s, -scale, scale) };
+        const double len = scale * test_rng_uniform(&s, 0.1, 1), width = len * ldexp(1.0, -(int)test_rng_uniform(&s, 8, 24));
+        const double a = test_rng_uniform(&s, 0, 6.283185307179586), b = test_rng_uniform(&s, -1.5, 1.5);
+        const double e[3] = { cos(a) * cos(b), sin(a) * cos(b), sin(b) }, f[3] = { -sin(a), cos(a), 0 };
+        const size_t n = i & 1 ? 4 : 3;
+        ph_vec3 v[4];
+        for (size_t k = 0; k < n; k++) {
+            const double se = k == 1 ? len : k == 2 ? (n == 3 ? 0.5 * len : len) : 0, sf = k >= 2 ? width : 0;
+            v[k] = V((float)(c[0] + se * e[0] + sf * f[0]), (float)(c[1] + se * e[1] + sf * f[1]),
+                     (float)(c[2] + se * e[2] + sf * f[2]));
+        }
+        /* A target inside (the middle of the long edge, lifted by a quarter
+         * of the width), a random origin at up to the face's length away. */
+        const double tw = test_rng_uniform(&s, 0.2, 0.8), lift = 0.25 * width;
+        const double p[3] = { c[0] + tw * len * e[0] + lift * f[0], c[1] + tw * len * e[1] + lift * f[1],
+                              c[2] + tw * len * e[2] + lift * f[2] };
+        const double o[3] = { p[0] + len * test_rng_uniform(&s, -1, 1), p[1] + len * test_rng_uniform(&s, -1, 1),
+                              p[2] + len * test_rng_uniform(&s, -1, 1) };
+        ph_ray r = R(V((float)o[0], (float)o[1], (float)o[2]),
+                     V((float)(p[0] - o[0]), (float)(p[1] - o[1]), (float)(p[2] - o[2])));
+        r.tmin = -INFINITY;
+        ph_ray_space_hit h;
+        if (!ph_intersect_watertight(&r, v, n, PH_RULE_NONZERO, &h))
+            continue;
+        hits++;
+        const float pt[3] = { r.org.x, r.org.y, r.org.z }, dt[3] = { r.dir.x, r.dir.y, r.dir.z };
+        for (int k = 0; k < 3; k++) {
+            float lo = INFINITY, hi = -INFINITY;
+            for (size_t q = 0; q < n; q++) {
+                const float w = k == 0 ? v[q].x : k == 1 ? v[q].y : v[q].z;
+                lo = fminf(lo, w);
+                hi = fmaxf(hi, w);
+            }
+            const double x = (double)pt[k] + (double)h.t * dt[k], tol = ldexp(scale + len, -20);
+            bad += !(x >= lo - tol && x <= hi + tol);
+        }
+    }
+    CHECK(hits > 10000);
     CHECK_EQ_INT(bad, 0);
+    const ph_vec3 sliver[3] = { V(1, 2.2958874e-38f, 0), V(1.00000191f, 1.17549435e-38f, 8.8e-44f), V(0, 262144, 0) };
+    const ph_ray r = R(V(0x1.00002p-1f, 0x1p+17f, 0x1p+0f), V(-0x1.e5ddeap-19f, 0x1p+0f, 0x1p-1f));
+    CHECK(!ph_intersect_watertight(&r, sliver, 3, PH_RULE_EVEN_ODD, NULL));
+    ph_ray back = r;
+    back.tmin = -INFINITY;
+    ph_ray_space_hit h;
+    CHECK(ph_intersect_watertight(&back, sliver, 3, PH_RULE_EVEN_ODD, &h) && h.t < -1.0f && h.t > -3.0f);
 }
 
 int main(void)
@@ -343,6 +415,7 @@ int main(void)
     RUN(test_parallel_and_in_plane);
     RUN(test_hostile_numbers);
     RUN(test_polygon_fan_sum);
-    RUN(test_polygon_axis_plane);
+    RUN(test_axis_plane);
+    RUN(test_sliver_point_in_box);
     return test_report();
 }

@@ -225,6 +225,10 @@ typedef struct ph_ray_space_hit {
  * on the first fan triangle (v0, v[fan+1], v[fan+2]) whose own winding number
  * has the polygon's sign (one always exists), so the hit point lies on the
  * polygon's fan triangulation, which is the polygon itself when it is planar.
+ * When the point is not in that triangle's bounding box (the weights are
+ * exact in sign only, and a sliver's rounding can move t far), t is clamped
+ * to where the ray crosses the face's box: no hit lies off its face's box,
+ * and a face in an axis plane is met exactly on that plane.
  * Returns true iff inside and tmin <= t <= tmax; then fills *out (may be
  * NULL). */
 PH_API bool ph_intersect_watertight(const ph_ray *ray, const ph_vec3 *v, size_t n,

@@ -32,8 +32,9 @@
  * the boxes are padded at build by a few ulps of their coordinates, and each
  * slab distance t is widened by PH_BVH_PROJ_SLACK t |d| / |d_axis|, which is
  * the parameter shift of a box grown by that error at distance t. Likewise
- * the leaf's t carries rounding, so boxes are culled against the best hit only
- * beyond a small relative slack: the closest hit is the exact minimum over the
+ * the leaf's t carries rounding (it is clamped to the face's box, so the hit
+ * point lies in the face's box up to that rounding, ph__rs_tri_t), so boxes
+ * are culled against the best hit only beyond a small relative slack: the closest hit is the exact minimum over the
  * faces, ties broken by (mesh, face), whatever the tree. Leaves run the shared
  * watertight ray-space kernel (geom/ray_space.h) on triangles, quads and n-gons
  * natively.

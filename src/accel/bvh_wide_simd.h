@@ -36,8 +36,9 @@
  * signs mean strictly outside (winding 0), for degenerate projections too,
  * whose three exact weights sum to zero. Such a lane is decided here, with t,
  * u, v computed by the operations of ph__rs_triangle in its order; a lane
- * with an edge function of zero or NaN, or a determinant that is zero or not
- * finite, goes to the scalar kernel. So every answer is the scalar kernel's,
+ * with an edge function of zero or NaN, a determinant that is zero or not
+ * finite, or a point outside its triangle's box (whose t the scalar kernel
+ * clamps), goes to the scalar kernel. So every answer is the scalar kernel's,
  * bit for bit. No FMA: these files are compiled without -mfma and with
  * -ffp-contract=off, and the intrinsics are separate multiplies and
  * subtractions.
@@ -87,18 +88,18 @@ SIMD_INLINE __m256 loadt(const ph_tri_block *b0, const ph_tri_block *b1, int c, 
  * that hit within [tmin, tmax] on the kernel's float path (t, u, v in t[],
  * u[], v[]; *front: the lanes whose reported winding is -1, the others +1),
  * and in *unsure the lanes that the scalar kernel must decide. */
-SIMD_INLINE unsigned simd_blocks(const ph_tri_block *b0, const ph_tri_block *b1, unsigned valid, int kx, int ky,
-                                 int kz, __m256 ox, __m256 oy, __m256 oz, __m256 sx, __m256 sy, __m256 sz,
+SIMD_INLINE unsigned simd_blocks(const ph_tri_block *b0, const ph_tri_block *b1, unsigned valid,
+                                 const ph_rs_ray *rs, int kx, int ky, int kz, __m256 ox, __m256 oy, __m256 oz, __m256 sx, __m256 sy, __m256 sz,
                                  __m256 tmin, __m256 tmax, unsigned *unsure, unsigned *pos_out, float t[8],
                                  float u[8], float v[8])
 {
-    __m256 px[3], py[3], az[3];
+    __m256 px[3], py[3], ax[3], ay[3], az[3];
     for (int c = 0; c < 3; c++) {
         az[c] = _mm256_sub_ps(loadt(b0, b1, c, kz), oz);
-        const __m256 ax = _mm256_sub_ps(loadt(b0, b1, c, kx), ox);
-        const __m256 ay = _mm256_sub_ps(loadt(b0, b1, c, ky), oy);
-        px[c] = _mm256_sub_ps(ax, _mm256_mul_ps(sx, az[c]));
-        py[c] = _mm256_sub_ps(ay, _mm256_mul_ps(sy, az[c]));
+        ax[c] = _mm256_sub_ps(loadt(b0, b1, c, kx), ox);
+        ay[c] = _mm256_sub_ps(loadt(b0, b1, c, ky), oy);
+        px[c] = _mm256_sub_ps(ax[c], _mm256_mul_ps(sx, az[c]));
+        py[c] = _mm256_sub_ps(ay[c], _mm256_mul_ps(sy, az[c]));
     }
     const __m256 zero = _mm256_setzero_ps();
     const __m256 ea = _mm256_sub_ps(_mm256_mul_ps(px[1], py[2]), _mm256_mul_ps(py[1], px[2]));
@@ -129,8 +130,23 @@ SIMD_INLINE unsigned simd_blocks(const ph_tri_block *b0, const ph_tri_block *b1,
         _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(ea, _mm256_mul_ps(sz, az[0])), _mm256_mul_ps(eb, _mm256_mul_ps(sz, az[1]))),
                       _mm256_mul_ps(ec, _mm256_mul_ps(sz, az[2]))),
         inv);
+    /* ph__rs_tri_t keeps t when the point lies in the triangle's box
+     * (ph__rs_within, from the corners' offsets as there); a lane whose
+     * point leaves its box goes to the scalar kernel, which clamps t, whether
+     * or not t is in the interval now. */
+    const __m256 off[3][3] = { { ax[0], ax[1], ax[2] }, { ay[0], ay[1], ay[2] }, { az[0], az[1], az[2] } };
+    const int axes[3] = { kx, ky, kz };
+    __m256 ok = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+    for (int i = 0; i < 3; i++) {
+        const __m256 lo = _mm256_min_ps(_mm256_min_ps(off[i][0], off[i][1]), off[i][2]);
+        const __m256 hi = _mm256_max_ps(_mm256_max_ps(off[i][0], off[i][1]), off[i][2]);
+        const __m256 p = _mm256_mul_ps(tt, _mm256_set1_ps(rs->dir[axes[i]]));
+        ok = _mm256_and_ps(ok, _mm256_and_ps(_mm256_cmp_ps(lo, p, _CMP_LE_OQ), _mm256_cmp_ps(p, hi, _CMP_LE_OQ)));
+    }
+    const unsigned within = (unsigned)_mm256_movemask_ps(ok);
+    *unsure |= m_in & m_fast & ~within;
     const __m256 in_range = _mm256_and_ps(_mm256_cmp_ps(tt, tmin, _CMP_GE_OQ), _mm256_cmp_ps(tt, tmax, _CMP_LE_OQ));
-    const unsigned hits = m_in & m_fast & (unsigned)_mm256_movemask_ps(in_range);
+    const unsigned hits = m_in & m_fast & within & (unsigned)_mm256_movemask_ps(in_range);
     if (hits) {
         _mm256_storeu_ps(t, tt);
         _mm256_storeu_ps(u, _mm256_mul_ps(eb, inv));
@@ -394,7 +410,7 @@ SIMD_INLINE int simd_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, const 
     float lt[8], lu[8], lv[8];
     /* Lanes l < 4 are the first block's, l >= 4 the second's. */
     const unsigned valid = (1u << n) - 1u;
-    const unsigned hm = simd_blocks(blk, n > PH_WIDE_LANES ? blk + 1 : NULL, valid, rs->kx, rs->ky, rs->kz, lr->ox,
+    const unsigned hm = simd_blocks(blk, n > PH_WIDE_LANES ? blk + 1 : NULL, valid, rs, rs->kx, rs->ky, rs->kz, lr->ox,
                                     lr->oy, lr->oz, lr->sx, lr->sy, lr->sz, lr->tmin, _mm256_set1_ps(rs->tmax),
                                     &unsure, &pos, lt, lu, lv);
     if (occlusion && hm) {

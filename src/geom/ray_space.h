@@ -217,44 +217,25 @@ static inline void ph__rs_hit_out(ph_ray_space_hit *out, float t, int w, float u
     }
 }
 
-/* Triangle a, b, c (3 floats each). On a hit within the interval fills *out. */
-static inline bool ph__rs_triangle(const ph_rs_ray *rs, const float *pa, const float *pb,
-                                   const float *pc, ph_fill_rule rule, ph_ray_space_hit *out)
-{
-    float a[3], b[3], c[3], e[3];
-    ph__rs_project(rs, pa, a);
-    ph__rs_project(rs, pb, b);
-    ph__rs_project(rs, pc, c);
-    const int w = ph__rs_tri_winding(a, b, c, e);
-    if (!ph__rs_rule_inside(w, rule))
-        return false;
-    float t, u, v;
-    if (!ph__rs_tri_tuv(a, b, c, e, &t, &u, &v))
-        return false;
-    if (!(t >= rs->tmin && t <= rs->tmax))
-        return false;
-    ph__rs_hit_out(out, t, w, u, v, 0);
-    return true;
-}
-
-/* Whether o + t d lies in box [lo, hi] on every axis, decided without a
- * division: the product of two floats is exact in double, so lo - o <= t d
- * <= hi - o implies that t lies between the two quotients (lo - o) / d and
- * (hi - o) / d, as ph__rs_box_clamp computes them (rounding is monotonic).
- * Then ph__rs_box_clamp leaves t as it is, for this box and any box that
- * contains it. */
-static inline bool ph__rs_within(const ph_rs_ray *rs, const double lo[3], const double hi[3], float t)
+/* Whether o + t d lies in box [lo, hi] on every axis as float arithmetic
+ * sees it: fl(lo - o) <= fl(t d) <= fl(hi - o). Rounding is monotonic, so
+ * this holds for any box that contains [lo, hi] too, and since fl(p - o) is
+ * monotonic in p, the SIMD kernels can take the minimum and maximum of the
+ * corners' offsets p - o, which they have, instead of the box's. A point in
+ * an axis plane through the origin passes only at t d == 0 on that axis
+ * (t == 0, unless t d underflows). No division. */
+static inline bool ph__rs_within(const ph_rs_ray *rs, const float lo[3], const float hi[3], float t)
 {
     bool within = true;
     for (int k = 0; k < 3; k++) {
-        const double p = (double)t * rs->dir[k];
+        const float p = t * rs->dir[k];
         within = within && lo[k] - rs->org[k] <= p && p <= hi[k] - rs->org[k];
     }
     return within;
 }
 
 /* t, clamped to the interval in which the ray crosses the bounding box of
- * polygon pos/idx (n corners), in double. For a polygon that lies in an axis
+ * face pos/idx (n corners), in double. For a polygon that lies in an axis
  * plane (a flat box) t becomes where the ray meets that plane, rounded once,
  * so a face through the ray's origin is met at exactly t = 0 (points on such
  * faces, docs/inside.md). Elsewhere the clamp acts only within rounding of
@@ -266,7 +247,7 @@ static inline bool ph__rs_within(const ph_rs_ray *rs, const double lo[3], const 
 static inline float ph__rs_box_clamp(const ph_rs_ray *rs, const float *pos, const uint32_t *idx, size_t n,
                                      float t)
 {
-    double lo[3] = { INFINITY, INFINITY, INFINITY }, hi[3] = { -INFINITY, -INFINITY, -INFINITY };
+    float lo[3] = { INFINITY, INFINITY, INFINITY }, hi[3] = { -INFINITY, -INFINITY, -INFINITY };
     for (size_t i = 0; i < n; i++) {
         const float *w = ph__rs_vertex(pos, idx, i);
         for (int k = 0; k < 3; k++) { /* fmin/fmax without the calls: a NaN is skipped */
@@ -280,7 +261,7 @@ static inline float ph__rs_box_clamp(const ph_rs_ray *rs, const float *pos, cons
     for (int k = 0; k < 3; k++) {
         if (rs->dir[k] == 0.0f)
             continue;
-        double a = (lo[k] - rs->org[k]) / rs->dir[k], b = (hi[k] - rs->org[k]) / rs->dir[k];
+        double a = ((double)lo[k] - rs->org[k]) / rs->dir[k], b = ((double)hi[k] - rs->org[k]) / rs->dir[k];
         if (a > b) {
             const double s = a;
             a = b;
@@ -296,15 +277,63 @@ static inline float ph__rs_box_clamp(const ph_rs_ray *rs, const float *pos, cons
     return (float)tp;
 }
 
-/* What ph__rs_fan_tri found. */
+/* What ph__rs_tri_t found. */
 enum { PH__RS_FAN_NONE = 0, PH__RS_FAN_DONE = 1, PH__RS_FAN_CLAMP = 2 };
 
-/* A polygon's fan triangle with corners p0, p1, p2: its t and weights as
- * ph__rs_triangle computes them. PH__RS_FAN_NONE when the projected triangle
- * has no area; PH__RS_FAN_DONE when the point lies in the triangle's box (in
- * the sense of ph__rs_within), which the polygon's box contains, so that t
- * is final; else PH__RS_FAN_CLAMP: t still needs ph__rs_box_clamp over the
- * polygon's corners. */
+/* t and the weights of b and c of the triangle with corners p0, p1, p2,
+ * projected to a, b, c with edge functions e[] (ph__rs_tri_winding).
+ * PH__RS_FAN_NONE when the projected triangle has no area; PH__RS_FAN_DONE
+ * when the point lies in the triangle's box (in the sense of ph__rs_within),
+ * so that t is final; else PH__RS_FAN_CLAMP: t still needs ph__rs_box_clamp
+ * (over the triangle's corners, or a polygon's, whose box contains them).
+ * The clamp keeps every hit point within its face's box: t is Woop et al.'s
+ * interpolation of depths by weights that are exact in sign only, and on a
+ * sliver at large coordinates their rounding can move t by far more than the
+ * face's extent (a point off the face that the BVH's padded boxes would
+ * cull, so that the scene and the face's own test would disagree). */
+static inline int ph__rs_tri_t(const ph_rs_ray *rs, const float *p0, const float *p1, const float *p2,
+                               const float a[3], const float b[3], const float c[3], const float e[3],
+                               float *t, float *u, float *v)
+{
+    if (!ph__rs_tri_tuv(a, b, c, e, t, u, v))
+        return PH__RS_FAN_NONE;
+    float lo[3], hi[3];
+    for (int k = 0; k < 3; k++) {
+        const float m = p0[k] < p1[k] ? p0[k] : p1[k], x = p0[k] > p1[k] ? p0[k] : p1[k];
+        lo[k] = m < p2[k] ? m : p2[k];
+        hi[k] = x > p2[k] ? x : p2[k];
+    }
+    return ph__rs_within(rs, lo, hi, *t) ? PH__RS_FAN_DONE : PH__RS_FAN_CLAMP;
+}
+
+/* Triangle pa, pb, pc (3 floats each). On a hit within the interval fills
+ * *out. */
+static inline bool ph__rs_triangle(const ph_rs_ray *rs, const float *pa, const float *pb,
+                                   const float *pc, ph_fill_rule rule, ph_ray_space_hit *out)
+{
+    float a[3], b[3], c[3], e[3];
+    ph__rs_project(rs, pa, a);
+    ph__rs_project(rs, pb, b);
+    ph__rs_project(rs, pc, c);
+    const int w = ph__rs_tri_winding(a, b, c, e);
+    if (!ph__rs_rule_inside(w, rule))
+        return false;
+    float t, u, v;
+    const int r = ph__rs_tri_t(rs, pa, pb, pc, a, b, c, e, &t, &u, &v);
+    if (r == PH__RS_FAN_NONE)
+        return false;
+    if (r == PH__RS_FAN_CLAMP) {
+        const float corners[9] = { pa[0], pa[1], pa[2], pb[0], pb[1], pb[2], pc[0], pc[1], pc[2] };
+        t = ph__rs_box_clamp(rs, corners, NULL, 3, t);
+    }
+    if (!(t >= rs->tmin && t <= rs->tmax))
+        return false;
+    ph__rs_hit_out(out, t, w, u, v, 0);
+    return true;
+}
+
+/* A polygon's fan triangle with corners p0, p1, p2: ph__rs_tri_t of its
+ * projection, as ph__rs_triangle computes it. */
 static inline int ph__rs_fan_tri(const ph_rs_ray *rs, const float *p0, const float *p1, const float *p2,
                                  float *t, float *u, float *v)
 {
@@ -315,15 +344,7 @@ static inline int ph__rs_fan_tri(const ph_rs_ray *rs, const float *p0, const flo
     e[0] = ph__rs_edge(b[0], b[1], c[0], c[1]);
     e[1] = ph__rs_edge(c[0], c[1], a[0], a[1]);
     e[2] = ph__rs_edge(a[0], a[1], b[0], b[1]);
-    if (!ph__rs_tri_tuv(a, b, c, e, t, u, v))
-        return PH__RS_FAN_NONE;
-    double lo[3], hi[3];
-    for (int k = 0; k < 3; k++) {
-        const float m = p0[k] < p1[k] ? p0[k] : p1[k], x = p0[k] > p1[k] ? p0[k] : p1[k];
-        lo[k] = m < p2[k] ? m : p2[k];
-        hi[k] = x > p2[k] ? x : p2[k];
-    }
-    return ph__rs_within(rs, lo, hi, *t) ? PH__RS_FAN_DONE : PH__RS_FAN_CLAMP;
+    return ph__rs_tri_t(rs, p0, p1, p2, a, b, c, e, t, u, v);
 }
 
 /* The hit of polygon pos/idx (n corners) on its fan triangle (0, k+1, k+2):
