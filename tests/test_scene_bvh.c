@@ -404,6 +404,96 @@ static void test_split_references(void)
     }
 }
 
+/* Slivers, triangles and quads up to 2^22 times longer than wide, at random
+ * places and orientations (half of them in planes z = c), at unit scale and
+ * around 2^16: rays through random points of them (a quarter of the width
+ * off the long edge), from 4 * 2^-19 to 4 lengths away, towards the point or
+ * away from it, get the brute force's closest hit, occlusion and hit count
+ * (it fails on the old code). A sliver's interpolated t can be off by far more than its
+ * width; the BVH's padded boxes then culled hits that the kernel reported,
+ * until t was clamped to the face's box. */
+static void test_slivers(void)
+{
+    for (int variant = 0; variant < 2; variant++) {
+        const double scale = variant ? 65536.0 : 1.0;
+        unsigned long long seed = 77u + (unsigned)variant;
+        tm_mesh m;
+        tm_init(&m);
+        enum { N = 400 };
+        static double target_base[N][3], target_e[N][3], target_f[N][3], target_len[N], target_w[N];
+        for (int i = 0; i < N; i++) {
+            const double c[3] = { scale * test_rng_uniform(&seed, -1, 1), scale * test_rng_uniform(&seed, -1, 1),
+                                  scale * test_rng_uniform(&seed, -1, 1) };
+            const double len = scale * test_rng_uniform(&seed, 0.5, 1.5);
+            const double w = len * ldexp(1.0, -(int)test_rng_uniform(&seed, 8, 23));
+            /* Half of them in a plane z = c, whose flat boxes a point off
+             * the plane leaves at once. */
+            const double a = test_rng_uniform(&seed, 0, 6.283185307179586);
+            const double b = i % 4 < 2 ? 0.0 : test_rng_uniform(&seed, -1.5, 1.5);
+            const double e[3] = { cos(a) * cos(b), sin(a) * cos(b), sin(b) }, f[3] = { -sin(a), cos(a), 0 };
+            uint32_t v[4];
+            const int n = i & 1 ? 4 : 3;
+            for (int k = 0; k < n; k++) {
+                const double se = k == 1 ? len : k == 2 ? (n == 3 ? 0.5 * len : len) : 0, sf = k >= 2 ? w : 0;
+                v[k] = tm_vertex(&m, (float)(c[0] + se * e[0] + sf * f[0]), (float)(c[1] + se * e[1] + sf * f[1]),
+                                 (float)(c[2] + se * e[2] + sf * f[2]));
+            }
+            tm_face(&m, v, (size_t)n);
+            for (int k = 0; k < 3; k++) {
+                target_base[i][k] = c[k];
+                target_e[i][k] = e[k];
+                target_f[i][k] = f[k];
+            }
+            target_len[i] = len;
+            target_w[i] = w;
+        }
+        const tm_mesh *set[1] = { &m };
+        const bf_scene bf = { set, 1, PH_RULE_EVEN_ODD };
+        ph_scene *scene = NULL;
+        ph_error err = { 0 };
+        CHECK_EQ_INT(ph_scene_create(NULL, &scene, &err), PH_OK);
+        const ph_mesh pm = tm_view(&m);
+        CHECK_EQ_INT(ph_scene_add_mesh(scene, &pm, NULL, &err), PH_OK);
+        CHECK_EQ_INT(ph_scene_commit(scene, &err), PH_OK);
+        static ph_hit ref[64];
+        int closest = 0, any = 0, all = 0, hits = 0;
+        for (int r = 0; r < 20000; r++) {
+            const int i = (int)(test_rng_next(&seed) % N);
+            const double tw = test_rng_uniform(&seed, 0.1, 0.45), lift = 0.25 * target_w[i];
+            const double dist = ldexp(4.0, -(int)test_rng_uniform(&seed, 0, 20)); /* in lengths */
+            double p[3], o[3];
+            for (int k = 0; k < 3; k++) {
+                p[k] = target_base[i][k] + tw * target_len[i] * target_e[i][k] + lift * target_f[i][k];
+                o[k] = p[k] + dist * target_len[i] * test_rng_uniform(&seed, -1, 1);
+            }
+            /* Towards the point, or (odd rays) away from it: the line meets
+             * the face behind the origin, and only a wrong t hits. */
+            const double sign = r & 1 ? -1.0 : 1.0;
+            ph_ray ray = { ph_vec3_make((float)o[0], (float)o[1], (float)o[2]), 0.0f,
+                           ph_vec3_make((float)(sign * (p[0] - o[0])), (float)(sign * (p[1] - o[1])),
+                                        (float)(sign * (p[2] - o[2]))),
+                           INFINITY };
+            const size_t nb = bf_all(&bf, &ray, ref, 64);
+            ph_hit h;
+            const bool hit = ph_scene_intersect(scene, &ray, &h);
+            hits += hit;
+            closest += hit != (nb > 0) || (hit && (h.t != ref[0].t || h.face_id != ref[0].face_id));
+            any += ph_scene_occluded(scene, &ray) != (nb > 0);
+            size_t total = 0;
+            ph_scene_intersect_all(scene, &ray, NULL, 0, &total);
+            all += total != nb;
+        }
+        if (closest || any || all)
+            fprintf(stderr, "slivers at scale %g: %d closest, %d any, %d all mismatches\n", scale, closest, any, all);
+        CHECK(hits > 5000);
+        CHECK_EQ_INT(closest, 0);
+        CHECK_EQ_INT(any, 0);
+        CHECK_EQ_INT(all, 0);
+        ph_scene_destroy(scene);
+        tm_free(&m);
+    }
+}
+
 int main(void)
 {
     RUN(test_triangle_sphere);
@@ -414,5 +504,6 @@ int main(void)
     RUN(test_trace_stats);
     RUN(test_nonplanar_box_corners);
     RUN(test_split_references);
+    RUN(test_slivers);
     return test_report();
 }
