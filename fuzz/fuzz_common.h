@@ -110,40 +110,45 @@ static inline void fuzz_compare(const ph_scene *a, const ph_scene *b, const ph_m
 /* The scene of mesh m alone against a brute-force loop over its faces with
  * ph_intersect_watertight, the lecture-layer test of one polygon (the scene's
  * default fill rule, even-odd; faces that ph_polygon_analyze rejects skipped,
- * as the scene skips them): the same closest hit (t, then the lowest face on
- * a tie, as the scene orders hits). The BVH only decides which faces are
- * tested, so its boxes must never cull a hit that the face's own test
- * reports. */
+ * as the scene skips them): the same closest hit for ray r (t, then the
+ * lowest face on a tie, as the scene orders hits). The BVH only decides which
+ * faces are tested, so its boxes must never cull a hit that the face's own
+ * test reports. For meshes of at most FUZZ_MAX_ANALYZE_CORNERS corners. */
+static inline void fuzz_brute_ray(const ph_scene *scene, const ph_mesh *m, const ph_ray *r)
+{
+    static ph_vec3 v[FUZZ_MAX_ANALYZE_CORNERS];
+    bool found = false;
+    float best_t = 0.0f;
+    size_t best_face = 0;
+    for (size_t f = 0; f < m->face_count; f++) {
+        const size_t b = m->face_offsets[f], n = m->face_offsets[f + 1] - b;
+        for (size_t i = 0; i < n; i++) {
+            const float *p = m->positions + 3 * (size_t)m->corner_vertex[b + i];
+            v[i] = ph_vec3_make(p[0], p[1], p[2]);
+        }
+        ph_polygon_info info;
+        if (ph_polygon_analyze(v, n, 0.0f, &info) & PH_DEFECTS_REJECTED)
+            continue;
+        ph_ray_space_hit h;
+        if (ph_intersect_watertight(r, v, n, PH_RULE_EVEN_ODD, &h) && (!found || h.t < best_t)) {
+            best_t = h.t;
+            best_face = f;
+            found = true;
+        }
+    }
+    ph_hit h;
+    const bool hit = ph_scene_intersect(scene, r, &h);
+    FUZZ_ASSERT(hit == found);
+    if (hit)
+        FUZZ_ASSERT(h.t == best_t && h.face_id == best_face);
+}
+
 static inline void fuzz_brute(const ph_scene *scene, const ph_mesh *m)
 {
     const ph_vec3 c = fuzz_centre(m);
-    ph_vec3 v[FUZZ_MAX_ANALYZE_CORNERS];
     for (int k = 0; k < FUZZ_RAYS; k++) {
         const ph_ray r = fuzz_ray(k, c, m);
-        bool found = false;
-        ph_ray_space_hit best = { 0 };
-        size_t best_face = 0;
-        for (size_t f = 0; f < m->face_count; f++) {
-            const size_t b = m->face_offsets[f], n = m->face_offsets[f + 1] - b;
-            for (size_t i = 0; i < n; i++) {
-                const float *p = m->positions + 3 * (size_t)m->corner_vertex[b + i];
-                v[i] = ph_vec3_make(p[0], p[1], p[2]);
-            }
-            ph_polygon_info info;
-            if (ph_polygon_analyze(v, n, 0.0f, &info) & PH_DEFECTS_REJECTED)
-                continue;
-            ph_ray_space_hit h;
-            if (ph_intersect_watertight(&r, v, n, PH_RULE_EVEN_ODD, &h) && (!found || h.t < best.t)) {
-                best = h;
-                best_face = f;
-                found = true;
-            }
-        }
-        ph_hit h;
-        const bool hit = ph_scene_intersect(scene, &r, &h);
-        FUZZ_ASSERT(hit == found);
-        if (hit)
-            FUZZ_ASSERT(h.t == best.t && h.face_id == best_face);
+        fuzz_brute_ray(scene, m, &r);
     }
 }
 
