@@ -34,8 +34,9 @@
  * the parameter shift of a box grown by that error at distance t. Likewise
  * the leaf's t carries rounding (it is clamped to the face's box, so the hit
  * point lies in the face's box up to that rounding, ph__rs_tri_t), so boxes
- * are culled against the best hit only beyond a small relative slack: the closest hit is the exact minimum over the
- * faces, ties broken by (mesh, face), whatever the tree. Leaves run the shared
+ * are culled against the best hit only beyond a small relative slack: the
+ * closest hit is the exact minimum over the faces, ties broken by (mesh,
+ * face), whatever the tree. Leaves run the shared
  * watertight ray-space kernel (geom/ray_space.h) on triangles, quads and n-gons
  * natively.
  */

@@ -86,13 +86,15 @@ SIMD_INLINE __m256 loadt(const ph_tri_block *b0, const ph_tri_block *b1, int c, 
 
 /* The lanes `valid` of a leaf's one or two triangle blocks: returns the lanes
  * that hit within [tmin, tmax] on the kernel's float path (t, u, v in t[],
- * u[], v[]; *front: the lanes whose reported winding is -1, the others +1),
- * and in *unsure the lanes that the scalar kernel must decide. */
+ * u[], v[]; *pos_out: the lanes whose edge functions are all positive),
+ * and in *unsure the lanes that the scalar kernel must decide. rs is the
+ * ray (its axes and direction); ox..sz, tmin its operands broadcast. */
 SIMD_INLINE unsigned simd_blocks(const ph_tri_block *b0, const ph_tri_block *b1, unsigned valid,
-                                 const ph_rs_ray *rs, int kx, int ky, int kz, __m256 ox, __m256 oy, __m256 oz, __m256 sx, __m256 sy, __m256 sz,
-                                 __m256 tmin, __m256 tmax, unsigned *unsure, unsigned *pos_out, float t[8],
-                                 float u[8], float v[8])
+                                 const ph_rs_ray *rs, __m256 ox, __m256 oy, __m256 oz, __m256 sx, __m256 sy,
+                                 __m256 sz, __m256 tmin, __m256 tmax, unsigned *unsure, unsigned *pos_out,
+                                 float t[8], float u[8], float v[8])
 {
+    const int kx = rs->kx, ky = rs->ky, kz = rs->kz;
     __m256 px[3], py[3], ax[3], ay[3], az[3];
     for (int c = 0; c < 3; c++) {
         az[c] = _mm256_sub_ps(loadt(b0, b1, c, kz), oz);
@@ -350,9 +352,9 @@ static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_r
                 for (uint32_t a = 0; a < 3; a++)
                     q[i][a] = ph__poly_row(blk, c[i], a)[bl];
             const int r = ph__rs_fan_tri(rs, q[0], q[1], q[2], &t, &fu, &fv);
-            if (r == PH__RS_FAN_NONE)
+            if (r == PH__RS_TRI_NONE)
                 continue;
-            if (r == PH__RS_FAN_CLAMP) {
+            if (r == PH__RS_TRI_CLAMP) {
                 float v[3 * PH_POLY_MAX_DEGREE];
                 ph__poly_corners(blk, d, bl, v);
                 t = ph__rs_box_clamp(rs, v, NULL, d, t);
@@ -410,9 +412,8 @@ SIMD_INLINE int simd_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, const 
     float lt[8], lu[8], lv[8];
     /* Lanes l < 4 are the first block's, l >= 4 the second's. */
     const unsigned valid = (1u << n) - 1u;
-    const unsigned hm = simd_blocks(blk, n > PH_WIDE_LANES ? blk + 1 : NULL, valid, rs, rs->kx, rs->ky, rs->kz, lr->ox,
-                                    lr->oy, lr->oz, lr->sx, lr->sy, lr->sz, lr->tmin, _mm256_set1_ps(rs->tmax),
-                                    &unsure, &pos, lt, lu, lv);
+    const unsigned hm = simd_blocks(blk, n > PH_WIDE_LANES ? blk + 1 : NULL, valid, rs, lr->ox, lr->oy, lr->oz, lr->sx,
+                                    lr->sy, lr->sz, lr->tmin, _mm256_set1_ps(rs->tmax), &unsure, &pos, lt, lu, lv);
     if (occlusion && hm) {
         *found = true;
         return LEAF_DONE;

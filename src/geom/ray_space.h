@@ -278,13 +278,13 @@ static inline float ph__rs_box_clamp(const ph_rs_ray *rs, const float *pos, cons
 }
 
 /* What ph__rs_tri_t found. */
-enum { PH__RS_FAN_NONE = 0, PH__RS_FAN_DONE = 1, PH__RS_FAN_CLAMP = 2 };
+enum { PH__RS_TRI_NONE = 0, PH__RS_TRI_DONE = 1, PH__RS_TRI_CLAMP = 2 };
 
 /* t and the weights of b and c of the triangle with corners p0, p1, p2,
  * projected to a, b, c with edge functions e[] (ph__rs_tri_winding).
- * PH__RS_FAN_NONE when the projected triangle has no area; PH__RS_FAN_DONE
+ * PH__RS_TRI_NONE when the projected triangle has no area; PH__RS_TRI_DONE
  * when the point lies in the triangle's box (in the sense of ph__rs_within),
- * so that t is final; else PH__RS_FAN_CLAMP: t still needs ph__rs_box_clamp
+ * so that t is final; else PH__RS_TRI_CLAMP: t still needs ph__rs_box_clamp
  * (over the triangle's corners, or a polygon's, whose box contains them).
  * The clamp keeps every hit point within its face's box: t is Woop et al.'s
  * interpolation of depths by weights that are exact in sign only, and on a
@@ -296,14 +296,14 @@ static inline int ph__rs_tri_t(const ph_rs_ray *rs, const float *p0, const float
                                float *t, float *u, float *v)
 {
     if (!ph__rs_tri_tuv(a, b, c, e, t, u, v))
-        return PH__RS_FAN_NONE;
+        return PH__RS_TRI_NONE;
     float lo[3], hi[3];
     for (int k = 0; k < 3; k++) {
         const float m = p0[k] < p1[k] ? p0[k] : p1[k], x = p0[k] > p1[k] ? p0[k] : p1[k];
         lo[k] = m < p2[k] ? m : p2[k];
         hi[k] = x > p2[k] ? x : p2[k];
     }
-    return ph__rs_within(rs, lo, hi, *t) ? PH__RS_FAN_DONE : PH__RS_FAN_CLAMP;
+    return ph__rs_within(rs, lo, hi, *t) ? PH__RS_TRI_DONE : PH__RS_TRI_CLAMP;
 }
 
 /* Triangle pa, pb, pc (3 floats each). On a hit within the interval fills
@@ -320,9 +320,9 @@ static inline bool ph__rs_triangle(const ph_rs_ray *rs, const float *pa, const f
         return false;
     float t, u, v;
     const int r = ph__rs_tri_t(rs, pa, pb, pc, a, b, c, e, &t, &u, &v);
-    if (r == PH__RS_FAN_NONE)
+    if (r == PH__RS_TRI_NONE)
         return false;
-    if (r == PH__RS_FAN_CLAMP) {
+    if (r == PH__RS_TRI_CLAMP) {
         const float corners[9] = { pa[0], pa[1], pa[2], pb[0], pb[1], pb[2], pc[0], pc[1], pc[2] };
         t = ph__rs_box_clamp(rs, corners, NULL, 3, t);
     }
@@ -355,9 +355,9 @@ static inline bool ph__rs_fan_hit(const ph_rs_ray *rs, const float *pos, const u
 {
     const int r = ph__rs_fan_tri(rs, ph__rs_vertex(pos, idx, 0), ph__rs_vertex(pos, idx, k + 1),
                                  ph__rs_vertex(pos, idx, k + 2), t, u, v);
-    if (r == PH__RS_FAN_CLAMP)
+    if (r == PH__RS_TRI_CLAMP)
         *t = ph__rs_box_clamp(rs, pos, idx, n, *t);
-    return r != PH__RS_FAN_NONE;
+    return r != PH__RS_TRI_NONE;
 }
 
 /* Any polygon of n >= 3 vertices, vertex i at ph__rs_vertex(pos, idx, i). The
