@@ -69,6 +69,24 @@
 #  define SIMD_INLINE static inline
 #endif
 
+/* A ray's leaf-test operands, broadcast once per ray: its origin on the
+ * ray-space axes (kx, ky, kz), its shear and tmin (tmax, which narrows, is
+ * taken from the ray at each leaf). */
+typedef struct leaf_ray {
+    __m256 ox, oy, oz, sx, sy, sz, tmin;
+} leaf_ray;
+
+SIMD_INLINE void leaf_ray_init(const ph_rs_ray *rs, leaf_ray *lr)
+{
+    lr->ox = _mm256_set1_ps(rs->org[rs->kx]);
+    lr->oy = _mm256_set1_ps(rs->org[rs->ky]);
+    lr->oz = _mm256_set1_ps(rs->org[rs->kz]);
+    lr->sx = _mm256_set1_ps(rs->sx);
+    lr->sy = _mm256_set1_ps(rs->sy);
+    lr->sz = _mm256_set1_ps(rs->sz);
+    lr->tmin = _mm256_set1_ps(rs->tmin);
+}
+
 /* A row of 4 lanes of a leaf's first block and, when there is a second
  * block (r1 not NULL), its row in lanes 4-7; else those lanes are zero (and
  * the callers ignore them). */
@@ -84,17 +102,18 @@ SIMD_INLINE __m256 loadt(const ph_tri_block *b0, const ph_tri_block *b1, int c, 
     return load_rows(b0->v[c][k], b1 ? b1->v[c][k] : NULL);
 }
 
-/* The lanes `valid` of a leaf's one or two triangle blocks: returns the lanes
- * that hit within [tmin, tmax] on the kernel's float path (t, u, v in t[],
- * u[], v[]; *pos_out: the lanes whose edge functions are all positive),
- * and in *unsure the lanes that the scalar kernel must decide. rs is the
- * ray (its axes and direction); ox..sz, tmin its operands broadcast. */
+/* The lanes `valid` of a leaf's one or two triangle blocks for ray rs (lr:
+ * its operands broadcast): returns the lanes that hit within [rs->tmin,
+ * rs->tmax] on the kernel's float path (t, u, v in t[], u[], v[]; *pos_out:
+ * the lanes whose edge functions are all positive), and in *unsure the
+ * lanes that the scalar kernel must decide. */
 SIMD_INLINE unsigned simd_blocks(const ph_tri_block *b0, const ph_tri_block *b1, unsigned valid,
-                                 const ph_rs_ray *rs, __m256 ox, __m256 oy, __m256 oz, __m256 sx, __m256 sy,
-                                 __m256 sz, __m256 tmin, __m256 tmax, unsigned *unsure, unsigned *pos_out,
+                                 const ph_rs_ray *rs, const leaf_ray *lr, unsigned *unsure, unsigned *pos_out,
                                  float t[8], float u[8], float v[8])
 {
     const int kx = rs->kx, ky = rs->ky, kz = rs->kz;
+    const __m256 ox = lr->ox, oy = lr->oy, oz = lr->oz, sx = lr->sx, sy = lr->sy, sz = lr->sz;
+    const __m256 tmin = lr->tmin, tmax = _mm256_set1_ps(rs->tmax);
     __m256 px[3], py[3], ax[3], ay[3], az[3];
     for (int c = 0; c < 3; c++) {
         az[c] = _mm256_sub_ps(loadt(b0, b1, c, kz), oz);
@@ -216,10 +235,12 @@ SIMD_INLINE __m256 edge8(__m256 ax, __m256 ay, __m256 bx, __m256 by)
  * Returns the other lanes inside under the rule; winding numbers in w[];
  * fan[k - 1]: the lanes whose triangle k has winding +1 (bits 0-7) and -1
  * (bits 8-15), from which simd_poly_leaf picks the hit's fan triangle. */
-SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, uint32_t d, int kx, int ky, int kz,
-                                __m256 ox, __m256 oy, __m256 oz, __m256 sx, __m256 sy, ph_fill_rule rule,
-                                unsigned *unsure, int w[8], uint16_t fan[PH_POLY_MAX_DEGREE - 2])
+SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, uint32_t d, const ph_rs_ray *rs,
+                                const leaf_ray *lr, ph_fill_rule rule, unsigned *unsure, int w[8],
+                                uint16_t fan[PH_POLY_MAX_DEGREE - 2])
 {
+    const int kx = rs->kx, ky = rs->ky, kz = rs->kz;
+    const __m256 ox = lr->ox, oy = lr->oy, oz = lr->oz, sx = lr->sx, sy = lr->sy;
     const __m256 zero = _mm256_setzero_ps();
     __m256 x0, y0, xk, yk;
     poly_project(b0, b1, 0, kx, ky, kz, ox, oy, oz, sx, sy, &x0, &y0);
@@ -289,24 +310,6 @@ SIMD_INLINE int take_hit(const ph_bvh *bvh, const ph_bvh_hit *h, ph_rs_ray *rs, 
     return LEAF_NONE;
 }
 
-/* A ray's leaf-test operands, broadcast once per ray: its origin on the
- * ray-space axes (kx, ky, kz), its shear and tmin (tmax, which narrows, is
- * taken from the ray at each leaf). */
-typedef struct leaf_ray {
-    __m256 ox, oy, oz, sx, sy, sz, tmin;
-} leaf_ray;
-
-SIMD_INLINE void leaf_ray_init(const ph_rs_ray *rs, leaf_ray *lr)
-{
-    lr->ox = _mm256_set1_ps(rs->org[rs->kx]);
-    lr->oy = _mm256_set1_ps(rs->org[rs->ky]);
-    lr->oz = _mm256_set1_ps(rs->org[rs->kz]);
-    lr->sx = _mm256_set1_ps(rs->sx);
-    lr->sy = _mm256_set1_ps(rs->sy);
-    lr->sz = _mm256_set1_ps(rs->sz);
-    lr->tmin = _mm256_set1_ps(rs->tmin);
-}
-
 /* A leaf of polygon blocks at unit `index` with n faces, for simd_leaf
  * (`occlusion` as there); out of line, so that the triangle path keeps its
  * registers. */
@@ -323,9 +326,7 @@ static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_r
     int wl[8];
     uint16_t fan[PH_POLY_MAX_DEGREE - 2];
     const unsigned valid = (1u << n) - 1u;
-    const unsigned in = simd_polys(b0, b1, d, rs->kx, rs->ky, rs->kz, lr->ox, lr->oy, lr->oz, lr->sx, lr->sy, rule,
-                                   &unsure, wl, fan) &
-                        valid;
+    const unsigned in = simd_polys(b0, b1, d, rs, lr, rule, &unsure, wl, fan) & valid;
     unsigned m = in | (unsure & valid);
     int result = LEAF_NONE;
     while (m) {
@@ -412,8 +413,7 @@ SIMD_INLINE int simd_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, const 
     float lt[8], lu[8], lv[8];
     /* Lanes l < 4 are the first block's, l >= 4 the second's. */
     const unsigned valid = (1u << n) - 1u;
-    const unsigned hm = simd_blocks(blk, n > PH_WIDE_LANES ? blk + 1 : NULL, valid, rs, lr->ox, lr->oy, lr->oz, lr->sx,
-                                    lr->sy, lr->sz, lr->tmin, _mm256_set1_ps(rs->tmax), &unsure, &pos, lt, lu, lv);
+    const unsigned hm = simd_blocks(blk, n > PH_WIDE_LANES ? blk + 1 : NULL, valid, rs, lr, &unsure, &pos, lt, lu, lv);
     if (occlusion && hm) {
         *found = true;
         return LEAF_DONE;
