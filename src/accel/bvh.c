@@ -463,32 +463,42 @@ static inline void point_add(bvh_bounds *b, const float *p)
  * bin + 1 exactly when f = (c - lo) scale is not >= thr (bin_of truncates f
  * clamped to [0, k - 1], and bin < k - 1), NaN included. Every record is
  * stored at both ends and the end that is not kept is overwritten later, so
- * the loop has no branch on the side, which is unpredictable. */
+ * the loop has no branch on the side, which is unpredictable. The SSE2 loop
+ * takes f from the centroid it already has (the same operations as bin_of's
+ * caller: lane `axis` of (0.5 lo + 0.5 hi - clo) scale) and picks each side's
+ * bounds inputs with one max or min against a side constant: with M = -inf
+ * on the left, +inf on the right and N = -M, max(c, M) is c on the left and
+ * +inf on the right, min(c, N) is c or -inf, max(c, N) and min(c, M) the
+ * other way round, so each bound grows by c or by the identity of its min or
+ * max (centroids are finite: the commit rejects other corners). */
 static uint32_t partition(const float *from, float *to, uint32_t begin, uint32_t end, int axis, float thr,
                           float lo, float scale, bvh_bounds *lb, bvh_bounds *rb)
 {
     uint32_t l = begin, r = end;
 #if defined(__SSE2__)
+    static const _Alignas(16) float side[2][4] = { { -INFINITY, -INFINITY, -INFINITY, -INFINITY },
+                                                   { INFINITY, INFINITY, INFINITY, INFINITY } };
     const __m128 half = _mm_set1_ps(0.5f), inf = _mm_set1_ps(INFINITY), ninf = _mm_set1_ps(-INFINITY);
+    const __m128 vlo = _mm_set1_ps(lo), vscale = _mm_set1_ps(scale), vthr = _mm_set1_ps(thr);
     __m128 lmin = inf, lmax = ninf, rmin = inf, rmax = ninf;
     for (uint32_t i = begin; i < end; i++) {
         const float *p = from + PH_BVH_REC * (size_t)i;
         const __m128 r0 = _mm_loadu_ps(p), r1 = _mm_loadu_ps(p + 4);
         const __m128 cen = _mm_add_ps(_mm_mul_ps(r0, half), _mm_mul_ps(r1, half));
-        const float f = ((0.5f * p[axis] + 0.5f * p[4 + axis]) - lo) * scale;
-        const uint32_t left = !(f >= thr);
-        const __m128 m = _mm_castsi128_ps(_mm_set1_epi32(-(int32_t)left));
-        lmin = _mm_min_ps(lmin, _mm_or_ps(_mm_and_ps(m, cen), _mm_andnot_ps(m, inf)));
-        lmax = _mm_max_ps(lmax, _mm_or_ps(_mm_and_ps(m, cen), _mm_andnot_ps(m, ninf)));
-        rmin = _mm_min_ps(rmin, _mm_or_ps(_mm_andnot_ps(m, cen), _mm_and_ps(m, inf)));
-        rmax = _mm_max_ps(rmax, _mm_or_ps(_mm_andnot_ps(m, cen), _mm_and_ps(m, ninf)));
+        const __m128 f = _mm_mul_ps(_mm_sub_ps(cen, vlo), vscale);
+        const uint32_t right = (uint32_t)_mm_movemask_ps(_mm_cmpge_ps(f, vthr)) >> axis & 1u;
+        const __m128 m = _mm_load_ps(side[right]), nm = _mm_load_ps(side[right ^ 1u]);
+        lmin = _mm_min_ps(lmin, _mm_max_ps(cen, m));
+        lmax = _mm_max_ps(lmax, _mm_min_ps(cen, nm));
+        rmin = _mm_min_ps(rmin, _mm_max_ps(cen, nm));
+        rmax = _mm_max_ps(rmax, _mm_min_ps(cen, m));
         float *dl = to + PH_BVH_REC * (size_t)l, *dr = to + PH_BVH_REC * (size_t)(r - 1);
         _mm_storeu_ps(dr, r0);
         _mm_storeu_ps(dr + 4, r1);
         _mm_storeu_ps(dl, r0);
         _mm_storeu_ps(dl + 4, r1);
-        l += left;
-        r -= 1u - left;
+        l += 1u - right;
+        r -= right;
     }
     _mm_store_ps(lb->clo, lmin);
     _mm_store_ps(lb->chi, lmax);
