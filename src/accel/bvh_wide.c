@@ -58,6 +58,29 @@ void *ph__bvh_alloc_aligned(const ph_allocator *a, size_t count, size_t size, vo
     return (void *)at;
 }
 
+/* Shrinks a block of ph__bvh_alloc_aligned (*mem, *bytes; `aligned` its
+ * aligned start) to its first `used` bytes from `aligned`, and returns the
+ * aligned start, which moves when the allocator moves the block (the data
+ * then moves to the new block's aligned start). When the allocator cannot
+ * shrink it the block stays as it is: shrinking only gives memory back. */
+static void *shrink_aligned(const ph_allocator *a, void *aligned, size_t used, void **mem, size_t *bytes)
+{
+    size_t n;
+    if (!ph__add_size(used, PH_WIDE_ALIGN, &n) || n >= *bytes)
+        return aligned;
+    const size_t off = (size_t)((char *)aligned - (char *)*mem);
+    char *p = ph__realloc(a, *mem, *bytes, n);
+    if (!p)
+        return aligned;
+    const uintptr_t at = ((uintptr_t)p + PH_WIDE_ALIGN - 1) & ~(uintptr_t)(PH_WIDE_ALIGN - 1);
+    const size_t noff = (size_t)(at - (uintptr_t)p);
+    if (noff != off) /* off, noff < PH_WIDE_ALIGN: both copies lie in the n bytes */
+        memmove(p + noff, p + off, used);
+    *mem = p;
+    *bytes = n;
+    return (void *)at;
+}
+
 static double node_area(const ph_bvh_node *nd)
 {
     const double dx = (double)nd->hi[0] - nd->lo[0], dy = (double)nd->hi[1] - nd->lo[1],
@@ -78,7 +101,7 @@ typedef struct wide_leaf {
 typedef struct collapse_ctx {
     const ph_bvh_node *nodes;    /* the binary tree */
     const uint32_t  *degree;     /* corners of each primitive, in leaf order */
-    ph_wide_node    *wide;       /* the wide nodes while they are made */
+    ph_wide_node    *wide;       /* the wide nodes, made in place (ph_bvh.wide) */
     uint32_t       (*work)[2];   /* binary node, wide slot */
     size_t           wp;
     uint32_t         next_wide, next_block, next_punit, next_vert, next_prim;
@@ -491,13 +514,16 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
     cc.nodes = nodes;
     cc.degree = degree;
     cc.next_wide = 1;
-    cc.wide = ph__alloc_array(a, cap, sizeof *cc.wide);
+    /* The wide nodes are made in place, in an array of the bound's size
+     * that is shrunk to the nodes made. */
+    bvh->wide = ph__bvh_alloc_aligned(a, cap, sizeof(ph_wide_node), &bvh->wide_mem, &bvh->wide_bytes);
+    cc.wide = bvh->wide;
     cc.work = ph__alloc_array(a, cap, sizeof *cc.work);
     cc.leaves = ph__alloc_array(a, bvh->leaf_count, sizeof *cc.leaves);
     /* The build's tree is sparse: its nodes use slots up to 2 n - 1. */
     const size_t slots = 2 * bvh->prim_count - 1;
     collapse_plan *plan = ph__alloc_array(a, slots, sizeof *plan);
-    if (!cc.wide || !cc.work || !cc.leaves || !plan)
+    if (!bvh->wide || !cc.work || !cc.leaves || !plan)
         goto oom;
     {
         double cost[PH_WIDE];
@@ -529,10 +555,12 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
     plan = NULL;
     ph__free(a, cc.work, cap * sizeof *cc.work);
     cc.work = NULL;
+    /* The exact number of nodes, on cache-line boundaries. */
+    bvh->wide = shrink_aligned(a, bvh->wide, cc.next_wide * sizeof(ph_wide_node), &bvh->wide_mem, &bvh->wide_bytes);
+    bvh->wide_count = cc.next_wide;
     /* The collapse has counted the blocks, records and corners. */
     const size_t blocks = cc.next_block, punits = cc.next_punit, records = cc.next_prim, corners = cc.next_vert;
     if (blocks > PH_WIDE_INDEX_MASK || punits > PH_WIDE_INDEX_MASK || records > PH_WIDE_INDEX_MASK) {
-        ph__free(a, cc.wide, cap * sizeof *cc.wide);
         ph__free(a, cc.leaves, bvh->leaf_count * sizeof *cc.leaves);
         return ph__error_set(err, PH_ERROR_LIMIT,
                              "%zu triangle blocks, %zu polygon block units or %zu records exceed the wide BVH "
@@ -550,19 +578,13 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
     bvh->vert_count = corners;
     bvh->prims = records ? ph__bvh_alloc_aligned(a, records, sizeof *bvh->prims, &bvh->prims_mem, &bvh->prims_bytes)
                          : NULL;
-    /* The exact number of nodes, on cache-line boundaries. */
-    bvh->wide = ph__bvh_alloc_aligned(a, cc.next_wide, sizeof(ph_wide_node), &bvh->wide_mem, &bvh->wide_bytes);
     if (piece && blocks + punits) {
         bvh->lane_piece_count = (blocks + punits) * PH_WIDE_LANES;
         bvh->lane_piece = ph__alloc_array(a, bvh->lane_piece_count, sizeof *bvh->lane_piece);
     }
     if ((blocks && !bvh->blocks) || (punits && !bvh->pblocks) || (corners && !bvh->verts) ||
-        (records && !bvh->prims) || !bvh->wide || (bvh->lane_piece_count && !bvh->lane_piece))
+        (records && !bvh->prims) || (bvh->lane_piece_count && !bvh->lane_piece))
         goto oom;
-    memcpy(bvh->wide, cc.wide, cc.next_wide * sizeof *cc.wide);
-    bvh->wide_count = cc.next_wide;
-    ph__free(a, cc.wide, cap * sizeof *cc.wide);
-    cc.wide = NULL;
     {
         /* The fill gathers every corner through the permutation (cache
          * misses on large meshes); each leaf writes only its own slots. */
@@ -593,8 +615,6 @@ oom:
         ph__free(a, plan, slots * sizeof *plan);
     if (cc.leaves)
         ph__free(a, cc.leaves, bvh->leaf_count * sizeof *cc.leaves);
-    if (cc.wide)
-        ph__free(a, cc.wide, cap * sizeof *cc.wide);
     if (cc.work)
         ph__free(a, cc.work, cap * sizeof *cc.work);
     ph__bvh_free_wide(bvh, a);
