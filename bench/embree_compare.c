@@ -427,7 +427,7 @@ int main(int argc, char **argv)
             sc = NULL;
             double t0 = bench_now_ms();
             ph_scene_create(&opt, &sc, NULL);
-            ph_scene_add_mesh(sc, &mesh, NULL, NULL);
+            ph_scene_add_mesh_shared(sc, &mesh, NULL, NULL); /* as Embree's shared buffers */
             ph_scene_commit(sc, NULL);
             b_ph[r] = bench_now_ms() - t0;
             if (emb)

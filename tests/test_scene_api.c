@@ -4,7 +4,8 @@
  * harmless; hostile rays miss; batches and builds identical for any thread
  * count; n-gon fan weights that rebuild the hit point; allocation failure at
  * every allocation of create / add / commit is a clean, leak-free error after
- * which the scene still works.
+ * which the scene still works; a shared mesh answers as a copied one and is
+ * not read after the commit.
  */
 #include "scene_meshes.h"
 
@@ -367,6 +368,7 @@ static void test_polygon_weights_and_rules(void)
 typedef struct counting_alloc {
     long calls, fail_at, live;
     int size_mismatch;
+    size_t bytes; /* allocated in all */
 } counting_alloc;
 
 static void *ca_alloc(void *user, size_t size)
@@ -379,6 +381,7 @@ static void *ca_alloc(void *user, size_t size)
         return NULL;
     p[0] = size;
     c->live++;
+    c->bytes += size;
     return (char *)p + 16;
 }
 
@@ -399,7 +402,7 @@ static void ca_free(void *user, void *ptr, size_t size)
  * gives PH_ERROR_OUT_OF_MEMORY from the call that hit it, leaks nothing, and a
  * failed commit can be retried and then answers like a scene that never
  * failed. */
-static void test_allocation_failure_sweep(void)
+static void allocation_failure_sweep(bool shared)
 {
     tm_mesh a, b;
     tm_torus(&a, 30, 12, 0.8f, 0.3f, 0);
@@ -412,7 +415,7 @@ static void test_allocation_failure_sweep(void)
     CHECK_EQ_INT(ph_scene_commit(ref, NULL), PH_OK);
     int failures = 0, bad_status = 0, leaks = 0, retry_bad = 0, answers_bad = 0, mismatches = 0;
     for (long k = 0;; k++) {
-        counting_alloc ca = { 0, k, 0, 0 };
+        counting_alloc ca = { 0, k, 0, 0, 0 };
         ph_scene_options opt;
         memset(&opt, 0, sizeof opt);
         opt.allocator.alloc_fn = ca_alloc;
@@ -421,7 +424,7 @@ static void test_allocation_failure_sweep(void)
         ph_scene *s = NULL;
         ph_error err = { 0 };
         ph_status st = ph_scene_create(&opt, &s, &err);
-        if (st == PH_OK) st = ph_scene_add_mesh(s, &pa, NULL, &err);
+        if (st == PH_OK) st = shared ? ph_scene_add_mesh_shared(s, &pa, NULL, &err) : ph_scene_add_mesh(s, &pa, NULL, &err);
         if (st == PH_OK) st = ph_scene_add_mesh(s, &pb, NULL, &err);
         bool commit_failed = false;
         if (st == PH_OK) {
@@ -452,7 +455,7 @@ static void test_allocation_failure_sweep(void)
         if (ca.calls <= k) /* nothing failed: every allocation has been swept */
             break;
     }
-    printf("allocation sweep: %d injected failures\n", failures);
+    printf("allocation sweep (%s): %d injected failures\n", shared ? "first mesh shared" : "copies", failures);
     CHECK(failures >= 10);
     CHECK_EQ_INT(bad_status, 0);
     CHECK_EQ_INT(leaks, 0);
@@ -464,6 +467,103 @@ static void test_allocation_failure_sweep(void)
     tm_free(&b);
 }
 
+/* ------------------------------------------------- shared meshes */
+
+/* A scene of shared meshes answers every ray exactly as one of copies (the
+ * same hit record, byte for byte), mixed with copied meshes too; once it is
+ * committed, overwriting and freeing the caller's arrays changes nothing; a
+ * bad shared mesh fails with the copy's message and leaves the scene as it
+ * was. */
+static void test_shared_mesh(void)
+{
+    tm_mesh a, b;
+    tm_torus(&a, 30, 12, 0.8f, 0.3f, 0);
+    tm_soup(&b, 300, 23);
+    const ph_mesh pa = tm_view(&a), pb = tm_view(&b);
+    ph_scene *copied = NULL, *shared = NULL;
+    CHECK_EQ_INT(ph_scene_create(NULL, &copied, NULL), PH_OK);
+    CHECK_EQ_INT(ph_scene_create(NULL, &shared, NULL), PH_OK);
+    CHECK_EQ_INT(ph_scene_add_mesh(copied, &pa, NULL, NULL), PH_OK);
+    CHECK_EQ_INT(ph_scene_add_mesh(copied, &pb, NULL, NULL), PH_OK);
+    CHECK_EQ_INT(ph_scene_commit(copied, NULL), PH_OK);
+    uint32_t id = 7;
+    CHECK_EQ_INT(ph_scene_add_mesh_shared(shared, &pa, &id, NULL), PH_OK);
+    CHECK_EQ_INT((int)id, 0);
+    /* A bad mesh: the copy's checks and message, and no mesh added. */
+    ph_mesh bad = pb;
+    const uint32_t saved = b.idx[5];
+    b.idx[5] = (uint32_t)b.nv;
+    ph_error e1 = { 0 }, e2 = { 0 };
+    ph_scene *probe = NULL;
+    CHECK_EQ_INT(ph_scene_create(NULL, &probe, NULL), PH_OK);
+    CHECK_EQ_INT(ph_scene_add_mesh_shared(probe, &pa, NULL, NULL), PH_OK);
+    CHECK_EQ_INT(ph_scene_add_mesh(probe, &bad, NULL, &e1), PH_ERROR_INVALID_ARGUMENT);
+    CHECK_EQ_INT(ph_scene_add_mesh_shared(shared, &bad, NULL, &e2), PH_ERROR_INVALID_ARGUMENT);
+    CHECK(strcmp(e1.message, e2.message) == 0);
+    ph_scene_destroy(probe);
+    b.idx[5] = saved;
+    CHECK_EQ_INT(ph_scene_add_mesh(shared, &pb, &id, NULL), PH_OK); /* mixed: this one is copied */
+    CHECK_EQ_INT((int)id, 1);
+    CHECK_EQ_INT(ph_scene_commit(shared, NULL), PH_OK);
+    /* The committed scene reads nothing of the caller's: overwrite the
+     * shared arrays with what would change every answer, then free them. */
+    for (size_t i = 0; i < 3 * a.nv; i++)
+        a.pos[i] = NAN;
+    for (size_t i = 0; i < a.nc; i++)
+        a.idx[i] = 0;
+    tm_free(&a);
+    int differ = 0, hits = 0;
+    unsigned long long seed = 77;
+    for (int i = 0; i < 2000; i++) {
+        const ph_ray r = tm_random_ray(&seed, 3.0f);
+        ph_hit h1, h2;
+        const bool k1 = ph_scene_intersect(copied, &r, &h1), k2 = ph_scene_intersect(shared, &r, &h2);
+        hits += k1;
+        differ += k1 != k2 || memcmp(&h1, &h2, sizeof h1) != 0 ||
+                  ph_scene_occluded(copied, &r) != ph_scene_occluded(shared, &r);
+    }
+    CHECK(hits > 200);
+    CHECK_EQ_INT(differ, 0);
+    ph_scene_stats s1, s2;
+    CHECK_EQ_INT(ph_scene_get_stats(copied, &s1, NULL), PH_OK);
+    CHECK_EQ_INT(ph_scene_get_stats(shared, &s2, NULL), PH_OK);
+    CHECK_EQ_INT((int)s1.node_count, (int)s2.node_count);
+    CHECK(s1.memory_bytes == s2.memory_bytes);
+    ph_scene_destroy(copied);
+    ph_scene_destroy(shared);
+    /* The shared mesh is not copied: its add allocates less than the mesh's
+     * arrays, which the copy allocates. */
+    size_t added[2];
+    for (int k = 0; k < 2; k++) {
+        counting_alloc ca = { 0, -1, 0, 0, 0 };
+        ph_scene_options opt;
+        memset(&opt, 0, sizeof opt);
+        opt.allocator.alloc_fn = ca_alloc;
+        opt.allocator.free_fn = ca_free;
+        opt.allocator.user = &ca;
+        ph_scene *sc = NULL;
+        CHECK_EQ_INT(ph_scene_create(&opt, &sc, NULL), PH_OK);
+        const size_t before = ca.bytes;
+        CHECK_EQ_INT(k ? ph_scene_add_mesh_shared(sc, &pb, NULL, NULL) : ph_scene_add_mesh(sc, &pb, NULL, NULL), PH_OK);
+        added[k] = ca.bytes - before;
+        CHECK_EQ_INT(ph_scene_commit(sc, NULL), PH_OK);
+        ph_scene_destroy(sc);
+        CHECK_EQ_INT((int)ca.live, 0);
+    }
+    const size_t arrays = b.nv * 3 * sizeof(float) + (b.nf + 1 + b.nc) * sizeof(uint32_t);
+    CHECK(added[0] >= arrays);
+    CHECK(added[1] < arrays);
+    tm_free(&b);
+}
+
+/* For every k, failing the k-th allocation, with the meshes copied and with
+ * the first shared (see allocation_failure_sweep). */
+static void test_allocation_failure_sweep(void)
+{
+    allocation_failure_sweep(false);
+    allocation_failure_sweep(true);
+}
+
 int main(void)
 {
     RUN(test_validation);
@@ -471,6 +571,7 @@ int main(void)
     RUN(test_hostile_rays);
     RUN(test_threads_do_not_change_answers);
     RUN(test_polygon_weights_and_rules);
+    RUN(test_shared_mesh);
     RUN(test_allocation_failure_sweep);
     return test_report();
 }

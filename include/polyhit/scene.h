@@ -129,6 +129,17 @@ PH_API ph_status ph_scene_create(const ph_scene_options *options, ph_scene **out
 PH_API ph_status ph_scene_add_mesh(ph_scene *scene, const ph_mesh *mesh, uint32_t *mesh_id,
                                    ph_error *err);
 
+/* As ph_scene_add_mesh, with the same checks and errors, but without the copy:
+ * the scene reads the mesh's positions, face offsets and corner indices where
+ * they are when it is committed. They must stay allocated and unchanged until
+ * ph_scene_commit has succeeded or the scene is destroyed (a commit that
+ * failed reads them again when retried). A committed scene never reads them
+ * again: the BVH holds its own copy of every coordinate, so the mesh may then
+ * be freed. The scene never frees them. This saves the copy's time and its
+ * memory, the mesh's size, until the commit (Embree's shared buffers). */
+PH_API ph_status ph_scene_add_mesh_shared(ph_scene *scene, const ph_mesh *mesh, uint32_t *mesh_id,
+                                          ph_error *err);
+
 /* Commits the scene: computes each face's plane and degeneracy, skips and
  * counts degenerate faces, and builds the BVH (in parallel when OpenMP is
  * available). Committing an empty scene is fine (every query misses), and

@@ -14,6 +14,7 @@
 #include "scene/scene_internal.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 #if defined(PH_HAVE_OPENMP)
@@ -61,9 +62,11 @@ ph_status ph_scene_create(const ph_scene_options *options, ph_scene **out, ph_er
 
 static void mesh_free(const ph_allocator *a, scene_mesh *m)
 {
-    ph__free(a, m->positions, m->vertex_count * 3 * sizeof(float));
-    ph__free(a, m->face_offsets, (m->face_count + 1) * sizeof(uint32_t));
-    ph__free(a, m->corner_vertex, m->corner_count * sizeof(uint32_t));
+    if (!m->shared) { /* the scene's own copies: allocated here, freed here */
+        ph__free(a, (void *)(uintptr_t)m->positions, m->vertex_count * 3 * sizeof(float));
+        ph__free(a, (void *)(uintptr_t)m->face_offsets, (m->face_count + 1) * sizeof(uint32_t));
+        ph__free(a, (void *)(uintptr_t)m->corner_vertex, m->corner_count * sizeof(uint32_t));
+    }
     memset(m, 0, sizeof *m);
 }
 
@@ -136,7 +139,9 @@ static ph_status mesh_validate(const ph_mesh *m, size_t id, ph_error *err)
     return PH_OK;
 }
 
-ph_status ph_scene_add_mesh(ph_scene *scene, const ph_mesh *mesh, uint32_t *mesh_id, ph_error *err)
+/* ph_scene_add_mesh and ph_scene_add_mesh_shared: the checks, then the mesh
+ * as a copy or (shared) as the caller's arrays. */
+static ph_status add_mesh(ph_scene *scene, const ph_mesh *mesh, bool shared, uint32_t *mesh_id, ph_error *err)
 {
     if (!scene || !mesh)
         return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "ph_scene_add_mesh: %s is NULL",
@@ -172,27 +177,47 @@ ph_status ph_scene_add_mesh(ph_scene *scene, const ph_mesh *mesh, uint32_t *mesh
     m.vertex_count = mesh->vertex_count;
     m.face_count = mesh->face_count;
     m.corner_count = mesh->corner_count;
-    m.positions = ph__alloc_array(a, m.vertex_count, 3 * sizeof(float));
-    m.face_offsets = ph__alloc_array(a, m.face_count + 1, sizeof(uint32_t));
-    m.corner_vertex = ph__alloc_array(a, m.corner_count, sizeof(uint32_t));
-    if (!m.positions || !m.face_offsets || !m.corner_vertex) {
-        mesh_free(a, &m);
-        return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "mesh %zu: out of memory copying it", id);
+    if (shared) {
+        m.shared = true;
+        m.positions = mesh->positions;
+        m.face_offsets = mesh->face_offsets;
+        m.corner_vertex = mesh->corner_vertex;
+    } else {
+        float *pos = ph__alloc_array(a, m.vertex_count, 3 * sizeof(float));
+        uint32_t *off = ph__alloc_array(a, m.face_count + 1, sizeof(uint32_t));
+        uint32_t *cv = ph__alloc_array(a, m.corner_count, sizeof(uint32_t));
+        m.positions = pos;
+        m.face_offsets = off;
+        m.corner_vertex = cv;
+        if (!pos || !off || !cv) {
+            mesh_free(a, &m);
+            return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "mesh %zu: out of memory copying it", id);
+        }
+        if (m.vertex_count)
+            memcpy(pos, mesh->positions, m.vertex_count * 3 * sizeof(float));
+        if (m.face_count)
+            memcpy(off, mesh->face_offsets, (m.face_count + 1) * sizeof(uint32_t));
+        else
+            off[0] = 0;
+        if (m.corner_count)
+            memcpy(cv, mesh->corner_vertex, m.corner_count * sizeof(uint32_t));
     }
-    if (m.vertex_count)
-        memcpy(m.positions, mesh->positions, m.vertex_count * 3 * sizeof(float));
-    if (m.face_count)
-        memcpy(m.face_offsets, mesh->face_offsets, (m.face_count + 1) * sizeof(uint32_t));
-    else
-        m.face_offsets[0] = 0;
-    if (m.corner_count)
-        memcpy(m.corner_vertex, mesh->corner_vertex, m.corner_count * sizeof(uint32_t));
     scene->meshes[scene->mesh_count++] = m;
     scene->total_faces = faces;
     scene->total_corners = corners;
     if (mesh_id)
         *mesh_id = (uint32_t)id;
     return PH_OK;
+}
+
+ph_status ph_scene_add_mesh(ph_scene *scene, const ph_mesh *mesh, uint32_t *mesh_id, ph_error *err)
+{
+    return add_mesh(scene, mesh, false, mesh_id, err);
+}
+
+ph_status ph_scene_add_mesh_shared(ph_scene *scene, const ph_mesh *mesh, uint32_t *mesh_id, ph_error *err)
+{
+    return add_mesh(scene, mesh, true, mesh_id, err);
 }
 
 #define PH_COMMIT_MIN_PARALLEL 16384 /* fewer faces are precomputed on one thread */

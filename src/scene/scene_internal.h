@@ -11,13 +11,16 @@
 #include "accel/bvh.h"
 #include "geom/ray_space.h"
 
+/* A mesh until the commit: the scene's own copy of the arrays, or the
+ * caller's (shared: ph_scene_add_mesh_shared), which the scene never frees. */
 typedef struct scene_mesh {
-    size_t    vertex_count;
-    size_t    face_count;
-    size_t    corner_count;
-    float    *positions;     /* 3 * vertex_count */
-    uint32_t *face_offsets;  /* face_count + 1 */
-    uint32_t *corner_vertex; /* corner_count */
+    size_t          vertex_count;
+    size_t          face_count;
+    size_t          corner_count;
+    const float    *positions;     /* 3 * vertex_count */
+    const uint32_t *face_offsets;  /* face_count + 1 */
+    const uint32_t *corner_vertex; /* corner_count */
+    bool            shared;
 } scene_mesh;
 
 struct ph_scene {

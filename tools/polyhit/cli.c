@@ -193,7 +193,8 @@ bool cli_make_scene(const char *cmd, const ph_mesh *mesh, ph_fill_rule rule, ph_
     opt.quality = quality;
     opt.thread_count = threads;
     *scene = NULL;
-    if (ph_scene_create(&opt, scene, &err) != PH_OK || ph_scene_add_mesh(*scene, mesh, NULL, &err) != PH_OK) {
+    if (ph_scene_create(&opt, scene, &err) != PH_OK ||
+        ph_scene_add_mesh_shared(*scene, mesh, NULL, &err) != PH_OK) { /* the mesh outlives the commit */
         cli_error_record(cmd, &err);
         ph_scene_destroy(*scene);
         *scene = NULL;

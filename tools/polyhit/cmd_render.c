@@ -270,7 +270,7 @@ int ph_cmd_render(int argc, char **argv)
     if (ph_scene_create(&sopt, &scene, &err) != PH_OK)
         goto fail;
     for (size_t m = 0; m < mesh_count; m++)
-        if (ph_scene_add_mesh(scene, &meshes[m], NULL, &err) != PH_OK)
+        if (ph_scene_add_mesh_shared(scene, &meshes[m], NULL, &err) != PH_OK) /* they outlive the commit */
             goto fail;
     const double t0 = cli_now_ms();
     if (ph_scene_commit(scene, &err) != PH_OK)
