@@ -850,15 +850,18 @@ static ph_status build_over(ph_bvh *out, const ph_bvh_source *src, size_t n, con
             goto oom;
         }
     }
-    ph__free(a, rec, n * PH_BVH_REC * sizeof(float));
-    ph__free(a, rec2, n * PH_BVH_REC * sizeof(float));
     {
-        const ph_status wst = ph__bvh_build_wide(out, tmp, src, idx, deg, piece, threads, a, err);
+        /* The records and the binary tree go to the wide build, which frees
+         * them while its other threads work. */
+        ph_bvh_release rel = { { rec, rec2 },
+                               { n * PH_BVH_REC * sizeof(float), n * PH_BVH_REC * sizeof(float) },
+                               tmp,
+                               tmp_nodes * sizeof(ph_bvh_node) };
+        const ph_status wst = ph__bvh_build_wide(out, tmp, src, idx, deg, piece, threads, &rel, a, err);
         if (piece)
             ph__free(a, piece, n * sizeof *piece);
         ph__free(a, idx, n * sizeof(uint32_t));
         ph__free(a, deg, n * sizeof(uint32_t));
-        ph__free(a, tmp, tmp_nodes * sizeof(ph_bvh_node));
         if (wst != PH_OK)
             ph__bvh_free(out, a);
         return wst;

@@ -285,11 +285,22 @@ bool ph__bvh_ray_prepare_ref(const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br);
  * and picks the traversal kernel (PH_FORCE_SCALAR in the environment or at
  * build time forces the scalar one). With piece (NULL when no face is split:
  * piece[s], the piece of source s or PH_BVH_NO_PIECE) it also records each
- * lane's piece (bvh->lane_piece). Called by ph__bvh_build, which owns and
- * frees `nodes`. */
+ * lane's piece (bvh->lane_piece). Called by ph__bvh_build, which hands over
+ * its temporaries in *rel: build_wide frees them, whatever it returns. */
+#define PH_BVH_RELEASE_MAX 2
+typedef struct ph_bvh_release {
+    /* Freed on the calling thread (the allocator hooks' promise) while a
+     * second thread runs the collapse, which reads none of them. */
+    void  *early[PH_BVH_RELEASE_MAX];
+    size_t early_bytes[PH_BVH_RELEASE_MAX];
+    /* The binary tree (`nodes`), freed once the collapse has read it, on the
+     * calling thread while the others start the fill. */
+    void  *nodes;
+    size_t nodes_bytes;
+} ph_bvh_release;
 ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh_source *src,
                              const uint32_t *order, const uint32_t *degree, const uint32_t *piece, int threads,
-                             const ph_allocator *a, ph_error *err);
+                             ph_bvh_release *rel, const ph_allocator *a, ph_error *err);
 void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a);
 
 /* The kernels: the scalar reference and the SIMD ones (NULL when not built). */

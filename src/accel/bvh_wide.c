@@ -35,6 +35,7 @@
 #include <string.h>
 
 #if defined(PH_HAVE_OPENMP)
+#  include <omp.h>
 #  define PH_OMP(x) _Pragma(#x)
 #else
 #  define PH_OMP(x)
@@ -498,17 +499,64 @@ bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name)
     return false;
 }
 
+/* Frees the blocks of rel that are still held: the early ones, and with
+ * `nodes` the binary tree too. */
+static void release(const ph_allocator *a, ph_bvh_release *rel, bool nodes)
+{
+    for (int i = 0; i < PH_BVH_RELEASE_MAX; i++) {
+        ph__free(a, rel->early[i], rel->early_bytes[i]);
+        rel->early[i] = NULL;
+    }
+    if (nodes) {
+        ph__free(a, rel->nodes, rel->nodes_bytes);
+        rel->nodes = NULL;
+    }
+}
+
+/* Runs the collapse planned in plan, and frees rel's early blocks on the
+ * calling thread meanwhile when a second thread can take the collapse (the
+ * same nodes either way: the collapse is one sequential walk). */
+static void collapse_all(collapse_ctx *cc, const collapse_plan *plan, ph_bvh_release *rel, bool two,
+                         const ph_allocator *a)
+{
+    (void)two;
+    PH_OMP(omp parallel num_threads(2) if(two) default(none) shared(cc, plan, rel, a))
+    {
+        int me = 0, team = 1;
+#if defined(PH_HAVE_OPENMP)
+        me = omp_get_thread_num();
+        team = omp_get_num_threads();
+#endif
+        if (me == team - 1) {
+            cc->work[0][0] = 0;
+            cc->work[0][1] = 0;
+            cc->wp = 1;
+            while (cc->wp) {
+                cc->wp--;
+                collapse_node(cc, plan, cc->work[cc->wp][0], cc->work[cc->wp][1]);
+            }
+        }
+        if (me == 0)
+            release(a, rel, false);
+    }
+}
+
 ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh_source *src,
                              const uint32_t *order, const uint32_t *degree, const uint32_t *piece, int threads,
-                             const ph_allocator *a, ph_error *err)
+                             ph_bvh_release *rel, const ph_allocator *a, ph_error *err)
 {
-    if (bvh->node_count == 0)
+    if (bvh->node_count == 0) {
+        release(a, rel, true);
         return PH_OK;
+    }
     /* Each wide node consumes a binary inner node: a bound on their number. */
     const size_t inner = bvh->node_count - bvh->leaf_count;
     const size_t cap = inner > 0 ? inner : 1;
-    if (cap >= PH_WIDE_LEAF) /* an inner child's reference is its node's index, top bit clear */
+    if (cap >= PH_WIDE_LEAF) { /* an inner child's reference is its node's index, top bit clear */
+        release(a, rel, true);
         return ph__error_set(err, PH_ERROR_LIMIT, "%zu BVH nodes exceed the wide BVH limit", cap);
+    }
+    const bool parallel = threads > 1 && bvh->prim_count >= PH_WIDE_FILL_PARALLEL_MIN;
     collapse_ctx cc;
     memset(&cc, 0, sizeof cc);
     cc.nodes = nodes;
@@ -529,8 +577,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
         double cost[PH_WIDE];
         uint32_t count;
         (void)threads;
-        PH_OMP(omp parallel num_threads(threads) if(threads > 1 && bvh->prim_count >= PH_WIDE_FILL_PARALLEL_MIN) \
-               default(none) shared(nodes, plan, cost, count))
+        PH_OMP(omp parallel num_threads(threads) if(parallel) default(none) shared(nodes, plan, cost, count))
         PH_OMP(omp single)
         plan_node(nodes, plan, 0, cost, &count, 0);
     }
@@ -543,13 +590,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
         node_set_box(&cc.wide[0], 0, &nodes[0]);
         cc.wide[0].ref[0] = leaf_ref(&cc, &range);
     } else {
-        cc.work[0][0] = 0;
-        cc.work[0][1] = 0;
-        cc.wp = 1;
-        while (cc.wp) {
-            cc.wp--;
-            collapse_node(&cc, plan, cc.work[cc.wp][0], cc.work[cc.wp][1]);
-        }
+        collapse_all(&cc, plan, rel, parallel, a);
     }
     ph__free(a, plan, slots * sizeof *plan);
     plan = NULL;
@@ -561,6 +602,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
     /* The collapse has counted the blocks, records and corners. */
     const size_t blocks = cc.next_block, punits = cc.next_punit, records = cc.next_prim, corners = cc.next_vert;
     if (blocks > PH_WIDE_INDEX_MASK || punits > PH_WIDE_INDEX_MASK || records > PH_WIDE_INDEX_MASK) {
+        release(a, rel, true);
         ph__free(a, cc.leaves, bvh->leaf_count * sizeof *cc.leaves);
         return ph__error_set(err, PH_ERROR_LIMIT,
                              "%zu triangle blocks, %zu polygon block units or %zu records exceed the wide BVH "
@@ -587,21 +629,28 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
         goto oom;
     {
         /* The fill gathers every corner through the permutation (cache
-         * misses on large meshes); each leaf writes only its own slots. */
+         * misses on large meshes); each leaf writes only its own slots. The
+         * calling thread first frees what is left of rel (the binary tree,
+         * which nothing reads any more), the others start filling. */
         ph_bvh *bv = bvh;
         const wide_leaf *leaves = cc.leaves;
         const ptrdiff_t nl = (ptrdiff_t)cc.leaf_count;
         (void)threads;
-        PH_OMP(omp parallel for schedule(dynamic, PH_WIDE_FILL_CHUNK) num_threads(threads) \
-               if(nl >= PH_WIDE_FILL_PARALLEL_MIN && threads > 1) default(none) shared(bv, leaves, nl, src, order, piece))
-        for (ptrdiff_t i = 0; i < nl; i++) {
-            if (i + PH_WIDE_PREFETCH_SRC < nl)
-                prefetch_leaf(src, order, &leaves[i + PH_WIDE_PREFETCH_SRC], 0);
-            if (i + PH_WIDE_PREFETCH_IDX < nl)
-                prefetch_leaf(src, order, &leaves[i + PH_WIDE_PREFETCH_IDX], 1);
-            if (i + PH_WIDE_PREFETCH_POS < nl)
-                prefetch_leaf(src, order, &leaves[i + PH_WIDE_PREFETCH_POS], 2);
-            fill_leaf(bv, src, order, piece, &leaves[i]);
+        PH_OMP(omp parallel num_threads(threads) if(nl >= PH_WIDE_FILL_PARALLEL_MIN && threads > 1) \
+               default(none) shared(bv, leaves, nl, src, order, piece, rel, a))
+        {
+            PH_OMP(omp master)
+            release(a, rel, true);
+            PH_OMP(omp for schedule(dynamic, PH_WIDE_FILL_CHUNK))
+            for (ptrdiff_t i = 0; i < nl; i++) {
+                if (i + PH_WIDE_PREFETCH_SRC < nl)
+                    prefetch_leaf(src, order, &leaves[i + PH_WIDE_PREFETCH_SRC], 0);
+                if (i + PH_WIDE_PREFETCH_IDX < nl)
+                    prefetch_leaf(src, order, &leaves[i + PH_WIDE_PREFETCH_IDX], 1);
+                if (i + PH_WIDE_PREFETCH_POS < nl)
+                    prefetch_leaf(src, order, &leaves[i + PH_WIDE_PREFETCH_POS], 2);
+                fill_leaf(bv, src, order, piece, &leaves[i]);
+            }
         }
     }
     ph__free(a, cc.leaves, bvh->leaf_count * sizeof *cc.leaves);
@@ -617,6 +666,7 @@ oom:
         ph__free(a, cc.leaves, bvh->leaf_count * sizeof *cc.leaves);
     if (cc.work)
         ph__free(a, cc.work, cap * sizeof *cc.work);
+    release(a, rel, true);
     ph__bvh_free_wide(bvh, a);
     return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory building the wide BVH");
 }
