@@ -579,11 +579,15 @@ static tree_stats build_node(const build_ctx *c, float *cur, uint32_t node, uint
     node_store_box(nd, &nb);
     const uint32_t n = end - begin;
     const double area = box4_half_area(nb.lo, nb.hi);
-    /* A node of at most one block is a leaf whatever the SAH says, as long as
-     * visiting a node costs at least one block test: its leaf costs one
-     * block, any split the traversal step plus a positive sum. */
+    /* A node of at most PH_BVH_MAX_LEAF_SIZE primitives is a leaf whatever
+     * the SAH says, as long as visiting a node costs at least one block test:
+     * the SIMD kernels test a leaf's one or two blocks in one pass of 8 lanes,
+     * so the leaf costs about one block test and any split the traversal step
+     * plus two leaves. (Splitting down to one block, the SAH's own model, cost
+     * 12.7% more build instructions on armadillo-sub2, 8% more memory, and
+     * 1.5-3% more instructions a ray: docs/performance.md, eighth pass.) */
     if (n <= PH_BVH_MIN_LEAF_SIZE ||
-        (n <= PH_WIDE_LANES && PH_BVH_TRAVERSAL_COST >= PH_BVH_INTERSECT_COST)) {
+        (n <= PH_BVH_MAX_LEAF_SIZE && PH_BVH_TRAVERSAL_COST >= PH_BVH_INTERSECT_COST)) {
         return make_leaf(c, cur, nd, begin, end, area, depth);
     }
     uint32_t mid;
@@ -592,8 +596,9 @@ static tree_stats build_node(const build_ctx *c, float *cur, uint32_t node, uint
     bvh_bounds lb, rb;
     if (depth < PH_BVH_SAH_DEPTH_LIMIT && sah_split(c, cur, begin, end, &nb, &axis, &bin, &cost, &lb, &rb)) {
         /* Larger nodes are always split while a split exists: which
-         * subtrees of at most PH_BVH_MAX_LEAF_SIZE primitives become leaves the
-         * collapse decides by the SAH over the finished tree (bvh_wide.c). */
+         * subtrees of at most PH_BVH_MAX_LEAF_SIZE primitives become one leaf
+         * (two small leaves together) the collapse decides by the SAH over the
+         * finished tree (bvh_wide.c). */
         const float ext = nb.chi[axis] - nb.clo[axis];
         const float scale = (float)c->bins / ext;
         mid = partition(cur, other, begin, end, axis, (float)(bin + 1), nb.clo[axis], scale, &lb, &rb);
