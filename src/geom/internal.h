@@ -6,6 +6,8 @@
 
 #include "polyhit/geom.h"
 
+#include <math.h>
+
 /* Newell's normal in double, relative to v[0] (sum of cross(v[i]-v[0],
  * v[i+1]-v[0])), which loses less to cancellation than the textbook form and is
  * exactly zero for a polygon whose vertices differ in only one coordinate. */
@@ -57,7 +59,7 @@ bool ph__polygon_has_zero_area_indexed(const float *pos, const uint32_t *idx, si
 /* A coordinate in polyhit's supported range (finite, |x| <= PH_COORD_LIMIT). */
 static inline bool ph__coord_ok(float x)
 {
-    return x >= -PH_COORD_LIMIT && x <= PH_COORD_LIMIT; /* false for NaN */
+    return fabsf(x) <= PH_COORD_LIMIT; /* false for NaN; one compare */
 }
 
 static inline bool ph__vec3_ok(ph_vec3 p)
