@@ -245,10 +245,18 @@ static inline int bin_of(float c, float lo, float scale, int k)
     return f > 0.0f ? (f < (float)k ? (int)f : k - 1) : 0;
 }
 
-/* The bins of all three axes: boxes and primitive counts. */
+/* A bin's primitive count, padded to a box's size. */
+typedef struct bvh_bin_count {
+    uint32_t n;
+    uint32_t pad[sizeof(bvh_box) / sizeof(uint32_t) - 1];
+} bvh_bin_count;
+
+/* The bins of all three axes: boxes and primitive counts, the counts with
+ * the boxes' stride, so that one byte offset addresses a bin's box and its
+ * count. */
 typedef struct bvh_bin_set {
-    bvh_box  box[3][PH_BVH_BINS_MAX];
-    uint32_t count[3][PH_BVH_BINS_MAX];
+    bvh_box       box[3][PH_BVH_BINS_MAX];
+    bvh_bin_count count[3][PH_BVH_BINS_MAX];
 } bvh_bin_set;
 
 /* Bins primitives [begin, end) into `bins` (already emptied). */
@@ -264,11 +272,10 @@ static void bin_range(const build_ctx *c, const float *rec, uint32_t begin, uint
         const __m128 vlo = _mm_loadu_ps(nb->clo);
         const __m128 vscale = _mm_setr_ps(scale[0], scale[1], scale[2], 0.0f);
         const __m128 vmax = _mm_set1_ps((float)(k - 1)), vzero = _mm_setzero_ps(), half = _mm_set1_ps(0.5f);
-        /* Flat bin number a * PH_BVH_BINS_MAX + b per lane, so one shift
-         * gives each axis's byte offset into the boxes (and the counts). */
+        /* Flat bin number a * PH_BVH_BINS_MAX + b per lane, shifted once
+         * into each axis's byte offset into the boxes and the counts. */
         const __m128i axis_base = _mm_setr_epi32(0, PH_BVH_BINS_MAX, 2 * PH_BVH_BINS_MAX, 0);
-        char *boxes = (char *)bins->box;
-        uint32_t *counts = &bins->count[0][0];
+        char *boxes = (char *)bins->box, *counts = (char *)bins->count;
         for (uint32_t i = begin; i < end; i++) {
             const float *pb = rec + PH_BVH_REC * (size_t)i;
             const __m128 lo = _mm_loadu_ps(pb), hi = _mm_loadu_ps(pb + 4);
@@ -276,15 +283,17 @@ static void bin_range(const build_ctx *c, const float *rec, uint32_t begin, uint
             /* bin_of's clamp in float: max(f, 0) is 0 for f <= 0 and for NaN
              * (maxps returns its second operand then), and min(., k - 1)
              * truncates to k - 1 exactly when f >= k - 1. */
-            const __m128i bi = _mm_add_epi32(_mm_cvttps_epi32(_mm_min_ps(_mm_max_ps(f, vzero), vmax)), axis_base);
-            const uint32_t b3[3] = { (uint32_t)_mm_cvtsi128_si32(bi),
-                                     (uint32_t)_mm_cvtsi128_si32(_mm_shuffle_epi32(bi, 0x55)),
-                                     (uint32_t)_mm_cvtsi128_si32(_mm_shuffle_epi32(bi, 0xAA)) };
+            const __m128i bi = _mm_slli_epi32(
+                _mm_add_epi32(_mm_cvttps_epi32(_mm_min_ps(_mm_max_ps(f, vzero), vmax)), axis_base), 5);
+            _Static_assert(sizeof(bvh_box) == 32 && sizeof(bvh_bin_count) == 32, "the shift by 5 is the stride");
+            const size_t off[3] = { (uint32_t)_mm_cvtsi128_si32(bi),
+                                    (uint32_t)_mm_cvtsi128_si32(_mm_shuffle_epi32(bi, 0x55)),
+                                    (uint32_t)_mm_cvtsi128_si32(_mm_shuffle_epi32(bi, 0xAA)) };
             for (int a = 0; a < 3; a++) {
-                float *bx = (float *)(void *)(boxes + (size_t)b3[a] * sizeof(bvh_box));
+                float *bx = (float *)(void *)(boxes + off[a]);
                 _mm_store_ps(bx, _mm_min_ps(lo, _mm_load_ps(bx)));
                 _mm_store_ps(bx + 4, _mm_max_ps(hi, _mm_load_ps(bx + 4)));
-                counts[b3[a]]++;
+                ((bvh_bin_count *)(void *)(counts + off[a]))->n++;
             }
         }
         return;
@@ -297,7 +306,7 @@ static void bin_range(const build_ctx *c, const float *rec, uint32_t begin, uint
                 continue;
             const int b = bin_of(0.5f * pb[a] + 0.5f * pb[4 + a], nb->clo[a], scale[a], k);
             box_add(&bins->box[a][b], pb);
-            bins->count[a][b]++;
+            bins->count[a][b].n++;
         }
     }
 }
@@ -307,7 +316,7 @@ static void bins_empty(bvh_bin_set *bins, int k)
     for (int a = 0; a < 3; a++)
         for (int b = 0; b < k; b++) {
             bbox_empty(&bins->box[a][b]);
-            bins->count[a][b] = 0;
+            bins->count[a][b].n = 0;
         }
 }
 
@@ -362,7 +371,7 @@ static bool sah_split(const build_ctx *c, const float *rec, uint32_t begin, uint
             for (int a = 0; a < 3; a++)
                 for (int b = 0; b < k; b++) {
                     box_add(&bins.box[a][b], part[t].box[a][b].lo);
-                    bins.count[a][b] += part[t].count[a][b];
+                    bins.count[a][b].n += part[t].count[a][b].n;
                 }
     } else {
         bin_range(c, rec, begin, end, nb, scale, use, &bins);
@@ -381,7 +390,7 @@ static bool sah_split(const build_ctx *c, const float *rec, uint32_t begin, uint
         int m = 0;
         for (int b = 0; b < k; b++) { /* without a branch: whether a bin is empty is random */
             full[m] = b;
-            m += bins.count[a][b] != 0;
+            m += bins.count[a][b].n != 0;
         }
         if (m < 2)
             continue;
@@ -395,7 +404,7 @@ static bool sah_split(const build_ctx *c, const float *rec, uint32_t begin, uint
         for (int p = m - 1; p > 0; p--) {
             const int b = full[p];
             box_add(&acc, bins.box[a][b].lo);
-            n += bins.count[a][b];
+            n += bins.count[a][b].n;
             right_b[p] = acc;
             right_cost[p] = box4_half_area(acc.lo, acc.hi) * leaf_blocks(n);
         }
@@ -404,7 +413,7 @@ static bool sah_split(const build_ctx *c, const float *rec, uint32_t begin, uint
         for (int p = 0; p < m - 1; p++) {
             const int b = full[p];
             box_add(&acc, bins.box[a][b].lo);
-            n += bins.count[a][b];
+            n += bins.count[a][b].n;
             /* Costs are >= 0, so a right side alone at the best cost cannot
              * win (ties keep the earlier plane): its left area is not needed. */
             if (!(right_cost[p + 1] < best))
