@@ -205,26 +205,32 @@ static void bounds_merge(bvh_bounds *b, const bvh_bounds *o)
 }
 
 /* Half the surface area (the SAH needs only ratios) of a 16-byte aligned box
- * (lo and hi rows of 4 floats, the 4th unused), in double; the SSE2 path does
- * the scalar path's operations in the same order, two axes per instruction. */
-static inline double box4_half_area(const float *lo, const float *hi)
+ * (lo and hi rows of 4 floats, the 4th unused) that is not empty (lo <= hi on
+ * every axis), in double; the SSE2 path does the scalar path's operations in
+ * the same order, two axes per instruction. The sweeps' boxes are unions of
+ * non-empty bins, so they take this form without box4_half_area's test. */
+static inline double box4_half_area_nonempty(const float *lo, const float *hi)
 {
 #if defined(__SSE2__)
     const __m128 l = _mm_load_ps(lo), h = _mm_load_ps(hi);
     const __m128d d01 = _mm_sub_pd(_mm_cvtps_pd(h), _mm_cvtps_pd(l));                       /* dx dy */
     const __m128d d23 = _mm_sub_pd(_mm_cvtps_pd(_mm_movehl_ps(h, h)), _mm_cvtps_pd(_mm_movehl_ps(l, l))); /* dz . */
-    const __m128d zero = _mm_setzero_pd();
-    if (_mm_movemask_pd(_mm_cmpge_pd(d01, zero)) != 3 || !(_mm_movemask_pd(_mm_cmpge_sd(d23, zero)) & 1))
-        return 0.0;
     const __m128d p = _mm_mul_pd(d01, _mm_shuffle_pd(d01, d23, 1)); /* dx dy, dy dz */
     const __m128d s2 = _mm_add_sd(p, _mm_unpackhi_pd(p, p));
     return _mm_cvtsd_f64(_mm_add_sd(s2, _mm_mul_sd(d23, d01)));
 #else
     const double dx = (double)hi[0] - lo[0], dy = (double)hi[1] - lo[1], dz = (double)hi[2] - lo[2];
-    if (!(dx >= 0.0 && dy >= 0.0 && dz >= 0.0))
-        return 0.0;
     return dx * dy + dy * dz + dz * dx;
 #endif
+}
+
+/* The same for any box: 0 for an empty one. */
+static inline double box4_half_area(const float *lo, const float *hi)
+{
+    for (int a = 0; a < 3; a++)
+        if (!(lo[a] <= hi[a]))
+            return 0.0;
+    return box4_half_area_nonempty(lo, hi);
 }
 
 /* The SAH's intersection cost of n primitives: leaves are tested a block of
@@ -406,7 +412,7 @@ static bool sah_split(const build_ctx *c, const float *rec, uint32_t begin, uint
             box_add(&acc, bins.box[a][b].lo);
             n += bins.count[a][b].n;
             right_b[p] = acc;
-            right_cost[p] = box4_half_area(acc.lo, acc.hi) * leaf_blocks(n);
+            right_cost[p] = box4_half_area_nonempty(acc.lo, acc.hi) * leaf_blocks(n);
         }
         bbox_empty(&acc);
         n = 0;
@@ -418,7 +424,7 @@ static bool sah_split(const build_ctx *c, const float *rec, uint32_t begin, uint
              * win (ties keep the earlier plane): its left area is not needed. */
             if (!(right_cost[p + 1] < best))
                 continue;
-            const double left_cost = box4_half_area(acc.lo, acc.hi) * leaf_blocks(n);
+            const double left_cost = box4_half_area_nonempty(acc.lo, acc.hi) * leaf_blocks(n);
             /* The left cost only grows along the sweep: no later plane wins. */
             if (!(left_cost < best))
                 break;
