@@ -334,10 +334,13 @@ static void bins_empty(bvh_bin_set *bins, int k)
  * PH_BVH_PAR_BIN_TASKS tasks whose bins are merged after (unions and sums do
  * not depend on the order, so the bins are the same). */
 static bool sah_split(const build_ctx *c, const float *rec, uint32_t begin, uint32_t end, const bvh_bounds *nb,
-                      int *axis_out, int *bin_out, double *cost_out, bvh_bounds *left, bvh_bounds *right)
+                      int *axis_out, int *bin_out, double *cost_out, bvh_bounds *left, bvh_bounds *right,
+                      uint32_t range_left[PH_BVH_PAR_BIN_TASKS], bool *ranged)
 {
     const int k = c->bins;
     bvh_bin_set bins;
+    bvh_bin_set part[PH_BVH_PAR_BIN_TASKS];
+    *ranged = end - begin >= PH_BVH_PAR_BIN_MIN;
     float scale[3];
     bool use[3];
     int widest = 0;
@@ -352,11 +355,10 @@ static bool sah_split(const build_ctx *c, const float *rec, uint32_t begin, uint
         for (int a = 0; a < 3; a++)
             use[a] = use[a] && a == widest;
     bins_empty(&bins, k);
-    if (end - begin >= PH_BVH_PAR_BIN_MIN) {
+    if (*ranged) {
         /* Always the same ranges, merged in the same order, whether or not
          * they run as tasks: the bins are the same floats (signed zeros
          * included) for any number of threads. */
-        bvh_bin_set part[PH_BVH_PAR_BIN_TASKS];
         const uint32_t n = end - begin, step = (n + PH_BVH_PAR_BIN_TASKS - 1) / PH_BVH_PAR_BIN_TASKS;
 #if defined(PH_HAVE_OPENMP)
         const bool tasks = omp_in_parallel() && omp_get_num_threads() > 1;
@@ -442,6 +444,13 @@ static bool sah_split(const build_ctx *c, const float *rec, uint32_t begin, uint
         }
     }
     *cost_out = best;
+    /* Each range's lefts, for the partition (see there). */
+    if (found && *ranged)
+        for (int t = 0; t < PH_BVH_PAR_BIN_TASKS; t++) {
+            range_left[t] = 0;
+            for (int b = 0; b <= *bin_out; b++)
+                range_left[t] += part[t].count[*axis_out][b].n;
+        }
     return found;
 }
 
@@ -486,17 +495,44 @@ static inline void point_add(bvh_bounds *b, const float *p)
  * +inf on the right, min(c, N) is c or -inf, max(c, N) and min(c, M) the
  * other way round, so each bound grows by c or by the identity of its min or
  * max (centroids are finite: the commit rejects other corners). */
-static uint32_t partition(const float *from, float *to, uint32_t begin, uint32_t end, int axis, float thr,
-                          float lo, float scale, bvh_bounds *lb, bvh_bounds *rb)
+/* The side of record p under partition's test: true on the right. The SSE2
+ * loop below decides every record by these operations too. */
+static inline bool rec_right(const float *p, int axis, float thr, float lo, float scale)
 {
-    uint32_t l = begin, r = end;
+    _Alignas(16) float cen[4];
+    rec_centroid_to(p, cen);
+    return (cen[axis] - lo) * scale >= thr;
+}
+
+/* Records [i0, i1) of `from` into `to`, lefts from slot l upward, rights from
+ * slot r - 1 downward, growing the sides' centroid bounds lb, rb (their clo,
+ * chi). The loop stores every record at both ends (see partition), which
+ * writes one slot past a side's last record once that side is done: within
+ * the whole node such a slot is always rewritten later, but a range of a
+ * node (`exclusive`) must write only its own slots, so its records after the
+ * last one of either side, which all go to the other side, are stored once. */
+static uint32_t partition_span(const float *from, float *to, uint32_t i0, uint32_t i1, uint32_t l, uint32_t r,
+                               int axis, float thr, float lo, float scale, bool exclusive, bvh_bounds *lb,
+                               bvh_bounds *rb)
+{
+    uint32_t both = i1; /* records [i0, both) are stored at both ends */
+    if (exclusive && i0 < i1) {
+        bool seen[2] = { false, false };
+        uint32_t i = i1;
+        while (i > i0 && !(seen[0] && seen[1])) {
+            i--;
+            seen[rec_right(from + PH_BVH_REC * (size_t)i, axis, thr, lo, scale)] = true;
+        }
+        both = seen[0] && seen[1] ? i + 1 : i0; /* i: the last record of the side that ends first */
+    }
 #if defined(__SSE2__)
     static const _Alignas(16) float side[2][4] = { { -INFINITY, -INFINITY, -INFINITY, -INFINITY },
                                                    { INFINITY, INFINITY, INFINITY, INFINITY } };
-    const __m128 half = _mm_set1_ps(0.5f), inf = _mm_set1_ps(INFINITY), ninf = _mm_set1_ps(-INFINITY);
+    const __m128 half = _mm_set1_ps(0.5f);
     const __m128 vlo = _mm_set1_ps(lo), vscale = _mm_set1_ps(scale), vthr = _mm_set1_ps(thr);
-    __m128 lmin = inf, lmax = ninf, rmin = inf, rmax = ninf;
-    for (uint32_t i = begin; i < end; i++) {
+    __m128 lmin = _mm_load_ps(lb->clo), lmax = _mm_load_ps(lb->chi), rmin = _mm_load_ps(rb->clo),
+           rmax = _mm_load_ps(rb->chi);
+    for (uint32_t i = i0; i < i1; i++) {
         const float *p = from + PH_BVH_REC * (size_t)i;
         const __m128 r0 = _mm_loadu_ps(p), r1 = _mm_loadu_ps(p + 4);
         const __m128 cen = _mm_add_ps(_mm_mul_ps(r0, half), _mm_mul_ps(r1, half));
@@ -508,10 +544,16 @@ static uint32_t partition(const float *from, float *to, uint32_t begin, uint32_t
         rmin = _mm_min_ps(rmin, _mm_max_ps(cen, nm));
         rmax = _mm_max_ps(rmax, _mm_min_ps(cen, m));
         float *dl = to + PH_BVH_REC * (size_t)l, *dr = to + PH_BVH_REC * (size_t)(r - 1);
-        _mm_storeu_ps(dr, r0);
-        _mm_storeu_ps(dr + 4, r1);
-        _mm_storeu_ps(dl, r0);
-        _mm_storeu_ps(dl + 4, r1);
+        if (i < both) { /* predictable: true up to one record, then false */
+            _mm_storeu_ps(dr, r0);
+            _mm_storeu_ps(dr + 4, r1);
+            _mm_storeu_ps(dl, r0);
+            _mm_storeu_ps(dl + 4, r1);
+        } else {
+            float *d = right ? dr : dl;
+            _mm_storeu_ps(d, r0);
+            _mm_storeu_ps(d + 4, r1);
+        }
         l += 1u - right;
         r -= right;
     }
@@ -521,16 +563,20 @@ static uint32_t partition(const float *from, float *to, uint32_t begin, uint32_t
     _mm_store_ps(rb->chi, rmax);
 #else
     bvh_bounds lc, rc; /* the sides' centroid bounds (their lo, hi rows) */
-    bounds_empty(&lc);
-    bounds_empty(&rc);
-    for (uint32_t i = begin; i < end; i++) {
+    memcpy(lc.lo, lb->clo, sizeof lc.lo);
+    memcpy(lc.hi, lb->chi, sizeof lc.hi);
+    memcpy(rc.lo, rb->clo, sizeof rc.lo);
+    memcpy(rc.hi, rb->chi, sizeof rc.hi);
+    for (uint32_t i = i0; i < i1; i++) {
         const float *p = from + PH_BVH_REC * (size_t)i;
         _Alignas(16) float cen[4];
         rec_centroid_to(p, cen);
         const uint32_t left = !((cen[axis] - lo) * scale >= thr);
         point_add(left ? &lc : &rc, cen);
-        memcpy(to + PH_BVH_REC * (size_t)(r - 1), p, PH_BVH_REC * sizeof(float));
-        memcpy(to + PH_BVH_REC * (size_t)l, p, PH_BVH_REC * sizeof(float));
+        if (i < both || !left)
+            memcpy(to + PH_BVH_REC * (size_t)(r - 1), p, PH_BVH_REC * sizeof(float));
+        if (i < both || left)
+            memcpy(to + PH_BVH_REC * (size_t)l, p, PH_BVH_REC * sizeof(float));
         l += left;
         r -= 1u - left;
     }
@@ -539,6 +585,67 @@ static uint32_t partition(const float *from, float *to, uint32_t begin, uint32_t
     memcpy(rb->clo, rc.lo, sizeof rb->clo);
     memcpy(rb->chi, rc.hi, sizeof rb->chi);
 #endif
+    return l;
+}
+
+/* Partitions records [begin, end) of `from` into the same range of `to`:
+ * first those whose centroid falls in a bin below `thr` of the axis, in
+ * order, then the others, in reverse order; returns the first of the others
+ * and sets both sides' centroid bounds (clo, chi). A bin index is below thr =
+ * bin + 1 exactly when f = (c - lo) scale is not >= thr (bin_of truncates f
+ * clamped to [0, k - 1], and bin < k - 1), NaN included. Every record is
+ * stored at both ends and the end that is not kept is overwritten later, so
+ * the loop has no branch on the side, which is unpredictable. The SSE2 loop
+ * takes f from the centroid it already has (the same operations as bin_of's
+ * caller: lane `axis` of (0.5 lo + 0.5 hi - clo) scale) and picks each side's
+ * bounds inputs with one max or min against a side constant: with M = -inf
+ * on the left, +inf on the right and N = -M, max(c, M) is c on the left and
+ * +inf on the right, min(c, N) is c or -inf, max(c, N) and min(c, M) the
+ * other way round, so each bound grows by c or by the identity of its min or
+ * max (centroids are finite: the commit rejects other corners).
+ *
+ * A node of at least PH_BVH_PAR_BIN_MIN records was binned over
+ * PH_BVH_PAR_BIN_TASKS fixed ranges, whose bins give each range's number of
+ * lefts (range_left): each range is then partitioned as a task of its own,
+ * its lefts after the earlier ranges' lefts and its rights below theirs,
+ * which are exactly the slots the single loop gives them, so the records
+ * land where they would and the bounds are merged in range order. */
+static uint32_t partition(const float *from, float *to, uint32_t begin, uint32_t end, int axis, float thr,
+                          float lo, float scale, const uint32_t *range_left, bvh_bounds *lb, bvh_bounds *rb)
+{
+    for (int a = 0; a < 4; a++) {
+        lb->clo[a] = rb->clo[a] = INFINITY;
+        lb->chi[a] = rb->chi[a] = -INFINITY;
+    }
+    if (!range_left)
+        return partition_span(from, to, begin, end, begin, end, axis, thr, lo, scale, false, lb, rb);
+    bvh_bounds lc[PH_BVH_PAR_BIN_TASKS], rc[PH_BVH_PAR_BIN_TASKS];
+    const uint32_t n = end - begin, step = (n + PH_BVH_PAR_BIN_TASKS - 1) / PH_BVH_PAR_BIN_TASKS;
+#if defined(PH_HAVE_OPENMP)
+    const bool tasks = omp_in_parallel() && omp_get_num_threads() > 1;
+#endif
+    uint32_t l = begin, r = end;
+    for (int t = 0; t < PH_BVH_PAR_BIN_TASKS; t++) {
+        /* The ranges of sah_split's binning tasks. */
+        const uint32_t b0 = begin + (uint32_t)t * step < end ? begin + (uint32_t)t * step : end;
+        const uint32_t b1 = b0 + step < end ? b0 + step : end;
+        const uint32_t l0 = l, r0 = r;
+        bvh_bounds *pl = &lc[t], *pr = &rc[t];
+        bounds_empty(pl);
+        bounds_empty(pr);
+        PH_OMP(omp task default(none) firstprivate(from, to, b0, b1, l0, r0, axis, thr, lo, scale, pl, pr) if(tasks))
+        (void)partition_span(from, to, b0, b1, l0, r0, axis, thr, lo, scale, true, pl, pr);
+        l += range_left[t];
+        r -= (b1 - b0) - range_left[t];
+    }
+    PH_OMP(omp taskwait)
+    for (int t = 0; t < PH_BVH_PAR_BIN_TASKS; t++)
+        for (int a = 0; a < 3; a++) {
+            lb->clo[a] = lc[t].clo[a] < lb->clo[a] ? lc[t].clo[a] : lb->clo[a];
+            lb->chi[a] = lc[t].chi[a] > lb->chi[a] ? lc[t].chi[a] : lb->chi[a];
+            rb->clo[a] = rc[t].clo[a] < rb->clo[a] ? rc[t].clo[a] : rb->clo[a];
+            rb->chi[a] = rc[t].chi[a] > rb->chi[a] ? rc[t].chi[a] : rb->chi[a];
+        }
     return l;
 }
 
@@ -609,14 +716,18 @@ static tree_stats build_node(const build_ctx *c, float *cur, uint32_t node, uint
     int axis = 0, bin = 0;
     double cost = 0.0;
     bvh_bounds lb, rb;
-    if (depth < PH_BVH_SAH_DEPTH_LIMIT && sah_split(c, cur, begin, end, &nb, &axis, &bin, &cost, &lb, &rb)) {
+    uint32_t range_left[PH_BVH_PAR_BIN_TASKS];
+    bool ranged = false;
+    if (depth < PH_BVH_SAH_DEPTH_LIMIT &&
+        sah_split(c, cur, begin, end, &nb, &axis, &bin, &cost, &lb, &rb, range_left, &ranged)) {
         /* Larger nodes are always split while a split exists: which
          * subtrees of at most PH_BVH_MAX_LEAF_SIZE primitives become one leaf
          * (two small leaves together) the collapse decides by the SAH over the
          * finished tree (bvh_wide.c). */
         const float ext = nb.chi[axis] - nb.clo[axis];
         const float scale = (float)c->bins / ext;
-        mid = partition(cur, other, begin, end, axis, (float)(bin + 1), nb.clo[axis], scale, &lb, &rb);
+        mid = partition(cur, other, begin, end, axis, (float)(bin + 1), nb.clo[axis], scale,
+                        ranged ? range_left : NULL, &lb, &rb);
         cur = other;
     } else {
         /* All centroids coincide (or the tree is pathologically deep): a leaf
