@@ -56,8 +56,10 @@
  * the compiler's own inlining limits. */
 #if defined(__GNUC__)
 #  define PH_FLATTEN __attribute__((flatten))
+#  define PH_ALWAYS_INLINE inline __attribute__((always_inline))
 #else
 #  define PH_FLATTEN
+#  define PH_ALWAYS_INLINE inline
 #endif
 
 #if defined(PH_HAVE_OPENMP)
@@ -504,6 +506,54 @@ static inline bool rec_right(const float *p, int axis, float thr, float lo, floa
     return (cen[axis] - lo) * scale >= thr;
 }
 
+#if defined(__SSE2__)
+/* partition_span's loop over records [i0, i1) with cursors *l, *r and the
+ * sides' centroid bounds acc (left lo, hi, right lo, hi): each record at both
+ * ends, or with `once` at its own end only. */
+static PH_ALWAYS_INLINE void span_sse(const float *from, float *to, uint32_t i0, uint32_t i1,
+                                     uint32_t *lp, uint32_t *rp, int axis, float thr, float lo, float scale,
+                                     const bool once, __m128 acc[4])
+{
+    static const _Alignas(16) float side[2][4] = { { -INFINITY, -INFINITY, -INFINITY, -INFINITY },
+                                                   { INFINITY, INFINITY, INFINITY, INFINITY } };
+    const __m128 half = _mm_set1_ps(0.5f);
+    const __m128 vlo = _mm_set1_ps(lo), vscale = _mm_set1_ps(scale), vthr = _mm_set1_ps(thr);
+    __m128 lmin = acc[0], lmax = acc[1], rmin = acc[2], rmax = acc[3];
+    uint32_t l = *lp, r = *rp;
+    for (uint32_t i = i0; i < i1; i++) {
+        const float *p = from + PH_BVH_REC * (size_t)i;
+        const __m128 r0 = _mm_loadu_ps(p), r1 = _mm_loadu_ps(p + 4);
+        const __m128 cen = _mm_add_ps(_mm_mul_ps(r0, half), _mm_mul_ps(r1, half));
+        const __m128 f = _mm_mul_ps(_mm_sub_ps(cen, vlo), vscale);
+        const uint32_t right = (uint32_t)_mm_movemask_ps(_mm_cmpge_ps(f, vthr)) >> axis & 1u;
+        const __m128 m = _mm_load_ps(side[right]), nm = _mm_load_ps(side[right ^ 1u]);
+        lmin = _mm_min_ps(lmin, _mm_max_ps(cen, m));
+        lmax = _mm_max_ps(lmax, _mm_min_ps(cen, nm));
+        rmin = _mm_min_ps(rmin, _mm_max_ps(cen, nm));
+        rmax = _mm_max_ps(rmax, _mm_min_ps(cen, m));
+        float *dl = to + PH_BVH_REC * (size_t)l, *dr = to + PH_BVH_REC * (size_t)(r - 1);
+        if (once) {
+            float *d = right ? dr : dl;
+            _mm_storeu_ps(d, r0);
+            _mm_storeu_ps(d + 4, r1);
+        } else {
+            _mm_storeu_ps(dr, r0);
+            _mm_storeu_ps(dr + 4, r1);
+            _mm_storeu_ps(dl, r0);
+            _mm_storeu_ps(dl + 4, r1);
+        }
+        l += 1u - right;
+        r -= right;
+    }
+    acc[0] = lmin;
+    acc[1] = lmax;
+    acc[2] = rmin;
+    acc[3] = rmax;
+    *lp = l;
+    *rp = r;
+}
+#endif
+
 /* Records [i0, i1) of `from` into `to`, lefts from slot l upward, rights from
  * slot r - 1 downward, growing the sides' centroid bounds lb, rb (their clo,
  * chi). The loop stores every record at both ends (see partition), which
@@ -526,41 +576,13 @@ static uint32_t partition_span(const float *from, float *to, uint32_t i0, uint32
         both = seen[0] && seen[1] ? i + 1 : i0; /* i: the last record of the side that ends first */
     }
 #if defined(__SSE2__)
-    static const _Alignas(16) float side[2][4] = { { -INFINITY, -INFINITY, -INFINITY, -INFINITY },
-                                                   { INFINITY, INFINITY, INFINITY, INFINITY } };
-    const __m128 half = _mm_set1_ps(0.5f);
-    const __m128 vlo = _mm_set1_ps(lo), vscale = _mm_set1_ps(scale), vthr = _mm_set1_ps(thr);
-    __m128 lmin = _mm_load_ps(lb->clo), lmax = _mm_load_ps(lb->chi), rmin = _mm_load_ps(rb->clo),
-           rmax = _mm_load_ps(rb->chi);
-    for (uint32_t i = i0; i < i1; i++) {
-        const float *p = from + PH_BVH_REC * (size_t)i;
-        const __m128 r0 = _mm_loadu_ps(p), r1 = _mm_loadu_ps(p + 4);
-        const __m128 cen = _mm_add_ps(_mm_mul_ps(r0, half), _mm_mul_ps(r1, half));
-        const __m128 f = _mm_mul_ps(_mm_sub_ps(cen, vlo), vscale);
-        const uint32_t right = (uint32_t)_mm_movemask_ps(_mm_cmpge_ps(f, vthr)) >> axis & 1u;
-        const __m128 m = _mm_load_ps(side[right]), nm = _mm_load_ps(side[right ^ 1u]);
-        lmin = _mm_min_ps(lmin, _mm_max_ps(cen, m));
-        lmax = _mm_max_ps(lmax, _mm_min_ps(cen, nm));
-        rmin = _mm_min_ps(rmin, _mm_max_ps(cen, nm));
-        rmax = _mm_max_ps(rmax, _mm_min_ps(cen, m));
-        float *dl = to + PH_BVH_REC * (size_t)l, *dr = to + PH_BVH_REC * (size_t)(r - 1);
-        if (i < both) { /* predictable: true up to one record, then false */
-            _mm_storeu_ps(dr, r0);
-            _mm_storeu_ps(dr + 4, r1);
-            _mm_storeu_ps(dl, r0);
-            _mm_storeu_ps(dl + 4, r1);
-        } else {
-            float *d = right ? dr : dl;
-            _mm_storeu_ps(d, r0);
-            _mm_storeu_ps(d + 4, r1);
-        }
-        l += 1u - right;
-        r -= right;
-    }
-    _mm_store_ps(lb->clo, lmin);
-    _mm_store_ps(lb->chi, lmax);
-    _mm_store_ps(rb->clo, rmin);
-    _mm_store_ps(rb->chi, rmax);
+    __m128 acc[4] = { _mm_load_ps(lb->clo), _mm_load_ps(lb->chi), _mm_load_ps(rb->clo), _mm_load_ps(rb->chi) };
+    span_sse(from, to, i0, both, &l, &r, axis, thr, lo, scale, false, acc);
+    span_sse(from, to, both, i1, &l, &r, axis, thr, lo, scale, true, acc);
+    _mm_store_ps(lb->clo, acc[0]);
+    _mm_store_ps(lb->chi, acc[1]);
+    _mm_store_ps(rb->clo, acc[2]);
+    _mm_store_ps(rb->chi, acc[3]);
 #else
     bvh_bounds lc, rc; /* the sides' centroid bounds (their lo, hi rows) */
     memcpy(lc.lo, lb->clo, sizeof lc.lo);
