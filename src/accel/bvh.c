@@ -1114,12 +1114,14 @@ void ph__bvh_hit_fill(const ph_bvh *bvh, const ph_bvh_hit *bh, ph_hit *out)
         const uint32_t *blk = ph__poly_block(bvh, (bh->ref & ~(PH_BVH_HIT_LANE | PH_BVH_HIT_POLY)) >> 2);
         const uint32_t d = blk[0];
         float v[3 * PH_POLY_MAX_DEGREE];
-        ph__poly_corners(blk, d, bh->ref & 3u, v);
         double nd[3];
-        if (d == 4)
+        if (d == 4) { /* quads, the common case, with their degree a constant */
+            ph__poly_corners(blk, 4, bh->ref & 3u, v);
             ph__newell_normal_quad_d(v, nd);
-        else
+        } else {
+            ph__poly_corners(blk, d, bh->ref & 3u, v);
             ph__newell_normal_indexed_d(v, NULL, d, nd);
+        }
         ph__bvh_unit_normal(nd, ng);
     } else if (bh->ref & PH_BVH_HIT_LANE) {
         /* A blocked triangle, likewise. */

@@ -310,17 +310,12 @@ SIMD_INLINE int take_hit(const ph_bvh *bvh, const ph_bvh_hit *h, ph_rs_ray *rs, 
     return LEAF_NONE;
 }
 
-/* A leaf of polygon blocks at unit `index` with n faces, for simd_leaf
- * (`occlusion` as there); out of line, so that the triangle path keeps its
- * registers. */
-#if defined(__GNUC__)
-__attribute__((noinline))
-#endif
-static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_ray *rs, const leaf_ray *lr,
-                          ph_fill_rule rule, int any, int occlusion, ph_bvh_hit *best, bool *found)
+/* simd_poly_leaf for the leaf's degree d (its blocks at b0). */
+SIMD_INLINE int poly_leaf(const ph_bvh *bvh, const uint32_t *b0, const uint32_t d, uint32_t index, uint32_t n,
+                          ph_rs_ray *rs, const leaf_ray *lr, ph_fill_rule rule, int any, int occlusion,
+                          ph_bvh_hit *best, bool *found)
 {
-    const uint32_t *b0 = ph__poly_block(bvh, index);
-    const uint32_t d = b0[0], units = ph__poly_block_units(d);
+    const uint32_t units = ph__poly_block_units(d);
     const uint32_t *b1 = n > PH_WIDE_LANES ? b0 + (size_t)units * PH_POLY_UNIT_WORDS : NULL;
     unsigned unsure;
     int wl[8];
@@ -383,6 +378,21 @@ static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_r
         result |= r;
     }
     return result;
+}
+
+/* A leaf of polygon blocks at unit `index` with n faces, for simd_leaf
+ * (`occlusion` as there); out of line, so that the triangle path keeps its
+ * registers. Quads, the common case, take a copy with their degree a
+ * constant (the loops over corners and fan triangles unrolled). */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_ray *rs, const leaf_ray *lr,
+                          ph_fill_rule rule, int any, int occlusion, ph_bvh_hit *best, bool *found)
+{
+    const uint32_t *b0 = ph__poly_block(bvh, index);
+    return b0[0] == 4 ? poly_leaf(bvh, b0, 4, index, n, rs, lr, rule, any, occlusion, best, found)
+                      : poly_leaf(bvh, b0, b0[0], index, n, rs, lr, rule, any, occlusion, best, found);
 }
 
 /* The leaf `cur` (a child reference) for one ray, within [rs->tmin,
