@@ -17,9 +17,10 @@
  * contiguous run; the bins hold their boxes and the
  * partition gathers the children's centroid bounds, so no node needs a pass
  * of its own over its primitives to find its bounds. The SAH sweep visits the
- * non-empty bins only, and nodes of at most one block become leaves without
- * binning (no split can be cheaper), which leaves the tree as a full sweep
- * builds it.
+ * non-empty bins only, and nodes of at most 8 primitives (one 8-lane leaf
+ * test, see build_node) become leaves without binning. Nodes of at least
+ * PH_BVH_PAR_BIN_MIN primitives bin and partition over fixed ranges as
+ * tasks.
  *
  * Traversal (bvh_wide.c, bvh_wide_simd.h) runs on the wide tree. The ray-box
  * slab test is made conservative as in
