@@ -91,6 +91,23 @@ static inline void tm_quad(tm_mesh *m, uint32_t a, uint32_t b, uint32_t c, uint3
     tm_face(m, v, 4);
 }
 
+/* A strip of 2 n triangles from x = -3 to 3 (|y| <= 1.5, bumpy in z), given in
+ * order along x: above PH_BVH_PAR_BIN_MIN faces the build's top nodes split
+ * it into ranges that lie wholly on one side. */
+static inline void tm_strip(tm_mesh *m, int n)
+{
+    tm_init(m);
+    for (int i = 0; i <= n; i++) {
+        const float x = -3.0f + 6.0f * (float)i / (float)n, z = 0.2f * sinf(37.0f * x);
+        tm_vertex(m, x, -1.5f, z);
+        tm_vertex(m, x, 1.5f, -z);
+    }
+    for (uint32_t i = 0; i < (uint32_t)n; i++) {
+        tm_tri(m, 2 * i, 2 * i + 2, 2 * i + 3);
+        tm_tri(m, 2 * i, 2 * i + 3, 2 * i + 1);
+    }
+}
+
 static inline ph_mesh tm_view(const tm_mesh *m)
 {
     ph_mesh pm;

@@ -246,12 +246,74 @@ static void test_soup(void)
     tm_free(&m);
 }
 
-/* A mesh large enough for the parallel binning of the top levels builds the
- * same tree, byte for byte, on 1, 2 and 3 threads. */
-static void test_parallel_build_same_tree(void)
+/* The tree's structure, for a mesh of triangles (all in blocks): every face
+ * lies in exactly one leaf, and each of its corners inside the box of every
+ * child slot on its path from the root; unused slots and lanes are empty. */
+static void check_tree(const ph_bvh *b, size_t faces)
 {
-    tm_mesh m;
-    tm_octa_sphere(&m, 96); /* 73,728 triangles: above PH_BVH_PAR_BIN_MIN */
+    uint32_t *seen = calloc(faces, sizeof *seen);
+    typedef struct item { uint32_t node; float lo[3], hi[3]; } item;
+    item *stack = malloc((b->wide_count + 1) * sizeof *stack);
+    size_t sp = 0;
+    int bad_box = 0, bad_ref = 0;
+    stack[sp++] = (item){ 0, { -INFINITY, -INFINITY, -INFINITY }, { INFINITY, INFINITY, INFINITY } };
+    while (sp) {
+        const item it = stack[--sp];
+        const ph_wide_node *wn = &b->wide[it.node];
+        for (uint32_t k = 0; k < PH_WIDE; k++) {
+            const uint32_t ref = wn->ref[k];
+            if (k >= wn->n) {
+                bad_ref += ref != PH_WIDE_EMPTY;
+                continue;
+            }
+            item child;
+            for (int a = 0; a < 3; a++) { /* the path's boxes, intersected */
+                child.lo[a] = fmaxf(it.lo[a], wn->b[2 * a][k]);
+                child.hi[a] = fminf(it.hi[a], wn->b[2 * a + 1][k]);
+            }
+            if (!(ref & PH_WIDE_LEAF)) {
+                bad_ref += ref >= b->wide_count;
+                if (ref < b->wide_count) {
+                    child.node = ref;
+                    stack[sp++] = child;
+                }
+                continue;
+            }
+            if (!(ref & PH_WIDE_BLOCKS) || (ref & PH_WIDE_POLYS)) {
+                bad_ref++;
+                continue;
+            }
+            const uint32_t first = ref & PH_WIDE_INDEX_MASK, count = ph__wide_ref_count(ref);
+            for (uint32_t l = 0; l < count; l++) {
+                const ph_tri_block *blk = &b->blocks[first + l / PH_WIDE_LANES];
+                const uint32_t lane = l % PH_WIDE_LANES, f = blk->face_id[lane];
+                if (f >= faces) {
+                    bad_ref++;
+                    continue;
+                }
+                seen[f]++;
+                for (int c = 0; c < 3; c++)
+                    for (int a = 0; a < 3; a++) {
+                        const float x = blk->v[c][a][lane];
+                        bad_box += !(x >= child.lo[a] && x <= child.hi[a]);
+                    }
+            }
+        }
+    }
+    int not_once = 0;
+    for (size_t f = 0; f < faces; f++)
+        not_once += seen[f] != 1;
+    CHECK_EQ_INT(bad_ref, 0);
+    CHECK_EQ_INT(bad_box, 0);
+    CHECK_EQ_INT(not_once, 0);
+    free(stack);
+    free(seen);
+}
+
+/* One mesh of parallel_build_same_tree below. */
+static void parallel_build_same_tree(const tm_mesh *mp)
+{
+    const tm_mesh m = *mp;
     CHECK(m.nf >= PH_BVH_PAR_BIN_MIN);
     ph_bvh_source *src = calloc(m.nf, sizeof *src);
     for (size_t f = 0; f < m.nf; f++) {
@@ -274,8 +336,23 @@ static void test_parallel_build_same_tree(void)
               memcmp(b.blocks, ref.blocks, ref.block_count * sizeof *ref.blocks) == 0);
         ph__bvh_free(&b, NULL);
     }
+    check_tree(&ref, m.nf);
     ph__bvh_free(&ref, NULL);
     free(src);
+}
+
+/* Meshes large enough for the parallel binning and partition of the top
+ * levels (over fixed ranges) build the same tree, byte for byte, on 1, 2
+ * and 3 threads, and a sound one (check_tree): a sphere, and a strip given in
+ * order along x, whose top nodes leave whole ranges on one side. */
+static void test_parallel_build_same_tree(void)
+{
+    tm_mesh m;
+    tm_octa_sphere(&m, 96); /* 73,728 triangles: above PH_BVH_PAR_BIN_MIN */
+    parallel_build_same_tree(&m);
+    tm_free(&m);
+    tm_strip(&m, 36000);
+    parallel_build_same_tree(&m);
     tm_free(&m);
 }
 

@@ -173,6 +173,30 @@ static void test_soup_and_stars(void)
     tm_free(&stars);
 }
 
+/* Scenes above PH_BVH_PAR_BIN_MIN faces, whose top nodes bin and partition
+ * over fixed ranges as tasks: a strip of faces given in order along x (so
+ * that the root's split leaves whole ranges on one side, and a range has no
+ * left or no right record at all) and a soup (ranges of both sides), with
+ * the default thread count, against the brute force. */
+static void test_large_ranged_nodes(void)
+{
+    tm_mesh strip, soup;
+    tm_strip(&strip, 36000); /* 72,000 triangles */
+    tm_soup(&soup, 70000, 17);
+    CHECK(strip.nf >= PH_BVH_PAR_BIN_MIN && soup.nf >= PH_BVH_PAR_BIN_MIN);
+    const tm_mesh *sets[2] = { &strip, &soup };
+    for (int k = 0; k < 2; k++) {
+        mismatch_counts mc = { 0, 0, 0, 0, 0 };
+        compare_scene(sets + k, 1, PH_RULE_EVEN_ODD, PH_BUILD_QUALITY_DEFAULT, 120, 77u + (unsigned)k, &mc);
+        CHECK_EQ_INT(mc.closest, 0);
+        CHECK_EQ_INT(mc.any, 0);
+        CHECK_EQ_INT(mc.all, 0);
+        CHECK(mc.hits > 12);
+    }
+    tm_free(&strip);
+    tm_free(&soup);
+}
+
 /* Several meshes in one scene, overlapping each other: ids and the tie rule. */
 static void test_mixed_scene(void)
 {
@@ -500,6 +524,7 @@ int main(void)
     RUN(test_quads_and_concave_quads);
     RUN(test_hexagons);
     RUN(test_soup_and_stars);
+    RUN(test_large_ranged_nodes);
     RUN(test_mixed_scene);
     RUN(test_trace_stats);
     RUN(test_nonplanar_box_corners);
