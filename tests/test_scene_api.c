@@ -398,6 +398,17 @@ static void ca_free(void *user, void *ptr, size_t size)
     free(p);
 }
 
+/* Scene options whose allocator is the counting one, ca. */
+static ph_scene_options counting_options(counting_alloc *ca)
+{
+    ph_scene_options opt;
+    memset(&opt, 0, sizeof opt);
+    opt.allocator.alloc_fn = ca_alloc;
+    opt.allocator.free_fn = ca_free;
+    opt.allocator.user = ca;
+    return opt;
+}
+
 /* For every k, failing the k-th allocation of create / add / add / commit
  * gives PH_ERROR_OUT_OF_MEMORY from the call that hit it, leaks nothing, and a
  * failed commit can be retried and then answers like a scene that never
@@ -416,11 +427,7 @@ static void allocation_failure_sweep(bool shared)
     int failures = 0, bad_status = 0, leaks = 0, retry_bad = 0, answers_bad = 0, mismatches = 0;
     for (long k = 0;; k++) {
         counting_alloc ca = { 0, k, 0, 0, 0 };
-        ph_scene_options opt;
-        memset(&opt, 0, sizeof opt);
-        opt.allocator.alloc_fn = ca_alloc;
-        opt.allocator.free_fn = ca_free;
-        opt.allocator.user = &ca;
+        const ph_scene_options opt = counting_options(&ca);
         ph_scene *s = NULL;
         ph_error err = { 0 };
         ph_status st = ph_scene_create(&opt, &s, &err);
@@ -536,11 +543,7 @@ static void test_shared_mesh(void)
     size_t added[2];
     for (int k = 0; k < 2; k++) {
         counting_alloc ca = { 0, -1, 0, 0, 0 };
-        ph_scene_options opt;
-        memset(&opt, 0, sizeof opt);
-        opt.allocator.alloc_fn = ca_alloc;
-        opt.allocator.free_fn = ca_free;
-        opt.allocator.user = &ca;
+        const ph_scene_options opt = counting_options(&ca);
         ph_scene *sc = NULL;
         CHECK_EQ_INT(ph_scene_create(&opt, &sc, NULL), PH_OK);
         const size_t before = ca.bytes;
