@@ -662,13 +662,10 @@ static uint32_t partition(const float *from, float *to, uint32_t begin, uint32_t
         r -= (b1 - b0) - range_left[t];
     }
     PH_OMP(omp taskwait)
-    for (int t = 0; t < PH_BVH_PAR_BIN_TASKS; t++)
-        for (int a = 0; a < 3; a++) {
-            lb->clo[a] = lc[t].clo[a] < lb->clo[a] ? lc[t].clo[a] : lb->clo[a];
-            lb->chi[a] = lc[t].chi[a] > lb->chi[a] ? lc[t].chi[a] : lb->chi[a];
-            rb->clo[a] = rc[t].clo[a] < rb->clo[a] ? rc[t].clo[a] : rb->clo[a];
-            rb->chi[a] = rc[t].chi[a] > rb->chi[a] ? rc[t].chi[a] : rb->chi[a];
-        }
+    for (int t = 0; t < PH_BVH_PAR_BIN_TASKS; t++) { /* the ranges' boxes are empty: lb's, rb's stay */
+        bounds_merge(lb, &lc[t]);
+        bounds_merge(rb, &rc[t]);
+    }
     return l;
 }
 
