@@ -3,10 +3,12 @@
  * references. For random rays and for rays from inside closed meshes aimed
  * exactly at every vertex and edge midpoint, on triangle, quad, concave-quad,
  * hexagon and random-soup meshes and under both fill rules, every kernel that
- * this CPU can run (scalar wide, AVX2, AVX-512) gives bit-identical closest
- * hits (t, face, u, v, winding) to a brute-force loop of the shared kernel
- * over every face, the same any-hit answers, the brute-force hit count from
- * the all-hits visitor, and no escapes. Rays with tmin < 0 and rays almost
+ * this CPU can run (scalar wide, AVX2, AVX-512, and the last two in the form
+ * that inlines the quad leaf) gives bit-identical closest hits (t, face, u,
+ * v, winding) to a brute-force loop of the shared kernel over every face, the
+ * same any-hit answers, the brute-force hit count from the all-hits visitor,
+ * and no escapes; the whole single-ray query (ph_bvh.wide_query1) gives the
+ * same hit record, byte for byte, as the traversal and the fill in turn. Rays with tmin < 0 and rays almost
  * parallel to an axis plane exercise the SIMD kernels' hand-over to the
  * scalar one.
  */
@@ -17,8 +19,8 @@
 
 #include <math.h>
 
-static const char *const kernels[] = { "scalar", "avx2", "avx512" };
-#define KERNELS 3
+static const char *const kernels[] = { "scalar", "avx2", "avx512", "avx2-quads", "avx512-quads" };
+#define KERNELS 5
 
 static void bvh_of(const tm_mesh *m, ph_bvh *bvh)
 {
@@ -64,6 +66,21 @@ static answer trace(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule)
     a.hit = ph__bvh_trace(bvh, &rs, &br, rule, 0, &a.h, NULL);
     a.any = ph__bvh_trace(bvh, &rs, &br, rule, 1, NULL, NULL);
     a.face = a.hit ? a.h.face_id : 0;
+    if (bvh->wide_query1) {
+        /* The whole query: the same answers, and the same record as the
+         * fill of the traversal's hit (a copy of the kernel's, so that
+         * padding compares equal). */
+        ph_hit q, f;
+        memset(&q, 0, sizeof q);
+        memset(&f, 0, sizeof f);
+        const bool qh = bvh->wide_query1(bvh, ray, rule, 0, &q);
+        CHECK(qh == a.hit);
+        if (qh && a.hit) {
+            ph__bvh_hit_fill(bvh, &a.h, &f);
+            CHECK(memcmp(&q, &f, sizeof q) == 0);
+        }
+        CHECK(bvh->wide_query1(bvh, ray, rule, 1, NULL) == a.any);
+    }
     a.all = ph__bvh_all(bvh, &rs, &br, rule, NULL, 0);
     return a;
 }

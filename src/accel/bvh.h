@@ -219,6 +219,7 @@ typedef struct ph_bvh {
     void        *pblocks_mem;
     size_t       pblocks_bytes;
     size_t       punit_count;
+    size_t       quad_block_count; /* polygon blocks of degree 4 (ph_bvh.block_count counts triangle blocks) */
     ph_bvh_piece *pieces;    /* piece_count references of split faces (PH_BUILD_QUALITY_HIGH), or NULL */
     size_t       piece_count;
     uint32_t    *lane_piece; /* with pieces: the piece of each triangle-block lane (block * 4 + lane),
@@ -313,6 +314,10 @@ bool ph__wide_trace_avx512(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_
 
 bool ph__wide_query1_avx2(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule, int any, ph_hit *hit);
 bool ph__wide_query1_avx512(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule, int any, ph_hit *hit);
+/* The same answers, with the quad leaf inlined into the traversal instead of
+ * the triangle leaf: faster on scenes mostly of quads, slower on triangles. */
+bool ph__wide_query1_quads_avx2(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule, int any, ph_hit *hit);
+bool ph__wide_query1_quads_avx512(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule, int any, ph_hit *hit);
 unsigned ph__wide_trace8_avx2(const ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_fill_rule rule, int any,
                               struct ph_bvh_hit *hits, ph_rs_ray *rs);
 unsigned ph__wide_trace8_avx512(const ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_fill_rule rule, int any,
@@ -323,8 +328,11 @@ unsigned ph__wide_trace8_avx512(const ph_bvh *bvh, const ph_ray *rays, unsigned 
 unsigned ph__bvh_ray_prepare8_avx2(const ph_ray *rays, unsigned n, ph_rs_ray *rs, ph_bvh_ray *br);
 unsigned ph__bvh_ray_prepare8_avx512(const ph_ray *rays, unsigned n, ph_rs_ray *rs, ph_bvh_ray *br);
 
-/* Selects a kernel by name for tests ("scalar", "avx2", "avx512"); returns
- * false, leaving the choice as it was, when that kernel cannot run here. */
+/* Selects a kernel by name for tests ("scalar", "avx2", "avx512", and
+ * "avx2-quads", "avx512-quads": the same with ph__wide_query1_quads_*);
+ * returns false, leaving the choice as it was, when that kernel cannot run
+ * here. The build selects the widest this CPU runs, in its quads form when
+ * the tree has more quad blocks than triangle blocks. */
 bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name);
 
 /* A candidate hit inside the traversal. It carries its ids, so comparing

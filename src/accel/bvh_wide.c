@@ -106,6 +106,7 @@ typedef struct collapse_ctx {
     uint32_t       (*work)[2];   /* binary node, wide slot */
     size_t           wp;
     uint32_t         next_wide, next_block, next_punit, next_vert, next_prim;
+    size_t           quad_blocks;  /* polygon blocks of degree 4 */
     wide_leaf       *leaves;     /* every leaf with the slots it fills, in collapse order */
     size_t           leaf_count;
 } collapse_ctx;
@@ -185,6 +186,8 @@ static uint32_t leaf_ref(collapse_ctx *cc, const ph_bvh_node *c)
         l->dst = cc->next_punit;
         l->vstart = UINT32_MAX;
         cc->next_punit += nblocks * ph__poly_block_units(l->degree);
+        if (l->degree == 4)
+            cc->quad_blocks += nblocks;
     } else {
         ref |= cc->next_prim;
         l->dst = cc->next_prim;
@@ -447,7 +450,7 @@ void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a)
     bvh->pblocks_mem = NULL;
     bvh->verts = NULL;
     bvh->wide_count = bvh->wide_bytes = bvh->block_count = bvh->blocks_bytes = bvh->vert_count = 0;
-    bvh->punit_count = bvh->pblocks_bytes = 0;
+    bvh->punit_count = bvh->pblocks_bytes = bvh->quad_block_count = 0;
     bvh->wide_trace = NULL;
     bvh->wide_query1 = NULL;
     bvh->wide_trace8 = NULL;
@@ -478,21 +481,22 @@ bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name)
     }
 #if defined(PH_HAVE_X86_KERNELS)
     __builtin_cpu_init();
-    if (!strcmp(name, "avx2") && __builtin_cpu_supports("avx2")) {
+    const bool quads = !strcmp(name, "avx2-quads") || !strcmp(name, "avx512-quads");
+    if ((quads ? !strcmp(name, "avx2-quads") : !strcmp(name, "avx2")) && __builtin_cpu_supports("avx2")) {
         bvh->wide_trace = ph__wide_trace_avx2;
-        bvh->wide_query1 = ph__wide_query1_avx2;
+        bvh->wide_query1 = quads ? ph__wide_query1_quads_avx2 : ph__wide_query1_avx2;
         bvh->wide_trace8 = ph__wide_trace8_avx2;
         bvh->wide_prepare8 = ph__bvh_ray_prepare8_avx2;
-        bvh->kernel_name = "avx2";
+        bvh->kernel_name = quads ? "avx2-quads" : "avx2";
         return true;
     }
-    if (!strcmp(name, "avx512") && __builtin_cpu_supports("avx512f") &&
+    if ((quads ? !strcmp(name, "avx512-quads") : !strcmp(name, "avx512")) && __builtin_cpu_supports("avx512f") &&
         __builtin_cpu_supports("avx512vl")) {
         bvh->wide_trace = ph__wide_trace_avx512;
-        bvh->wide_query1 = ph__wide_query1_avx512;
+        bvh->wide_query1 = quads ? ph__wide_query1_quads_avx512 : ph__wide_query1_avx512;
         bvh->wide_trace8 = ph__wide_trace8_avx512;
         bvh->wide_prepare8 = ph__bvh_ray_prepare8_avx512;
-        bvh->kernel_name = "avx512";
+        bvh->kernel_name = quads ? "avx512-quads" : "avx512";
         return true;
     }
 #endif
@@ -616,6 +620,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
                                                   &bvh->pblocks_mem, &bvh->pblocks_bytes)
                           : NULL;
     bvh->punit_count = punits;
+    bvh->quad_block_count = cc.quad_blocks;
     bvh->verts = corners ? ph__alloc_array(a, corners, 3 * sizeof(float)) : NULL;
     bvh->vert_count = corners;
     bvh->prims = records ? ph__bvh_alloc_aligned(a, records, sizeof *bvh->prims, &bvh->prims_mem, &bvh->prims_bytes)
@@ -656,8 +661,11 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
     ph__free(a, cc.leaves, bvh->leaf_count * sizeof *cc.leaves);
     /* Only the primitives outside blocks have a record. */
     ph__bvh_select_kernel(bvh, "scalar");
-    if (!env_forces_scalar() && !ph__bvh_select_kernel(bvh, "avx512"))
-        ph__bvh_select_kernel(bvh, "avx2");
+    if (!env_forces_scalar()) {
+        const bool quads = bvh->quad_block_count > bvh->block_count;
+        if (!ph__bvh_select_kernel(bvh, quads ? "avx512-quads" : "avx512"))
+            ph__bvh_select_kernel(bvh, quads ? "avx2-quads" : "avx2");
+    }
     return PH_OK;
 oom:
     if (plan)

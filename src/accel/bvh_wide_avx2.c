@@ -6,6 +6,7 @@
 #if defined(PH_HAVE_X86_KERNELS)
 #  define PH_WIDE_SIMD_NAME ph__wide_trace_avx2
 #  define PH_WIDE_SIMD_QUERY1 ph__wide_query1_avx2
+#  define PH_WIDE_SIMD_QUERY1_QUADS ph__wide_query1_quads_avx2
 #  define PH_WIDE_SIMD_NAME8 ph__wide_trace8_avx2
 #  define PH_WIDE_SIMD_PREPARE8 ph__bvh_ray_prepare8_avx2
 #  include "accel/bvh_wide_simd.h"

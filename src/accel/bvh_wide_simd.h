@@ -4,7 +4,9 @@
  * each built for its own target; the layout follows libdeflate's per-ISA
  * implementation headers). The including file defines PH_WIDE_SIMD_NAME (the
  * single-ray kernel), PH_WIDE_SIMD_QUERY1 (a whole single-ray query: ray
- * preparation, kernel and hit in one function), PH_WIDE_SIMD_NAME8 (the 8-ray
+ * preparation, kernel and hit in one function), PH_WIDE_SIMD_QUERY1_QUADS
+ * (the same with the quad leaf inlined instead of the triangle leaf, for
+ * scenes mostly of quads), PH_WIDE_SIMD_NAME8 (the 8-ray
  * kernel, see "packets") and PH_WIDE_SIMD_PREPARE8 (its ray preparation, for
  * the tests).
  *
@@ -51,9 +53,9 @@
  * like the face by the scalar kernel's own functions (ph__rs_fan_hit). That
  * leaf code is out of line, so that the triangle path keeps its registers.
  */
-#if !defined(PH_WIDE_SIMD_NAME) || !defined(PH_WIDE_SIMD_QUERY1) || !defined(PH_WIDE_SIMD_NAME8) || \
-    !defined(PH_WIDE_SIMD_PREPARE8)
-#  error "define PH_WIDE_SIMD_NAME, _QUERY1, _NAME8 and _PREPARE8 before including bvh_wide_simd.h"
+#if !defined(PH_WIDE_SIMD_NAME) || !defined(PH_WIDE_SIMD_QUERY1) || !defined(PH_WIDE_SIMD_QUERY1_QUADS) || \
+    !defined(PH_WIDE_SIMD_NAME8) || !defined(PH_WIDE_SIMD_PREPARE8)
+#  error "define PH_WIDE_SIMD_NAME, _QUERY1, _QUERY1_QUADS, _NAME8 and _PREPARE8 before including bvh_wide_simd.h"
 #endif
 
 #include "accel/bvh.h"
@@ -395,29 +397,11 @@ static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_r
                       : poly_leaf(bvh, b0, b0[0], index, n, rs, lr, rule, any, occlusion, best, found);
 }
 
-/* The leaf `cur` (a child reference) for one ray, within [rs->tmin,
- * rs->tmax]. `occlusion` (an any-hit query that wants no hit record) stops
- * at the first lane that the SIMD test decides, without reading its ids,
- * which may sit on another cache line; *best is then not written. */
-SIMD_INLINE int simd_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, const leaf_ray *lr, ph_fill_rule rule,
-                          int any, int occlusion, ph_bvh_hit *best, bool *found)
+/* A leaf of n triangles in blocks from `index`, for simd_leaf. */
+SIMD_INLINE int tri_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_ray *rs, const leaf_ray *lr,
+                         ph_fill_rule rule, int any, int occlusion, ph_bvh_hit *best, bool *found)
 {
-    const uint32_t n = ph__wide_ref_count(cur), index = cur & PH_WIDE_INDEX_MASK;
     int result = LEAF_NONE;
-    if (!(cur & PH_WIDE_BLOCKS)) {
-        for (uint32_t p = index; p < index + n; p++) {
-            ph_bvh_hit h;
-            if (!ph__bvh_leaf_test(bvh, rs, p, rule, &h))
-                continue;
-            const int r = take_hit(bvh, &h, rs, any, best, found);
-            if (r == LEAF_DONE)
-                return r;
-            result |= r;
-        }
-        return result;
-    }
-    if (cur & PH_WIDE_POLYS)
-        return simd_poly_leaf(bvh, index, n, rs, lr, rule, any, occlusion, best, found);
     const ph_tri_block *blk = &bvh->blocks[index];
     unsigned unsure, pos = 0;
     float lt[8], lu[8], lv[8];
@@ -452,6 +436,53 @@ SIMD_INLINE int simd_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, const 
         result |= r;
     }
     return result;
+}
+
+/* tri_leaf out of line, for the kernels that inline the quad leaf instead. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static int simd_tri_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_ray *rs, const leaf_ray *lr,
+                         ph_fill_rule rule, int any, int occlusion, ph_bvh_hit *best, bool *found)
+{
+    return tri_leaf(bvh, index, n, rs, lr, rule, any, occlusion, best, found);
+}
+
+/* The leaf `cur` (a child reference) for one ray, within [rs->tmin,
+ * rs->tmax]. `occlusion` (an any-hit query that wants no hit record) stops
+ * at the first lane that the SIMD test decides, without reading its ids,
+ * which may sit on another cache line; *best is then not written. The leaf
+ * code inlined into the traversal is the one of its scene's common faces
+ * (`quads`, a constant: quads, else triangles); the others are calls, which
+ * cost less than the registers that inlining them takes from the traversal. */
+SIMD_INLINE int simd_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, const leaf_ray *lr, ph_fill_rule rule,
+                          int any, int occlusion, ph_bvh_hit *best, bool *found, const int quads)
+{
+    const uint32_t n = ph__wide_ref_count(cur), index = cur & PH_WIDE_INDEX_MASK;
+    if (!(cur & PH_WIDE_BLOCKS)) {
+        int result = LEAF_NONE;
+        for (uint32_t p = index; p < index + n; p++) {
+            ph_bvh_hit h;
+            if (!ph__bvh_leaf_test(bvh, rs, p, rule, &h))
+                continue;
+            const int r = take_hit(bvh, &h, rs, any, best, found);
+            if (r == LEAF_DONE)
+                return r;
+            result |= r;
+        }
+        return result;
+    }
+    if (cur & PH_WIDE_POLYS) {
+        if (quads) {
+            const uint32_t *b0 = ph__poly_block(bvh, index);
+            if (b0[0] == 4)
+                return poly_leaf(bvh, b0, 4, index, n, rs, lr, rule, any, occlusion, best, found);
+        }
+        return simd_poly_leaf(bvh, index, n, rs, lr, rule, any, occlusion, best, found);
+    }
+    if (quads)
+        return simd_tri_leaf(bvh, index, n, rs, lr, rule, any, occlusion, best, found);
+    return tri_leaf(bvh, index, n, rs, lr, rule, any, occlusion, best, found);
 }
 
 /* The keys that order a node's hit children (mask `hitv`, entry distances
@@ -526,7 +557,7 @@ SIMD_INLINE __m256i other_lanes_of(unsigned m)
  * later hit can narrow the interval, and the stack holds references only). */
 SIMD_INLINE bool simd_trace_at(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br,
                                ph_fill_rule rule, const int any, ph_bvh_hit *hit, ph_trace_stats *stats,
-                               const int count, uint32_t start)
+                               const int count, uint32_t start, const int quads)
 {
     const int occl = any && !hit;
     ph_rs_ray rs = *rs0;
@@ -616,7 +647,7 @@ SIMD_INLINE bool simd_trace_at(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph
                 tested += ph__wide_ref_count(cur);
             }
             {
-                const int r = simd_leaf(bvh, cur, &rs, &lr, rule, any, occl, &best, &found);
+                const int r = simd_leaf(bvh, cur, &rs, &lr, rule, any, occl, &best, &found, quads);
                 if (r == LEAF_DONE)
                     goto done;
                 if (r == LEAF_CLOSER) {
@@ -652,38 +683,52 @@ done:
 /* The single-ray kernel from the root; simd_trace_at starts at a node of the
  * tree (the subtree of `start` only), as packets hand a lone ray over. */
 SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br, ph_fill_rule rule,
-                            const int any, ph_bvh_hit *hit, ph_trace_stats *stats, const int count)
+                            const int any, ph_bvh_hit *hit, ph_trace_stats *stats, const int count,
+                            const int quads)
 {
-    return simd_trace_at(bvh, rs0, br, rule, any, hit, stats, count, 0);
+    return simd_trace_at(bvh, rs0, br, rule, any, hit, stats, count, 0, quads);
 }
 
 bool PH_WIDE_SIMD_NAME(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
                        ph_fill_rule rule, int any, ph_bvh_hit *hit, ph_trace_stats *stats)
 {
     if (any && !hit)
-        return stats ? simd_trace(bvh, rs, br, rule, 1, NULL, stats, 1) : simd_trace(bvh, rs, br, rule, 1, NULL, NULL, 0);
+        return stats ? simd_trace(bvh, rs, br, rule, 1, NULL, stats, 1, 0)
+                     : simd_trace(bvh, rs, br, rule, 1, NULL, NULL, 0, 0);
     if (stats)
-        return any ? simd_trace(bvh, rs, br, rule, 1, hit, stats, 1) : simd_trace(bvh, rs, br, rule, 0, hit, stats, 1);
-    return any ? simd_trace(bvh, rs, br, rule, 1, hit, NULL, 0) : simd_trace(bvh, rs, br, rule, 0, hit, NULL, 0);
+        return any ? simd_trace(bvh, rs, br, rule, 1, hit, stats, 1, 0) : simd_trace(bvh, rs, br, rule, 0, hit, stats, 1, 0);
+    return any ? simd_trace(bvh, rs, br, rule, 1, hit, NULL, 0, 0) : simd_trace(bvh, rs, br, rule, 0, hit, NULL, 0, 0);
 }
 
 /* A whole query of one ray, with nothing between the preparation, the
  * traversal and the hit's fill that a call would cost: the same answer as
  * ph__bvh_ray_prepare, ph__bvh_trace and ph__bvh_hit_fill in turn. Returns
- * whether the ray hits; *hit (may be NULL) is written only then. */
-bool PH_WIDE_SIMD_QUERY1(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule, int any, ph_hit *hit)
+ * whether the ray hits; *hit (may be NULL) is written only then. `quads` as
+ * simd_leaf takes it. */
+SIMD_INLINE bool simd_query1(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule, int any, ph_hit *hit,
+                             const int quads)
 {
     ph_rs_ray rs;
     ph_bvh_ray br;
     if (!ph__bvh_ray_prepare_sse2(ray, &rs, &br))
         return false;
     ph_bvh_hit bh;
-    const bool found = !any ? simd_trace(bvh, &rs, &br, rule, 0, &bh, NULL, 0)
-                       : hit ? simd_trace(bvh, &rs, &br, rule, 1, &bh, NULL, 0)
-                             : simd_trace(bvh, &rs, &br, rule, 1, NULL, NULL, 0);
+    const bool found = !any ? simd_trace(bvh, &rs, &br, rule, 0, &bh, NULL, 0, quads)
+                       : hit ? simd_trace(bvh, &rs, &br, rule, 1, &bh, NULL, 0, quads)
+                             : simd_trace(bvh, &rs, &br, rule, 1, NULL, NULL, 0, quads);
     if (found && hit)
         ph__bvh_hit_fill(bvh, &bh, hit);
     return found;
+}
+
+bool PH_WIDE_SIMD_QUERY1(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule, int any, ph_hit *hit)
+{
+    return simd_query1(bvh, ray, rule, any, hit, 0);
+}
+
+bool PH_WIDE_SIMD_QUERY1_QUADS(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule, int any, ph_hit *hit)
+{
+    return simd_query1(bvh, ray, rule, any, hit, 1);
 }
 
 /* ---------------------------------------------------------------- packets
@@ -970,13 +1015,13 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
             rays8_br(lanes, i, &br);
             ph_bvh_hit h;
             if (any) {
-                if (simd_trace_at(bvh, &rs[i], &br, rule, 1, NULL, NULL, 0, cur)) {
+                if (simd_trace_at(bvh, &rs[i], &br, rule, 1, NULL, NULL, 0, cur, 0)) {
                     fnd[i] = true;
                     done |= 1u << i;
                     if (done == act)
                         break;
                 }
-            } else if (simd_trace_at(bvh, &rs[i], &br, rule, 0, &h, NULL, 0, cur) &&
+            } else if (simd_trace_at(bvh, &rs[i], &br, rule, 0, &h, NULL, 0, cur, 0) &&
                        take_hit(bvh, &h, &rs[i], 0, &best[i], &fnd[i]) == LEAF_CLOSER) {
                 ctmax[i] = rs[i].tmax + fabsf(rs[i].tmax) * PH_BVH_CULL_SLACK;
                 vtmax = hmax8(_mm256_blendv_ps(_mm256_set1_ps(-INFINITY), _mm256_loadu_ps(ctmax), act_lanes));
@@ -1036,7 +1081,7 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
             bool closer = false;
             for (unsigned rm = cm & ~done; rm; rm &= rm - 1) {
                 const uint32_t i = (uint32_t)__builtin_ctz(rm);
-                const int r = simd_leaf(bvh, cur, &rs[i], &lr[i], rule, any, any, &best[i], &fnd[i]);
+                const int r = simd_leaf(bvh, cur, &rs[i], &lr[i], rule, any, any, &best[i], &fnd[i], 0);
                 if (r == LEAF_DONE) {
                     done |= 1u << i;
                 } else if (r == LEAF_CLOSER) {
@@ -1152,8 +1197,8 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned
         ph_bvh_ray br;
         rays8_rs(&lanes, i, &rs[i]);
         rays8_br(&lanes, i, &br);
-        if (any ? simd_trace(bvh, &rs[i], &br, rule, 1, NULL, NULL, 0)
-                : simd_trace(bvh, &rs[i], &br, rule, 0, &out[i], NULL, 0))
+        if (any ? simd_trace(bvh, &rs[i], &br, rule, 1, NULL, NULL, 0, 0)
+                : simd_trace(bvh, &rs[i], &br, rule, 0, &out[i], NULL, 0, 0))
             found |= 1u << i;
     }
     return found;
