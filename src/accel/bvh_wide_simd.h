@@ -51,7 +51,9 @@
  * lane with an edge function of zero or NaN goes to the scalar kernel), and
  * a lane inside gets its t and weights from the first fan triangle wound
  * like the face by the scalar kernel's own functions (ph__rs_fan_hit). That
- * leaf code is out of line, so that the triangle path keeps its registers.
+ * leaf code is out of line, so that the triangle path keeps its registers,
+ * except in the quads form of the single-ray query (PH_WIDE_SIMD_QUERY1_QUADS),
+ * where the quad leaf is inlined and the triangle leaf is the call.
  */
 #if !defined(PH_WIDE_SIMD_NAME) || !defined(PH_WIDE_SIMD_QUERY1) || !defined(PH_WIDE_SIMD_QUERY1_QUADS) || \
     !defined(PH_WIDE_SIMD_NAME8) || !defined(PH_WIDE_SIMD_PREPARE8)
