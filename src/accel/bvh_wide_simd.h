@@ -399,11 +399,43 @@ static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_r
                       : poly_leaf(bvh, b0, b0[0], index, n, rs, lr, rule, any, occlusion, best, found);
 }
 
-/* A leaf of n triangles in blocks from `index`, for simd_leaf. */
-SIMD_INLINE int tri_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_ray *rs, const leaf_ray *lr,
-                         ph_fill_rule rule, int any, int occlusion, ph_bvh_hit *best, bool *found)
+static int simd_tri_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, const leaf_ray *lr, ph_fill_rule rule,
+                         int any, int occlusion, ph_bvh_hit *best, bool *found);
+
+/* The leaf `cur` (a child reference) for one ray, within [rs->tmin,
+ * rs->tmax]. `occlusion` (an any-hit query that wants no hit record) stops
+ * at the first lane that the SIMD test decides, without reading its ids,
+ * which may sit on another cache line; *best is then not written. The leaf
+ * code inlined into the traversal is the one of its scene's common faces
+ * (`quads`, a constant: quads, else triangles); the others are calls, which
+ * cost less than the registers that inlining them takes from the traversal. */
+SIMD_INLINE int simd_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, const leaf_ray *lr, ph_fill_rule rule,
+                          int any, int occlusion, ph_bvh_hit *best, bool *found, const int quads)
 {
+    const uint32_t n = ph__wide_ref_count(cur), index = cur & PH_WIDE_INDEX_MASK;
     int result = LEAF_NONE;
+    if (!(cur & PH_WIDE_BLOCKS)) {
+        for (uint32_t p = index; p < index + n; p++) {
+            ph_bvh_hit h;
+            if (!ph__bvh_leaf_test(bvh, rs, p, rule, &h))
+                continue;
+            const int r = take_hit(bvh, &h, rs, any, best, found);
+            if (r == LEAF_DONE)
+                return r;
+            result |= r;
+        }
+        return result;
+    }
+    if (cur & PH_WIDE_POLYS) {
+        if (quads) {
+            const uint32_t *b0 = ph__poly_block(bvh, index);
+            if (b0[0] == 4)
+                return poly_leaf(bvh, b0, 4, index, n, rs, lr, rule, any, occlusion, best, found);
+        }
+        return simd_poly_leaf(bvh, index, n, rs, lr, rule, any, occlusion, best, found);
+    }
+    if (quads)
+        return simd_tri_leaf(bvh, cur, rs, lr, rule, any, occlusion, best, found);
     const ph_tri_block *blk = &bvh->blocks[index];
     unsigned unsure, pos = 0;
     float lt[8], lu[8], lv[8];
@@ -440,51 +472,15 @@ SIMD_INLINE int tri_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_ra
     return result;
 }
 
-/* tri_leaf out of line, for the kernels that inline the quad leaf instead. */
+/* The triangle leaf out of line, for the kernels that inline the quad leaf
+ * instead: simd_leaf's own triangle code. */
 #if defined(__GNUC__)
 __attribute__((noinline))
 #endif
-static int simd_tri_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_ray *rs, const leaf_ray *lr,
-                         ph_fill_rule rule, int any, int occlusion, ph_bvh_hit *best, bool *found)
+static int simd_tri_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, const leaf_ray *lr, ph_fill_rule rule,
+                         int any, int occlusion, ph_bvh_hit *best, bool *found)
 {
-    return tri_leaf(bvh, index, n, rs, lr, rule, any, occlusion, best, found);
-}
-
-/* The leaf `cur` (a child reference) for one ray, within [rs->tmin,
- * rs->tmax]. `occlusion` (an any-hit query that wants no hit record) stops
- * at the first lane that the SIMD test decides, without reading its ids,
- * which may sit on another cache line; *best is then not written. The leaf
- * code inlined into the traversal is the one of its scene's common faces
- * (`quads`, a constant: quads, else triangles); the others are calls, which
- * cost less than the registers that inlining them takes from the traversal. */
-SIMD_INLINE int simd_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, const leaf_ray *lr, ph_fill_rule rule,
-                          int any, int occlusion, ph_bvh_hit *best, bool *found, const int quads)
-{
-    const uint32_t n = ph__wide_ref_count(cur), index = cur & PH_WIDE_INDEX_MASK;
-    if (!(cur & PH_WIDE_BLOCKS)) {
-        int result = LEAF_NONE;
-        for (uint32_t p = index; p < index + n; p++) {
-            ph_bvh_hit h;
-            if (!ph__bvh_leaf_test(bvh, rs, p, rule, &h))
-                continue;
-            const int r = take_hit(bvh, &h, rs, any, best, found);
-            if (r == LEAF_DONE)
-                return r;
-            result |= r;
-        }
-        return result;
-    }
-    if (cur & PH_WIDE_POLYS) {
-        if (quads) {
-            const uint32_t *b0 = ph__poly_block(bvh, index);
-            if (b0[0] == 4)
-                return poly_leaf(bvh, b0, 4, index, n, rs, lr, rule, any, occlusion, best, found);
-        }
-        return simd_poly_leaf(bvh, index, n, rs, lr, rule, any, occlusion, best, found);
-    }
-    if (quads)
-        return simd_tri_leaf(bvh, index, n, rs, lr, rule, any, occlusion, best, found);
-    return tri_leaf(bvh, index, n, rs, lr, rule, any, occlusion, best, found);
+    return simd_leaf(bvh, cur, rs, lr, rule, any, occlusion, best, found, 0);
 }
 
 /* The keys that order a node's hit children (mask `hitv`, entry distances
