@@ -189,7 +189,8 @@ int main(int argc, char **argv)
     }
     printf("mesh: %s, %zu faces (%zu fan triangles); %zu rays per kind, 1 thread, medians of %d runs\n",
            path ? path : hexagons ? "bumpy hexagon sphere" : "bumpy quad sphere", poly.face_count, fan.face_count, nrays, RUNS);
-    printf("memory: polygons %.1f MB, fan %.1f MB\n\n", stp.memory_bytes / 1e6, stt.memory_bytes / 1e6);
+    printf("memory: polygons %.1f MB, fan %.1f MB; kernels: polygons %s, fan %s\n\n", stp.memory_bytes / 1e6,
+           stt.memory_bytes / 1e6, stp.kernel, stt.kernel);
     printf("| ray kind | query | polygons Mrays/s | fan Mrays/s | ratio | different face |\n");
     printf("|---|---|---|---|---|---|\n");
     ph_ray *rays = xmalloc(nrays * sizeof *rays);

@@ -444,9 +444,9 @@ int main(int argc, char **argv)
         ph_mem = st.memory_bytes;
         const double bp = bench_median(b_ph, repeats), be = bench_median(b_emb, repeats);
         printf("\n%d thread%s: build polyhit %.1f ms, Embree %.1f ms (polyhit/Embree time %.2f); memory polyhit %.1f MB "
-               "(%.0f B/face), Embree %.1f MB (%.0f B/triangle)\n",
+               "(%.0f B/face), Embree %.1f MB (%.0f B/triangle); polyhit kernel %s\n",
                th, th > 1 ? "s" : "", bp, be, bp / be, (double)ph_mem / 1e6, (double)ph_mem / (double)mesh.face_count,
-               (double)emb_mem / 1e6, (double)emb_mem / (double)soup.tri_count);
+               (double)emb_mem / 1e6, (double)emb_mem / (double)soup.tri_count, st.kernel);
         printf("csv,build,%s,%d,%.3f,%.3f,%zu,%lld\n", name, th, bp, be, ph_mem, emb_mem);
         printf("| ray kind | polyhit closest | Embree closest | ratio | polyhit any | Embree any | ratio | hit rate | "
                "disagree closest / any |\n|---|---|---|---|---|---|---|---|---|\n");

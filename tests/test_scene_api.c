@@ -567,6 +567,55 @@ static void test_allocation_failure_sweep(void)
     allocation_failure_sweep(true);
 }
 
+/* The kernel a commit picks, as ph_scene_stats names it: one of the known
+ * names; scalar when PH_FORCE_SCALAR asks for it; for a SIMD kernel, the
+ * quads form exactly when the scene is mostly quads; "none" without faces. */
+static const char *kernel_of(const tm_mesh *m)
+{
+    const ph_mesh view = tm_view(m);
+    ph_scene *s = NULL;
+    CHECK_EQ_INT(ph_scene_create(NULL, &s, NULL), PH_OK);
+    CHECK_EQ_INT(ph_scene_add_mesh(s, &view, NULL, NULL), PH_OK);
+    CHECK_EQ_INT(ph_scene_commit(s, NULL), PH_OK);
+    ph_scene_stats st;
+    CHECK_EQ_INT(ph_scene_get_stats(s, &st, NULL), PH_OK);
+    ph_scene_destroy(s);
+    return st.kernel; /* a static string */
+}
+
+static void test_kernel_stats(void)
+{
+    static const char *const names[] = { "scalar", "avx2", "avx512", "avx2-quads", "avx512-quads" };
+    tm_mesh tri, quad;
+    tm_octa_sphere(&tri, 12);
+    tm_cube(&quad, 12, 0);
+    const char *kt = kernel_of(&tri), *kq = kernel_of(&quad);
+    CHECK(kt != NULL && kq != NULL);
+    int known_t = 0, known_q = 0;
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
+        known_t += kt && !strcmp(kt, names[i]);
+        known_q += kq && !strcmp(kq, names[i]);
+    }
+    CHECK_EQ_INT(known_t, 1);
+    CHECK_EQ_INT(known_q, 1);
+    const char *forced = getenv("PH_FORCE_SCALAR");
+    if (forced && forced[0] && strcmp(forced, "0") != 0) {
+        CHECK(kt && !strcmp(kt, "scalar"));
+        CHECK(kq && !strcmp(kq, "scalar"));
+    } else if (kt && strcmp(kt, "scalar") != 0) {
+        /* A SIMD kernel: the same ISA for both, the quads form for the cube. */
+        CHECK(strstr(kt, "-quads") == NULL);
+        CHECK(kq && strncmp(kq, kt, strlen(kt)) == 0 && !strcmp(kq + strlen(kt), "-quads"));
+    }
+    tm_mesh empty;
+    tm_init(&empty);
+    const char *ke = kernel_of(&empty);
+    CHECK(ke && !strcmp(ke, "none"));
+    tm_free(&tri);
+    tm_free(&quad);
+    tm_free(&empty);
+}
+
 int main(void)
 {
     RUN(test_validation);
@@ -576,5 +625,6 @@ int main(void)
     RUN(test_polygon_weights_and_rules);
     RUN(test_shared_mesh);
     RUN(test_allocation_failure_sweep);
+    RUN(test_kernel_stats);
     return test_report();
 }

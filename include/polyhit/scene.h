@@ -94,6 +94,10 @@ typedef struct ph_scene_stats {
     size_t   max_depth;         /* depth of the deepest leaf; the root has depth 0 */
     double   sah_cost;          /* surface area heuristic cost of the tree */
     size_t   memory_bytes;      /* bytes the scene holds, approximately */
+    const char *kernel;         /* the single-ray traversal chosen at commit for this CPU:
+                                   "scalar", "avx2", "avx512", or "avx2-quads" / "avx512-quads"
+                                   (the same with the quad leaf inlined, for scenes mostly of
+                                   quads); "none" for a scene without faces. A static string */
 } ph_scene_stats;
 
 /* Counters of one or more queries, for cost pictures and benchmarks. */

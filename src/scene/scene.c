@@ -297,6 +297,7 @@ ph_status ph_scene_commit(ph_scene *scene, ph_error *err)
     st.leaf_count = scene->bvh.leaf_count;
     st.max_depth = scene->bvh.max_depth;
     st.sah_cost = scene->bvh.sah_cost;
+    st.kernel = scene->bvh.kernel_name ? scene->bvh.kernel_name : "none";
     /* The BVH holds every coordinate that a query reads (in its blocks, or
      * copied for the records), so the meshes' copies are not needed any
      * more: a committed scene keeps only its acceleration structure. */

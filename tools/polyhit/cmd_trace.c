@@ -28,9 +28,10 @@ static const char *const trace_help =
     "               splitting large faces into several references, docs/scene.md);\n"
     "               the output does not depend on Q\n"
     "  --threads N  worker threads (default: all cores); the output does not depend on N\n"
-    "  --stats      print one line: faces= rays= build_ms= trace_ms= mrays= hits=\n"
-    "               (trace_ms and mrays cover tracing only; with --count, hits= is\n"
-    "               the sum of the counts)\n"
+    "  --stats      print one line: faces= rays= build_ms= trace_ms= mrays= kernel= hits=\n"
+    "               (trace_ms and mrays cover tracing only; kernel: the traversal this\n"
+    "               CPU runs, scalar, avx2, avx512, or avx2-quads / avx512-quads for\n"
+    "               scenes mostly of quads; with --count, hits= is the sum of the counts)\n"
     "\n"
     "u, v: for a triangle, the barycentric weights of its vertices 1 and 2; for a face\n"
     "of n > 3 vertices, the coordinates of the hit in the frame of v0, v1 - v0 and\n"
@@ -206,9 +207,12 @@ int ph_cmd_trace(int argc, char **argv)
         free(h);
         free(rec);
     }
-    if (stats && rc == 0)
-        printf("faces=%zu rays=%zu build_ms=%.3f trace_ms=%.3f mrays=%.3f hits=%zu\n", mesh.face_count, n,
-               build_ms, trace_ms, trace_ms > 0 ? (double)n / (trace_ms * 1e3) : 0.0, hits);
+    if (stats && rc == 0) {
+        ph_scene_stats ss;
+        const char *kernel = ph_scene_get_stats(scene, &ss, NULL) == PH_OK ? ss.kernel : "none";
+        printf("faces=%zu rays=%zu build_ms=%.3f trace_ms=%.3f mrays=%.3f kernel=%s hits=%zu\n", mesh.face_count, n,
+               build_ms, trace_ms, trace_ms > 0 ? (double)n / (trace_ms * 1e3) : 0.0, kernel, hits);
+    }
     ph_scene_destroy(scene);
     ph_mesh_destroy(&mesh);
     ph_array_free(NULL, rays, n * sizeof *rays);
