@@ -8,9 +8,9 @@
  * v, winding) to a brute-force loop of the shared kernel over every face, the
  * same any-hit answers, the brute-force hit count from the all-hits visitor,
  * and no escapes; the whole single-ray query (ph_bvh.wide_query1) gives the
- * same hit record, byte for byte, as the traversal and the fill in turn. Rays with tmin < 0 and rays almost
- * parallel to an axis plane exercise the SIMD kernels' hand-over to the
- * scalar one.
+ * same hit record, byte for byte, as the traversal and the fill in turn.
+ * Rays with tmin < 0 and rays almost parallel to an axis plane exercise the
+ * SIMD kernels' hand-over to the scalar one.
  */
 #include "scene_meshes.h"
 
@@ -68,8 +68,8 @@ static answer trace(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule rule)
     a.face = a.hit ? a.h.face_id : 0;
     if (bvh->wide_query1) {
         /* The whole query: the same answers, and the same record as the
-         * fill of the traversal's hit (a copy of the kernel's, so that
-         * padding compares equal). */
+         * fill of the traversal's hit (both zeroed first, so that padding
+         * compares equal). */
         ph_hit q, f;
         memset(&q, 0, sizeof q);
         memset(&f, 0, sizeof f);
