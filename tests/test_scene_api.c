@@ -22,6 +22,16 @@ static ph_mesh mesh_of(size_t nv, float *pos, size_t nf, uint32_t *off, uint32_t
     return m;
 }
 
+/* A default scene of mesh m, committed. */
+static ph_scene *committed_scene(const ph_mesh *m)
+{
+    ph_scene *s = NULL;
+    CHECK_EQ_INT(ph_scene_create(NULL, &s, NULL), PH_OK);
+    CHECK_EQ_INT(ph_scene_add_mesh(s, m, NULL, NULL), PH_OK);
+    CHECK_EQ_INT(ph_scene_commit(s, NULL), PH_OK);
+    return s;
+}
+
 static void *bad_alloc(void *user, size_t size) { (void)user; (void)size; return NULL; }
 
 /* Bad options and bad meshes fail with the status and message the header
@@ -131,10 +141,7 @@ static void test_degenerate_faces(void)
     uint32_t idx[] = { 0, 1, 2,  4, 5, 6,  0, 0, 1,  7, 1, 2,  8, 1, 2,  0, 1,  0, 1, 2, 3,  9, 10, 11 };
     uint32_t off[] = { 0, 3, 6, 9, 12, 15, 17, 17, 21, 24 };
     ph_mesh m = mesh_of(12, pos, 9, off, idx);
-    ph_scene *s = NULL;
-    CHECK_EQ_INT(ph_scene_create(NULL, &s, NULL), PH_OK);
-    CHECK_EQ_INT(ph_scene_add_mesh(s, &m, NULL, NULL), PH_OK);
-    CHECK_EQ_INT(ph_scene_commit(s, NULL), PH_OK);
+    ph_scene *s = committed_scene(&m);
     ph_scene_stats st;
     CHECK_EQ_INT(ph_scene_get_stats(s, &st, NULL), PH_OK);
     /* collinear, repeated vertex, NaN, inf, 2 corners, 0 corners */
@@ -168,11 +175,8 @@ static void test_hostile_rays(void)
 {
     tm_mesh m;
     tm_uv_sphere(&m, 10, 16, 1.0f);
-    ph_scene *s = NULL, *empty = NULL, *open = NULL;
-    CHECK_EQ_INT(ph_scene_create(NULL, &s, NULL), PH_OK);
     const ph_mesh pm = tm_view(&m);
-    CHECK_EQ_INT(ph_scene_add_mesh(s, &pm, NULL, NULL), PH_OK);
-    CHECK_EQ_INT(ph_scene_commit(s, NULL), PH_OK);
+    ph_scene *s = committed_scene(&pm), *empty = NULL, *open = NULL;
     CHECK_EQ_INT(ph_scene_create(NULL, &empty, NULL), PH_OK);
     CHECK_EQ_INT(ph_scene_commit(empty, NULL), PH_OK);
     CHECK_EQ_INT(ph_scene_create(NULL, &open, NULL), PH_OK);
@@ -573,10 +577,7 @@ static void test_allocation_failure_sweep(void)
 static const char *kernel_of(const tm_mesh *m)
 {
     const ph_mesh view = tm_view(m);
-    ph_scene *s = NULL;
-    CHECK_EQ_INT(ph_scene_create(NULL, &s, NULL), PH_OK);
-    CHECK_EQ_INT(ph_scene_add_mesh(s, &view, NULL, NULL), PH_OK);
-    CHECK_EQ_INT(ph_scene_commit(s, NULL), PH_OK);
+    ph_scene *s = committed_scene(&view);
     ph_scene_stats st;
     CHECK_EQ_INT(ph_scene_get_stats(s, &st, NULL), PH_OK);
     ph_scene_destroy(s);
