@@ -483,21 +483,6 @@ static inline void point_add(bvh_bounds *b, const float *p)
 #endif
 }
 
-/* Partitions records [begin, end) of `from` into the same range of `to`:
- * first those whose centroid falls in a bin below `thr` of the axis, in
- * order, then the others, in reverse order; returns the first of the others
- * and sets both sides' centroid bounds (clo, chi). A bin index is below thr =
- * bin + 1 exactly when f = (c - lo) scale is not >= thr (bin_of truncates f
- * clamped to [0, k - 1], and bin < k - 1), NaN included. Every record is
- * stored at both ends and the end that is not kept is overwritten later, so
- * the loop has no branch on the side, which is unpredictable. The SSE2 loop
- * takes f from the centroid it already has (the same operations as bin_of's
- * caller: lane `axis` of (0.5 lo + 0.5 hi - clo) scale) and picks each side's
- * bounds inputs with one max or min against a side constant: with M = -inf
- * on the left, +inf on the right and N = -M, max(c, M) is c on the left and
- * +inf on the right, min(c, N) is c or -inf, max(c, N) and min(c, M) the
- * other way round, so each bound grows by c or by the identity of its min or
- * max (centroids are finite: the commit rejects other corners). */
 /* The side of record p under partition's test: true on the right. The SSE2
  * loop below decides every record by these operations too. */
 static inline bool rec_right(const float *p, int axis, float thr, float lo, float scale)

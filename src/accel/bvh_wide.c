@@ -480,23 +480,27 @@ bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name)
         return true;
     }
 #if defined(PH_HAVE_X86_KERNELS)
+    /* The SIMD kernels: an instruction set, and the single-ray query in its
+     * plain or its quads form. */
+    static const struct {
+        const char *name;
+        bool        avx512, quads;
+    } simd[] = { { "avx2", false, false }, { "avx2-quads", false, true },
+                 { "avx512", true, false }, { "avx512-quads", true, true } };
     __builtin_cpu_init();
-    const bool quads = !strcmp(name, "avx2-quads") || !strcmp(name, "avx512-quads");
-    if ((quads ? !strcmp(name, "avx2-quads") : !strcmp(name, "avx2")) && __builtin_cpu_supports("avx2")) {
-        bvh->wide_trace = ph__wide_trace_avx2;
-        bvh->wide_query1 = quads ? ph__wide_query1_quads_avx2 : ph__wide_query1_avx2;
-        bvh->wide_trace8 = ph__wide_trace8_avx2;
-        bvh->wide_prepare8 = ph__bvh_ray_prepare8_avx2;
-        bvh->kernel_name = quads ? "avx2-quads" : "avx2";
-        return true;
-    }
-    if ((quads ? !strcmp(name, "avx512-quads") : !strcmp(name, "avx512")) && __builtin_cpu_supports("avx512f") &&
-        __builtin_cpu_supports("avx512vl")) {
-        bvh->wide_trace = ph__wide_trace_avx512;
-        bvh->wide_query1 = quads ? ph__wide_query1_quads_avx512 : ph__wide_query1_avx512;
-        bvh->wide_trace8 = ph__wide_trace8_avx512;
-        bvh->wide_prepare8 = ph__bvh_ray_prepare8_avx512;
-        bvh->kernel_name = quads ? "avx512-quads" : "avx512";
+    for (size_t k = 0; k < sizeof simd / sizeof simd[0]; k++) {
+        if (strcmp(name, simd[k].name) != 0)
+            continue;
+        const bool avx512 = simd[k].avx512, quads = simd[k].quads;
+        if (avx512 ? !(__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl"))
+                 : !__builtin_cpu_supports("avx2"))
+            return false;
+        bvh->wide_trace = avx512 ? ph__wide_trace_avx512 : ph__wide_trace_avx2;
+        bvh->wide_query1 = avx512 ? (quads ? ph__wide_query1_quads_avx512 : ph__wide_query1_avx512)
+                                : (quads ? ph__wide_query1_quads_avx2 : ph__wide_query1_avx2);
+        bvh->wide_trace8 = avx512 ? ph__wide_trace8_avx512 : ph__wide_trace8_avx2;
+        bvh->wide_prepare8 = avx512 ? ph__bvh_ray_prepare8_avx512 : ph__bvh_ray_prepare8_avx2;
+        bvh->kernel_name = simd[k].name;
         return true;
     }
 #endif
