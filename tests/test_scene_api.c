@@ -511,6 +511,9 @@ static void test_shared_mesh(void)
     CHECK_EQ_INT(ph_scene_add_mesh(probe, &bad, NULL, &e1), PH_ERROR_INVALID_ARGUMENT);
     CHECK_EQ_INT(ph_scene_add_mesh_shared(shared, &bad, NULL, &e2), PH_ERROR_INVALID_ARGUMENT);
     CHECK(strcmp(e1.message, e2.message) == 0);
+    /* A NULL argument: the message names the function called. */
+    CHECK_EQ_INT(ph_scene_add_mesh_shared(probe, NULL, NULL, &e2), PH_ERROR_INVALID_ARGUMENT);
+    CHECK_STR_CONTAINS(e2.message, "ph_scene_add_mesh_shared: mesh is NULL");
     ph_scene_destroy(probe);
     b.idx[5] = saved;
     CHECK_EQ_INT(ph_scene_add_mesh(shared, &pb, &id, NULL), PH_OK); /* mixed: this one is copied */

@@ -144,8 +144,8 @@ static ph_status mesh_validate(const ph_mesh *m, size_t id, ph_error *err)
 static ph_status add_mesh(ph_scene *scene, const ph_mesh *mesh, bool shared, uint32_t *mesh_id, ph_error *err)
 {
     if (!scene || !mesh)
-        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "ph_scene_add_mesh: %s is NULL",
-                             scene ? "mesh" : "scene");
+        return ph__error_set(err, PH_ERROR_INVALID_ARGUMENT, "%s: %s is NULL",
+                             shared ? "ph_scene_add_mesh_shared" : "ph_scene_add_mesh", scene ? "mesh" : "scene");
     if (scene->committed)
         return ph__error_set(err, PH_ERROR_STATE,
                              "scene is committed; meshes can only be added before ph_scene_commit");
