@@ -1082,14 +1082,7 @@ static inline bool public_hit_before(const ph_hit *a, const ph_hit *b)
 
 void ph__bvh_hit_fill(const ph_bvh *bvh, const ph_bvh_hit *bh, ph_hit *out)
 {
-    out->t = bh->t;
-    out->mesh_id = bh->mesh_id;
-    out->face_id = bh->face_id;
-    out->u = bh->u;
-    out->v = bh->v;
-    out->winding = (int8_t)(bh->winding > 127 ? 127 : bh->winding < -127 ? -127 : bh->winding);
-    out->reserved = 0;
-    out->fan = (uint16_t)bh->fan; /* < PH_MESH_MAX_FACE_DEGREE - 2 */
+    ph__bvh_hit_fill_fields(bh, out);
     float ng[3];
     if ((bh->ref & (PH_BVH_HIT_LANE | PH_BVH_HIT_POLY)) == (PH_BVH_HIT_LANE | PH_BVH_HIT_POLY)) {
         /* A blocked polygon: its normal from its corners, as the commit

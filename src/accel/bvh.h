@@ -516,4 +516,17 @@ size_t ph__bvh_visit(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *b
  * and clamped winding. */
 void ph__bvh_hit_fill(const ph_bvh *bvh, const ph_bvh_hit *bh, ph_hit *out);
 
+/* ph__bvh_hit_fill's fields but the normal. */
+static inline void ph__bvh_hit_fill_fields(const ph_bvh_hit *bh, ph_hit *out)
+{
+    out->t = bh->t;
+    out->mesh_id = bh->mesh_id;
+    out->face_id = bh->face_id;
+    out->u = bh->u;
+    out->v = bh->v;
+    out->winding = (int8_t)(bh->winding > 127 ? 127 : bh->winding < -127 ? -127 : bh->winding);
+    out->reserved = 0;
+    out->fan = (uint16_t)bh->fan; /* < PH_MESH_MAX_FACE_DEGREE - 2 */
+}
+
 #endif /* PH_ACCEL_BVH_H */

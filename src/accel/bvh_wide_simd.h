@@ -274,6 +274,106 @@ SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, uint32_t
     return ~(unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(out)) & 0xFFu & ~*unsure;
 }
 
+/* simd_polys for quads (d = 4) with the hit's t and weights in the same
+ * pass, as simd_blocks computes a triangle's: an inside lane's hit lies on
+ * its first fan triangle wound like the face, which for a quad is triangle
+ * 0 (corners 0, 1, 2) when that one is wound at all (the windings of the two
+ * are each -1, 0 or +1 and the lane's is their sum) and else triangle 1
+ * (corners 0, 2, 3); *second gets the lanes on triangle 1. That triangle's
+ * edge functions, in ph__rs_fan_tri's order (e(b, c), e(c, a), e(a, b)), are
+ * b_k, -f_{k+1} (exactly: see simd_polys) and f_k, so its t, u and v are the
+ * floats of ph__rs_tri_tuv, and its box test the one of ph__rs_tri_t. Returns
+ * the lanes (of `valid`) so decided that hit within [rs->tmin, rs->tmax],
+ * with t, u, v and the windings (w[]) in the arrays; *unsure as simd_polys
+ * gives it; *slow: inside lanes whose determinant is zero or not finite or
+ * whose point leaves its fan triangle's box, for which the scalar functions
+ * compute t on the triangle of *second. w[] and *second are written when a
+ * lane is inside, t[], u[], v[] when one hits. */
+SIMD_INLINE unsigned simd_quads(const uint32_t *b0, const uint32_t *b1, unsigned valid, const ph_rs_ray *rs,
+                                const leaf_ray *lr, ph_fill_rule rule, unsigned *unsure, unsigned *slow,
+                                unsigned *second, int w[8], float t[8], float u[8], float v[8])
+{
+    const int kx = rs->kx, ky = rs->ky, kz = rs->kz;
+    const __m256 ox = lr->ox, oy = lr->oy, oz = lr->oz, sx = lr->sx, sy = lr->sy;
+    const __m256 zero = _mm256_setzero_ps();
+    __m256 x[4], y[4];
+    for (uint32_t c = 0; c < 4; c++)
+        poly_project(b0, b1, c, kx, ky, kz, ox, oy, oz, sx, sy, &x[c], &y[c]);
+    const __m256 f1 = edge8(x[0], y[0], x[1], y[1]), f2 = edge8(x[0], y[0], x[2], y[2]);
+    const __m256 f3 = edge8(x[0], y[0], x[3], y[3]);
+    const __m256 e1 = edge8(x[1], y[1], x[2], y[2]), e2 = edge8(x[2], y[2], x[3], y[3]); /* b_1, b_2 */
+    const __m256 zer = _mm256_or_ps(
+        _mm256_or_ps(_mm256_or_ps(_mm256_cmp_ps(f1, zero, _CMP_EQ_UQ), _mm256_cmp_ps(f2, zero, _CMP_EQ_UQ)),
+                     _mm256_or_ps(_mm256_cmp_ps(f3, zero, _CMP_EQ_UQ), _mm256_cmp_ps(e1, zero, _CMP_EQ_UQ))),
+        _mm256_cmp_ps(e2, zero, _CMP_EQ_UQ));
+    /* Sign bits of each triangle's winding, as in simd_polys. */
+    const __m256 pos0 = _mm256_andnot_ps(_mm256_or_ps(f1, e1), f2), neg0 = _mm256_andnot_ps(f2, _mm256_and_ps(f1, e1));
+    const __m256 pos1 = _mm256_andnot_ps(_mm256_or_ps(f2, e2), f3), neg1 = _mm256_andnot_ps(f3, _mm256_and_ps(f2, e2));
+    const __m256i wn = _mm256_sub_epi32(
+        _mm256_add_epi32(_mm256_srli_epi32(_mm256_castps_si256(pos0), 31), _mm256_srli_epi32(_mm256_castps_si256(pos1), 31)),
+        _mm256_add_epi32(_mm256_srli_epi32(_mm256_castps_si256(neg0), 31), _mm256_srli_epi32(_mm256_castps_si256(neg1), 31)));
+    const __m256i out = rule == PH_RULE_NONZERO
+                            ? _mm256_cmpeq_epi32(wn, _mm256_setzero_si256())
+                            : _mm256_cmpeq_epi32(_mm256_and_si256(wn, _mm256_set1_epi32(1)), _mm256_setzero_si256());
+    const unsigned m_zer = (unsigned)_mm256_movemask_ps(zer) & valid;
+    const unsigned m_in = ~(unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(out)) & valid & ~m_zer;
+    *unsure = m_zer;
+    *slow = 0;
+    if (!m_in)
+        return 0;
+    _mm256_storeu_si256((__m256i *)(void *)w, wn);
+    /* Triangle 0's values where it is wound (its sign bits), else triangle 1's. */
+    const __m256 first = _mm256_or_ps(pos0, neg0);
+    *second = ~(unsigned)_mm256_movemask_ps(first) & m_in;
+    const __m256 neg_zero = _mm256_set1_ps(-0.0f);
+    const __m256 ea = _mm256_blendv_ps(e2, e1, first);
+    const __m256 eb = _mm256_xor_ps(_mm256_blendv_ps(f3, f2, first), neg_zero);
+    const __m256 ec = _mm256_blendv_ps(f2, f1, first);
+    const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
+    const __m256 det = _mm256_add_ps(_mm256_add_ps(ea, eb), ec);
+    const __m256 fast = _mm256_and_ps(
+        _mm256_cmp_ps(_mm256_and_ps(det, abs_mask), _mm256_set1_ps(INFINITY), _CMP_LT_OQ),
+        _mm256_cmp_ps(det, zero, _CMP_NEQ_UQ));
+    const __m256 inv = _mm256_div_ps(_mm256_set1_ps(1.0f), det);
+    /* The corners' offsets from the origin on each axis, the fan triangle's
+     * three picked (corner 0, then 1 or 2, then 2 or 3). */
+    const int axes[3] = { kx, ky, kz };
+    const __m256 o[3] = { ox, oy, oz };
+    __m256 off[3][3];
+    for (int i = 0; i < 3; i++) {
+        const __m256 p1 = _mm256_sub_ps(loadp(b0, b1, 1, axes[i]), o[i]);
+        const __m256 p2 = _mm256_sub_ps(loadp(b0, b1, 2, axes[i]), o[i]);
+        const __m256 p3 = _mm256_sub_ps(loadp(b0, b1, 3, axes[i]), o[i]);
+        off[i][0] = _mm256_sub_ps(loadp(b0, b1, 0, axes[i]), o[i]);
+        off[i][1] = _mm256_blendv_ps(p2, p1, first);
+        off[i][2] = _mm256_blendv_ps(p3, p2, first);
+    }
+    const __m256 sz = lr->sz;
+    const __m256 tt = _mm256_mul_ps(
+        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(ea, _mm256_mul_ps(sz, off[2][0])),
+                                    _mm256_mul_ps(eb, _mm256_mul_ps(sz, off[2][1]))),
+                      _mm256_mul_ps(ec, _mm256_mul_ps(sz, off[2][2]))),
+        inv);
+    __m256 ok = fast;
+    for (int i = 0; i < 3; i++) {
+        const __m256 lo = _mm256_min_ps(_mm256_min_ps(off[i][0], off[i][1]), off[i][2]);
+        const __m256 hi = _mm256_max_ps(_mm256_max_ps(off[i][0], off[i][1]), off[i][2]);
+        const __m256 p = _mm256_mul_ps(tt, _mm256_set1_ps(rs->dir[axes[i]]));
+        ok = _mm256_and_ps(ok, _mm256_and_ps(_mm256_cmp_ps(lo, p, _CMP_LE_OQ), _mm256_cmp_ps(p, hi, _CMP_LE_OQ)));
+    }
+    const unsigned m_ok = (unsigned)_mm256_movemask_ps(ok);
+    *slow = m_in & ~m_ok;
+    const __m256 in_range =
+        _mm256_and_ps(_mm256_cmp_ps(tt, lr->tmin, _CMP_GE_OQ), _mm256_cmp_ps(tt, _mm256_set1_ps(rs->tmax), _CMP_LE_OQ));
+    const unsigned hits = m_in & m_ok & (unsigned)_mm256_movemask_ps(in_range);
+    if (hits) {
+        _mm256_storeu_ps(t, tt);
+        _mm256_storeu_ps(u, _mm256_mul_ps(eb, inv));
+        _mm256_storeu_ps(v, _mm256_mul_ps(ec, inv));
+    }
+    return hits;
+}
+
 /* Row of a node at byte offset off. */
 SIMD_INLINE __m256 row_at(const ph_wide_node *wn, size_t off)
 {
@@ -314,7 +414,45 @@ SIMD_INLINE int take_hit(const ph_bvh *bvh, const ph_bvh_hit *h, ph_rs_ray *rs, 
     return LEAF_NONE;
 }
 
-/* simd_poly_leaf for the leaf's degree d (its blocks at b0). */
+/* The t and weights of lane bl of polygon block blk (degree d) on its fan
+ * triangle (0, f+1, f+2), as ph__rs_polygon computes them (the whole face's
+ * corners only when the box clamp needs them): false when that triangle's
+ * projection has no area or t falls outside [rs->tmin, rs->tmax]. */
+SIMD_INLINE bool poly_fan_t(const ph_rs_ray *rs, const uint32_t *blk, uint32_t d, uint32_t bl, uint32_t f,
+                            float *t, float *fu, float *fv)
+{
+    float q[3][3];
+    const uint32_t c[3] = { 0, f + 1, f + 2 };
+    for (int i = 0; i < 3; i++)
+        for (uint32_t a = 0; a < 3; a++)
+            q[i][a] = ph__poly_row(blk, c[i], a)[bl];
+    const int r = ph__rs_fan_tri(rs, q[0], q[1], q[2], t, fu, fv);
+    if (r == PH__RS_TRI_NONE)
+        return false;
+    if (r == PH__RS_TRI_CLAMP) {
+        float v[3 * PH_POLY_MAX_DEGREE];
+        ph__poly_corners(blk, d, bl, v);
+        *t = ph__rs_box_clamp(rs, v, NULL, d, *t);
+    }
+    return *t >= rs->tmin && *t <= rs->tmax;
+}
+
+/* The candidate of lane bl of polygon block blk (degree d, at `unit`): its
+ * t, weights, fan triangle f and winding number w. */
+SIMD_INLINE void poly_hit(ph_bvh_hit *h, const uint32_t *blk, uint32_t d, uint32_t unit, uint32_t bl, float t,
+                          float fu, float fv, uint32_t f, int w)
+{
+    h->t = t;
+    h->winding = PH__RS_FRONT_SIGN * w;
+    h->u = fu;
+    h->v = fv;
+    h->fan = f;
+    h->mesh_id = ph__poly_mesh_id(blk, d, bl);
+    h->face_id = ph__poly_face_id(blk, d, bl);
+    h->ref = PH_BVH_HIT_LANE | PH_BVH_HIT_POLY | unit << 2 | bl;
+}
+
+/* simd_poly_leaf for the leaf's degree d > 4 (its blocks at b0). */
 SIMD_INLINE int poly_leaf(const ph_bvh *bvh, const uint32_t *b0, const uint32_t d, uint32_t index, uint32_t n,
                           ph_rs_ray *rs, const leaf_ray *lr, ph_fill_rule rule, int any, int occlusion,
                           ph_bvh_hit *best, bool *found)
@@ -344,35 +482,61 @@ SIMD_INLINE int poly_leaf(const ph_bvh *bvh, const uint32_t *b0, const uint32_t 
                 ;
         }
         if (f + 2 < d) {
-            /* Its t and weights, as ph__rs_polygon computes them (the
-             * whole face's corners only when the box clamp needs them). */
-            float q[3][3], t, fu, fv;
-            const uint32_t c[3] = { 0, f + 1, f + 2 };
-            for (int i = 0; i < 3; i++)
-                for (uint32_t a = 0; a < 3; a++)
-                    q[i][a] = ph__poly_row(blk, c[i], a)[bl];
-            const int r = ph__rs_fan_tri(rs, q[0], q[1], q[2], &t, &fu, &fv);
-            if (r == PH__RS_TRI_NONE)
-                continue;
-            if (r == PH__RS_TRI_CLAMP) {
-                float v[3 * PH_POLY_MAX_DEGREE];
-                ph__poly_corners(blk, d, bl, v);
-                t = ph__rs_box_clamp(rs, v, NULL, d, t);
-            }
-            if (!(t >= rs->tmin && t <= rs->tmax))
+            float t, fu, fv;
+            if (!poly_fan_t(rs, blk, d, bl, f, &t, &fu, &fv))
                 continue;
             if (occlusion) {
                 *found = true;
                 return LEAF_DONE;
             }
-            h.t = t;
-            h.winding = PH__RS_FRONT_SIGN * wl[l];
-            h.u = fu;
-            h.v = fv;
-            h.fan = f;
-            h.mesh_id = ph__poly_mesh_id(blk, d, bl);
-            h.face_id = ph__poly_face_id(blk, d, bl);
-            h.ref = PH_BVH_HIT_LANE | PH_BVH_HIT_POLY | unit << 2 | bl;
+            poly_hit(&h, blk, d, unit, bl, t, fu, fv, f, wl[l]);
+        } else if (!ph__bvh_poly_lane_test(bvh, unit, bl, rs, rule, &h)) {
+            continue;
+        }
+        const int r = take_hit(bvh, &h, rs, any, best, found);
+        if (r == LEAF_DONE)
+            return r;
+        result |= r;
+    }
+    return result;
+}
+
+/* simd_poly_leaf for quads: the lanes that simd_quads decides take its t and
+ * weights; the others the scalar functions, as in poly_leaf. */
+SIMD_INLINE int quad_leaf(const ph_bvh *bvh, const uint32_t *b0, uint32_t index, uint32_t n, ph_rs_ray *rs,
+                          const leaf_ray *lr, ph_fill_rule rule, int any, int occlusion, ph_bvh_hit *best,
+                          bool *found)
+{
+    const uint32_t units = ph__poly_block_units(4);
+    const uint32_t *b1 = n > PH_WIDE_LANES ? b0 + (size_t)units * PH_POLY_UNIT_WORDS : NULL;
+    unsigned unsure, slow, second = 0;
+    int wl[8];
+    float lt[8], lu[8], lv[8];
+    const unsigned hm = simd_quads(b0, b1, (1u << n) - 1u, rs, lr, rule, &unsure, &slow, &second, wl, lt, lu, lv);
+    if (occlusion && hm) {
+        *found = true;
+        return LEAF_DONE;
+    }
+    unsigned m = hm | slow | unsure;
+    int result = LEAF_NONE;
+    while (m) {
+        const uint32_t l = (uint32_t)__builtin_ctz(m);
+        m &= m - 1;
+        const uint32_t k = l / PH_WIDE_LANES, bl = l % PH_WIDE_LANES, unit = index + k * units;
+        const uint32_t *blk = k ? b1 : b0;
+        const uint32_t f = second >> l & 1u;
+        ph_bvh_hit h;
+        if (hm >> l & 1u) {
+            poly_hit(&h, blk, 4, unit, bl, lt[l], lu[l], lv[l], f, wl[l]);
+        } else if (slow >> l & 1u) {
+            float t, fu, fv;
+            if (!poly_fan_t(rs, blk, 4, bl, f, &t, &fu, &fv))
+                continue;
+            if (occlusion) {
+                *found = true;
+                return LEAF_DONE;
+            }
+            poly_hit(&h, blk, 4, unit, bl, t, fu, fv, f, wl[l]);
         } else if (!ph__bvh_poly_lane_test(bvh, unit, bl, rs, rule, &h)) {
             continue;
         }
@@ -386,8 +550,7 @@ SIMD_INLINE int poly_leaf(const ph_bvh *bvh, const uint32_t *b0, const uint32_t 
 
 /* A leaf of polygon blocks at unit `index` with n faces, for simd_leaf
  * (`occlusion` as there); out of line, so that the triangle path keeps its
- * registers. Quads, the common case, take a copy with their degree a
- * constant (the loops over corners and fan triangles unrolled). */
+ * registers. */
 #if defined(__GNUC__)
 __attribute__((noinline))
 #endif
@@ -395,7 +558,7 @@ static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_r
                           ph_fill_rule rule, int any, int occlusion, ph_bvh_hit *best, bool *found)
 {
     const uint32_t *b0 = ph__poly_block(bvh, index);
-    return b0[0] == 4 ? poly_leaf(bvh, b0, 4, index, n, rs, lr, rule, any, occlusion, best, found)
+    return b0[0] == 4 ? quad_leaf(bvh, b0, index, n, rs, lr, rule, any, occlusion, best, found)
                       : poly_leaf(bvh, b0, b0[0], index, n, rs, lr, rule, any, occlusion, best, found);
 }
 
@@ -430,7 +593,7 @@ SIMD_INLINE int simd_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, const 
         if (quads) {
             const uint32_t *b0 = ph__poly_block(bvh, index);
             if (b0[0] == 4)
-                return poly_leaf(bvh, b0, 4, index, n, rs, lr, rule, any, occlusion, best, found);
+                return quad_leaf(bvh, b0, index, n, rs, lr, rule, any, occlusion, best, found);
         }
         return simd_poly_leaf(bvh, index, n, rs, lr, rule, any, occlusion, best, found);
     }
@@ -698,6 +861,76 @@ bool PH_WIDE_SIMD_NAME(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray 
     return any ? simd_trace(bvh, rs, br, rule, 1, hit, NULL, 0, 0) : simd_trace(bvh, rs, br, rule, 0, hit, NULL, 0, 0);
 }
 
+/* ---------------------------------------------------------------- the hit
+ *
+ * A blocked triangle's or quad's unit normal, recomputed at each hit from its
+ * corners as the commit computed it (ph__newell_normal_tri_d or
+ * ph__newell_normal_quad_d, then ph__bvh_unit_normal), with the three axes in
+ * one register of doubles: the same IEEE operations in the same order, so
+ * the same bits as ph__bvh_hit_fill. */
+
+/* A corner (x, y, z, 0) in double. */
+SIMD_INLINE __m256d corner_d(float x, float y, float z)
+{
+    return _mm256_cvtps_pd(_mm_setr_ps(x, y, z, 0.0f));
+}
+
+/* a x b, each axis as (a_y b_z - a_z b_y, a_z b_x - a_x b_z, a_x b_y - a_y b_x). */
+SIMD_INLINE __m256d cross_d(__m256d a, __m256d b)
+{
+    const __m256d a_yzx = _mm256_permute4x64_pd(a, _MM_SHUFFLE(3, 0, 2, 1));
+    const __m256d a_zxy = _mm256_permute4x64_pd(a, _MM_SHUFFLE(3, 1, 0, 2));
+    const __m256d b_yzx = _mm256_permute4x64_pd(b, _MM_SHUFFLE(3, 0, 2, 1));
+    const __m256d b_zxy = _mm256_permute4x64_pd(b, _MM_SHUFFLE(3, 1, 0, 2));
+    return _mm256_sub_pd(_mm256_mul_pd(a_yzx, b_zxy), _mm256_mul_pd(a_zxy, b_yzx));
+}
+
+/* The unit normal of Newell normal nd into ng, as ph__bvh_unit_normal:
+ * sqrt((x x + y y) + z z), then each axis divided by it and rounded to float. */
+SIMD_INLINE void unit_normal_d(__m256d nd, ph_vec3 *ng)
+{
+    const __m256d sq = _mm256_mul_pd(nd, nd);
+    const __m128d xy = _mm256_castpd256_pd128(sq);
+    const __m128d sum = _mm_add_sd(_mm_add_sd(xy, _mm_unpackhi_pd(xy, xy)), _mm256_extractf128_pd(sq, 1));
+    const __m128d len = _mm_sqrt_sd(sum, sum);
+    float f[4];
+    _mm_storeu_ps(f, _mm256_cvtpd_ps(_mm256_div_pd(nd, _mm256_broadcastsd_pd(len))));
+    ng->x = f[0];
+    ng->y = f[1];
+    ng->z = f[2];
+}
+
+/* ph__bvh_hit_fill, bit for bit, with the normal of a blocked triangle or
+ * quad computed as above (other faces through ph__bvh_hit_fill itself). */
+SIMD_INLINE void simd_hit_fill(const ph_bvh *bvh, const ph_bvh_hit *bh, ph_hit *out)
+{
+    const uint32_t ref = bh->ref, l = ref & 3u;
+    __m256d nd;
+    if ((ref & (PH_BVH_HIT_LANE | PH_BVH_HIT_POLY)) == (PH_BVH_HIT_LANE | PH_BVH_HIT_POLY)) {
+        const uint32_t *blk = ph__poly_block(bvh, (ref & ~(PH_BVH_HIT_LANE | PH_BVH_HIT_POLY)) >> 2);
+        if (blk[0] != 4) {
+            ph__bvh_hit_fill(bvh, bh, out);
+            return;
+        }
+        __m256d p[4];
+        for (uint32_t c = 0; c < 4; c++)
+            p[c] = corner_d(ph__poly_row(blk, c, 0)[l], ph__poly_row(blk, c, 1)[l], ph__poly_row(blk, c, 2)[l]);
+        const __m256d a = _mm256_sub_pd(p[1], p[0]), b = _mm256_sub_pd(p[2], p[0]), c = _mm256_sub_pd(p[3], p[0]);
+        nd = _mm256_add_pd(_mm256_add_pd(_mm256_setzero_pd(), cross_d(a, b)), cross_d(b, c));
+    } else if (ref & PH_BVH_HIT_LANE) {
+        const ph_tri_block *blk = &bvh->blocks[(ref & ~PH_BVH_HIT_LANE) >> 2];
+        __m256d p[3];
+        for (int c = 0; c < 3; c++)
+            p[c] = corner_d(blk->v[c][0][l], blk->v[c][1][l], blk->v[c][2][l]);
+        nd = _mm256_add_pd(_mm256_setzero_pd(), cross_d(_mm256_sub_pd(p[1], p[0]), _mm256_sub_pd(p[2], p[0])));
+    } else {
+        ph__bvh_hit_fill(bvh, bh, out);
+        return;
+    }
+    ph__bvh_hit_fill_fields(bh, out);
+    unit_normal_d(nd, &out->ng);
+}
+
 /* A whole query of one ray, with nothing between the preparation, the
  * traversal and the hit's fill that a call would cost: the same answer as
  * ph__bvh_ray_prepare, ph__bvh_trace and ph__bvh_hit_fill in turn. Returns
@@ -715,7 +948,7 @@ SIMD_INLINE bool simd_query1(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule 
                        : hit ? simd_trace(bvh, &rs, &br, rule, 1, &bh, NULL, 0, quads)
                              : simd_trace(bvh, &rs, &br, rule, 1, NULL, NULL, 0, quads);
     if (found && hit)
-        ph__bvh_hit_fill(bvh, &bh, hit);
+        simd_hit_fill(bvh, &bh, hit);
     return found;
 }
 
