@@ -863,16 +863,19 @@ bool PH_WIDE_SIMD_NAME(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray 
 
 /* ---------------------------------------------------------------- the hit
  *
- * A blocked triangle's or quad's unit normal, recomputed at each hit from its
- * corners as the commit computed it (ph__newell_normal_tri_d or
- * ph__newell_normal_quad_d, then ph__bvh_unit_normal), with the three axes in
- * one register of doubles: the same IEEE operations in the same order, so
- * the same bits as ph__bvh_hit_fill. */
+ * A blocked face's unit normal, recomputed at each hit from its corners as
+ * the commit computed it (ph__newell_normal_tri_d, ph__newell_normal_quad_d
+ * or ph__newell_normal_indexed_d: the fan's cross products summed from +0.0,
+ * then ph__bvh_unit_normal), with the three axes in one register of doubles:
+ * the same IEEE operations in the same order, so the same bits as
+ * ph__bvh_hit_fill. */
 
-/* A corner (x, y, z, 0) in double. */
-SIMD_INLINE __m256d corner_d(float x, float y, float z)
+/* Corner c of a block's lane (x, y, z, 0) in double: row points at the
+ * lane's word of corner 0's x row; both kinds of block keep corner c's axis
+ * a at 12 c + 4 a words from there. */
+SIMD_INLINE __m256d corner_d(const float *row, uint32_t c)
 {
-    return _mm256_cvtps_pd(_mm_setr_ps(x, y, z, 0.0f));
+    return _mm256_cvtps_pd(_mm_setr_ps(row[12 * c], row[12 * c + 4], row[12 * c + 8], 0.0f));
 }
 
 /* a x b, each axis as (a_y b_z - a_z b_y, a_z b_x - a_x b_z, a_x b_y - a_y b_x). */
@@ -885,50 +888,44 @@ SIMD_INLINE __m256d cross_d(__m256d a, __m256d b)
     return _mm256_sub_pd(_mm256_mul_pd(a_yzx, b_zxy), _mm256_mul_pd(a_zxy, b_yzx));
 }
 
-/* The unit normal of Newell normal nd into ng, as ph__bvh_unit_normal:
- * sqrt((x x + y y) + z z), then each axis divided by it and rounded to float. */
-SIMD_INLINE void unit_normal_d(__m256d nd, ph_vec3 *ng)
-{
-    const __m256d sq = _mm256_mul_pd(nd, nd);
-    const __m128d xy = _mm256_castpd256_pd128(sq);
-    const __m128d sum = _mm_add_sd(_mm_add_sd(xy, _mm_unpackhi_pd(xy, xy)), _mm256_extractf128_pd(sq, 1));
-    const __m128d len = _mm_sqrt_sd(sum, sum);
-    float f[4];
-    _mm_storeu_ps(f, _mm256_cvtpd_ps(_mm256_div_pd(nd, _mm256_broadcastsd_pd(len))));
-    ng->x = f[0];
-    ng->y = f[1];
-    ng->z = f[2];
-}
-
-/* ph__bvh_hit_fill, bit for bit, with the normal of a blocked triangle or
- * quad computed as above (other faces through ph__bvh_hit_fill itself). */
+/* ph__bvh_hit_fill, bit for bit, with a blocked face's normal computed as
+ * above (the faces outside blocks through ph__bvh_hit_fill itself). */
 SIMD_INLINE void simd_hit_fill(const ph_bvh *bvh, const ph_bvh_hit *bh, ph_hit *out)
 {
     const uint32_t ref = bh->ref, l = ref & 3u;
-    __m256d nd;
+    const float *row;
+    uint32_t d;
     if ((ref & (PH_BVH_HIT_LANE | PH_BVH_HIT_POLY)) == (PH_BVH_HIT_LANE | PH_BVH_HIT_POLY)) {
         const uint32_t *blk = ph__poly_block(bvh, (ref & ~(PH_BVH_HIT_LANE | PH_BVH_HIT_POLY)) >> 2);
-        if (blk[0] != 4) {
-            ph__bvh_hit_fill(bvh, bh, out);
-            return;
-        }
-        __m256d p[4];
-        for (uint32_t c = 0; c < 4; c++)
-            p[c] = corner_d(ph__poly_row(blk, c, 0)[l], ph__poly_row(blk, c, 1)[l], ph__poly_row(blk, c, 2)[l]);
-        const __m256d a = _mm256_sub_pd(p[1], p[0]), b = _mm256_sub_pd(p[2], p[0]), c = _mm256_sub_pd(p[3], p[0]);
-        nd = _mm256_add_pd(_mm256_add_pd(_mm256_setzero_pd(), cross_d(a, b)), cross_d(b, c));
+        d = blk[0];
+        row = ph__poly_row(blk, 0, 0) + l;
     } else if (ref & PH_BVH_HIT_LANE) {
-        const ph_tri_block *blk = &bvh->blocks[(ref & ~PH_BVH_HIT_LANE) >> 2];
-        __m256d p[3];
-        for (int c = 0; c < 3; c++)
-            p[c] = corner_d(blk->v[c][0][l], blk->v[c][1][l], blk->v[c][2][l]);
-        nd = _mm256_add_pd(_mm256_setzero_pd(), cross_d(_mm256_sub_pd(p[1], p[0]), _mm256_sub_pd(p[2], p[0])));
+        d = 3;
+        row = &bvh->blocks[(ref & ~PH_BVH_HIT_LANE) >> 2].v[0][0][l];
     } else {
         ph__bvh_hit_fill(bvh, bh, out);
         return;
     }
+    /* The Newell normal: the fan's cross products summed from +0.0. */
+    const __m256d p0 = corner_d(row, 0);
+    __m256d a = _mm256_sub_pd(corner_d(row, 1), p0), nd = _mm256_setzero_pd();
+    for (uint32_t c = 2; c < d; c++) {
+        const __m256d b = _mm256_sub_pd(corner_d(row, c), p0);
+        nd = _mm256_add_pd(nd, cross_d(a, b));
+        a = b;
+    }
+    /* Its unit vector: sqrt((x x + y y) + z z), each axis divided by it and
+     * rounded to float. */
+    const __m256d sq = _mm256_mul_pd(nd, nd);
+    const __m128d xy = _mm256_castpd256_pd128(sq);
+    const __m128d sum = _mm_add_sd(_mm_add_sd(xy, _mm_unpackhi_pd(xy, xy)), _mm256_extractf128_pd(sq, 1));
+    const __m128d len = _mm_sqrt_sd(sum, sum);
+    float ng[4];
+    _mm_storeu_ps(ng, _mm256_cvtpd_ps(_mm256_div_pd(nd, _mm256_broadcastsd_pd(len))));
     ph__bvh_hit_fill_fields(bh, out);
-    unit_normal_d(nd, &out->ng);
+    out->ng.x = ng[0];
+    out->ng.y = ng[1];
+    out->ng.z = ng[2];
 }
 
 /* A whole query of one ray, with nothing between the preparation, the
