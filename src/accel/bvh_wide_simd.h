@@ -715,17 +715,18 @@ SIMD_INLINE __m256i other_lanes_of(unsigned m)
 /* The single-ray kernel; `any` and `count` are constants at each call site,
  * and so is whether hit is NULL when any is set (an occlusion query: the
  * children are taken in their lanes' order, Embree's any-hit order, since no
- * later hit can narrow the interval, and the stack holds references only). */
-SIMD_INLINE bool simd_trace_at(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br,
+ * later hit can narrow the interval, and the stack holds references only).
+ * It narrows rs->tmax as it finds hits: callers that keep their ray pass a
+ * copy. */
+SIMD_INLINE bool simd_trace_at(const ph_bvh *bvh, ph_rs_ray *rs, const ph_bvh_ray *br,
                                ph_fill_rule rule, const int any, ph_bvh_hit *hit, ph_trace_stats *stats,
                                const int count, uint32_t start, const int quads)
 {
     const int occl = any && !hit;
-    ph_rs_ray rs = *rs0;
-    const float cull_tmin = rs.tmin - fabsf(rs.tmin) * PH_BVH_CULL_SLACK;
-    float cull_tmax = rs.tmax + fabsf(rs.tmax) * PH_BVH_CULL_SLACK;
+    const float cull_tmin = rs->tmin - fabsf(rs->tmin) * PH_BVH_CULL_SLACK;
+    float cull_tmax = rs->tmax + fabsf(rs->tmax) * PH_BVH_CULL_SLACK;
     if (!(cull_tmin >= 0.0f) || !br->folded)
-        return ph__wide_trace_scalar(bvh, rs0, br, rule, any, hit, stats);
+        return ph__wide_trace_scalar(bvh, rs, br, rule, any, hit, stats);
     const ph_wide_node *wide = bvh->wide;
     uint64_t visited = 0, boxes = 1, tested = 0;
     bool found = false;
@@ -744,7 +745,7 @@ SIMD_INLINE bool simd_trace_at(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph
             rn[a] = (size_t)br->near_row[a] * sizeof(float[PH_WIDE]);
         }
         leaf_ray lr;
-        leaf_ray_init(&rs, &lr);
+        leaf_ray_init(rs, &lr);
         const __m256 vtmin = _mm256_set1_ps(cull_tmin);
         __m256 vtmax = _mm256_set1_ps(cull_tmax);
         /* PH_WIDE more than the bound: a node's children are written before
@@ -808,11 +809,11 @@ SIMD_INLINE bool simd_trace_at(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph
                 tested += ph__wide_ref_count(cur);
             }
             {
-                const int r = simd_leaf(bvh, cur, &rs, &lr, rule, any, occl, &best, &found, quads);
+                const int r = simd_leaf(bvh, cur, rs, &lr, rule, any, occl, &best, &found, quads);
                 if (r == LEAF_DONE)
                     goto done;
                 if (r == LEAF_CLOSER) {
-                    cull_tmax = rs.tmax + fabsf(rs.tmax) * PH_BVH_CULL_SLACK;
+                    cull_tmax = rs->tmax + fabsf(rs->tmax) * PH_BVH_CULL_SLACK;
                     vtmax = _mm256_set1_ps(cull_tmax);
                 }
             }
@@ -843,16 +844,17 @@ done:
 
 /* The single-ray kernel from the root; simd_trace_at starts at a node of the
  * tree (the subtree of `start` only), as packets hand a lone ray over. */
-SIMD_INLINE bool simd_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br, ph_fill_rule rule,
+SIMD_INLINE bool simd_trace(const ph_bvh *bvh, ph_rs_ray *rs0, const ph_bvh_ray *br, ph_fill_rule rule,
                             const int any, ph_bvh_hit *hit, ph_trace_stats *stats, const int count,
                             const int quads)
 {
     return simd_trace_at(bvh, rs0, br, rule, any, hit, stats, count, 0, quads);
 }
 
-bool PH_WIDE_SIMD_NAME(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
+bool PH_WIDE_SIMD_NAME(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br,
                        ph_fill_rule rule, int any, ph_bvh_hit *hit, ph_trace_stats *stats)
 {
+    ph_rs_ray r = *rs0, *rs = &r;
     if (any && !hit)
         return stats ? simd_trace(bvh, rs, br, rule, 1, NULL, stats, 1, 0)
                      : simd_trace(bvh, rs, br, rule, 1, NULL, NULL, 0, 0);
@@ -1242,14 +1244,15 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
             ph_bvh_ray br;
             rays8_br(lanes, i, &br);
             ph_bvh_hit h;
+            ph_rs_ray ray = rs[i];
             if (any) {
-                if (simd_trace_at(bvh, &rs[i], &br, rule, 1, NULL, NULL, 0, cur, 0)) {
+                if (simd_trace_at(bvh, &ray, &br, rule, 1, NULL, NULL, 0, cur, 0)) {
                     fnd[i] = true;
                     done |= 1u << i;
                     if (done == act)
                         break;
                 }
-            } else if (simd_trace_at(bvh, &rs[i], &br, rule, 0, &h, NULL, 0, cur, 0) &&
+            } else if (simd_trace_at(bvh, &ray, &br, rule, 0, &h, NULL, 0, cur, 0) &&
                        take_hit(bvh, &h, &rs[i], 0, &best[i], &fnd[i]) == LEAF_CLOSER) {
                 ctmax[i] = rs[i].tmax + fabsf(rs[i].tmax) * PH_BVH_CULL_SLACK;
                 vtmax = hmax8(_mm256_blendv_ps(_mm256_set1_ps(-INFINITY), _mm256_loadu_ps(ctmax), act_lanes));
@@ -1425,8 +1428,9 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned
         ph_bvh_ray br;
         rays8_rs(&lanes, i, &rs[i]);
         rays8_br(&lanes, i, &br);
-        if (any ? simd_trace(bvh, &rs[i], &br, rule, 1, NULL, NULL, 0, 0)
-                : simd_trace(bvh, &rs[i], &br, rule, 0, &out[i], NULL, 0, 0))
+        ph_rs_ray ray = rs[i];
+        if (any ? simd_trace(bvh, &ray, &br, rule, 1, NULL, NULL, 0, 0)
+                : simd_trace(bvh, &ray, &br, rule, 0, &out[i], NULL, 0, 0))
             found |= 1u << i;
     }
     return found;
