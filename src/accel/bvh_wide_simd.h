@@ -550,20 +550,24 @@ SIMD_INLINE int quad_leaf(const ph_bvh *bvh, const uint32_t *b0, uint32_t index,
 
 /* A leaf of polygon blocks at unit `index` with n faces, for simd_leaf
  * (`occlusion` as there); out of line, so that the triangle path keeps its
- * registers. */
+ * registers. The out-of-line leaves broadcast the ray's operands themselves:
+ * a leaf_ray whose address a call takes would be stored once more by every
+ * ray. */
 #if defined(__GNUC__)
 __attribute__((noinline))
 #endif
-static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_ray *rs, const leaf_ray *lr,
-                          ph_fill_rule rule, int any, int occlusion, ph_bvh_hit *best, bool *found)
+static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_ray *rs, ph_fill_rule rule, int any,
+                          int occlusion, ph_bvh_hit *best, bool *found)
 {
+    leaf_ray lr;
+    leaf_ray_init(rs, &lr);
     const uint32_t *b0 = ph__poly_block(bvh, index);
-    return b0[0] == 4 ? quad_leaf(bvh, b0, index, n, rs, lr, rule, any, occlusion, best, found)
-                      : poly_leaf(bvh, b0, b0[0], index, n, rs, lr, rule, any, occlusion, best, found);
+    return b0[0] == 4 ? quad_leaf(bvh, b0, index, n, rs, &lr, rule, any, occlusion, best, found)
+                      : poly_leaf(bvh, b0, b0[0], index, n, rs, &lr, rule, any, occlusion, best, found);
 }
 
-static int simd_tri_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, const leaf_ray *lr, ph_fill_rule rule,
-                         int any, int occlusion, ph_bvh_hit *best, bool *found);
+static int simd_tri_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, ph_fill_rule rule, int any, int occlusion,
+                         ph_bvh_hit *best, bool *found);
 
 /* The leaf `cur` (a child reference) for one ray, within [rs->tmin,
  * rs->tmax]. `occlusion` (an any-hit query that wants no hit record) stops
@@ -595,10 +599,10 @@ SIMD_INLINE int simd_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, const 
             if (b0[0] == 4)
                 return quad_leaf(bvh, b0, index, n, rs, lr, rule, any, occlusion, best, found);
         }
-        return simd_poly_leaf(bvh, index, n, rs, lr, rule, any, occlusion, best, found);
+        return simd_poly_leaf(bvh, index, n, rs, rule, any, occlusion, best, found);
     }
     if (quads)
-        return simd_tri_leaf(bvh, cur, rs, lr, rule, any, occlusion, best, found);
+        return simd_tri_leaf(bvh, cur, rs, rule, any, occlusion, best, found);
     const ph_tri_block *blk = &bvh->blocks[index];
     unsigned unsure, pos = 0;
     float lt[8], lu[8], lv[8];
@@ -640,10 +644,12 @@ SIMD_INLINE int simd_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, const 
 #if defined(__GNUC__)
 __attribute__((noinline))
 #endif
-static int simd_tri_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, const leaf_ray *lr, ph_fill_rule rule,
-                         int any, int occlusion, ph_bvh_hit *best, bool *found)
+static int simd_tri_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, ph_fill_rule rule, int any, int occlusion,
+                         ph_bvh_hit *best, bool *found)
 {
-    return simd_leaf(bvh, cur, rs, lr, rule, any, occlusion, best, found, 0);
+    leaf_ray lr;
+    leaf_ray_init(rs, &lr);
+    return simd_leaf(bvh, cur, rs, &lr, rule, any, occlusion, best, found, 0);
 }
 
 /* The keys that order a node's hit children (mask `hitv`, entry distances
@@ -890,6 +896,20 @@ SIMD_INLINE __m256d cross_d(__m256d a, __m256d b)
     return _mm256_sub_pd(_mm256_mul_pd(a_yzx, b_zxy), _mm256_mul_pd(a_zxy, b_yzx));
 }
 
+/* The Newell normal of a block's lane of degree d: the fan's cross products
+ * summed from +0.0. */
+SIMD_INLINE __m256d newell_d(const float *row, uint32_t d)
+{
+    const __m256d p0 = corner_d(row, 0);
+    __m256d a = _mm256_sub_pd(corner_d(row, 1), p0), nd = _mm256_setzero_pd();
+    for (uint32_t c = 2; c < d; c++) {
+        const __m256d b = _mm256_sub_pd(corner_d(row, c), p0);
+        nd = _mm256_add_pd(nd, cross_d(a, b));
+        a = b;
+    }
+    return nd;
+}
+
 /* ph__bvh_hit_fill, bit for bit, with a blocked face's normal computed as
  * above (the faces outside blocks through ph__bvh_hit_fill itself). */
 SIMD_INLINE void simd_hit_fill(const ph_bvh *bvh, const ph_bvh_hit *bh, ph_hit *out)
@@ -908,14 +928,8 @@ SIMD_INLINE void simd_hit_fill(const ph_bvh *bvh, const ph_bvh_hit *bh, ph_hit *
         ph__bvh_hit_fill(bvh, bh, out);
         return;
     }
-    /* The Newell normal: the fan's cross products summed from +0.0. */
-    const __m256d p0 = corner_d(row, 0);
-    __m256d a = _mm256_sub_pd(corner_d(row, 1), p0), nd = _mm256_setzero_pd();
-    for (uint32_t c = 2; c < d; c++) {
-        const __m256d b = _mm256_sub_pd(corner_d(row, c), p0);
-        nd = _mm256_add_pd(nd, cross_d(a, b));
-        a = b;
-    }
+    /* Triangles and quads with their degree a constant (the loop unrolled). */
+    const __m256d nd = d == 3 ? newell_d(row, 3) : d == 4 ? newell_d(row, 4) : newell_d(row, d);
     /* Its unit vector: sqrt((x x + y y) + z z), each axis divided by it and
      * rounded to float. */
     const __m256d sq = _mm256_mul_pd(nd, nd);
