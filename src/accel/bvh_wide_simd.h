@@ -50,10 +50,16 @@
  * triangles', each decided by the signs of its edge functions as above (a
  * lane with an edge function of zero or NaN goes to the scalar kernel), and
  * a lane inside gets its t and weights from the first fan triangle wound
- * like the face by the scalar kernel's own functions (ph__rs_fan_hit). That
- * leaf code is out of line, so that the triangle path keeps its registers,
- * except in the quads form of the single-ray query (PH_WIDE_SIMD_QUERY1_QUADS),
+ * like the face: for quads in the same pass, from that triangle's edge
+ * functions, as the triangle lanes get theirs (simd_quads); for the other
+ * degrees by the scalar kernel's own functions (ph__rs_fan_tri). That leaf
+ * code is out of line, so that the triangle path keeps its registers, except
+ * in the quads form of the single-ray query (PH_WIDE_SIMD_QUERY1_QUADS),
  * where the quad leaf is inlined and the triangle leaf is the call.
+ *
+ * The whole single-ray query fills the hit itself (simd_hit_fill), with a
+ * blocked face's normal computed in one register of doubles, bit for bit as
+ * ph__bvh_hit_fill computes it.
  */
 #if !defined(PH_WIDE_SIMD_NAME) || !defined(PH_WIDE_SIMD_QUERY1) || !defined(PH_WIDE_SIMD_QUERY1_QUADS) || \
     !defined(PH_WIDE_SIMD_NAME8) || !defined(PH_WIDE_SIMD_PREPARE8)
@@ -452,7 +458,7 @@ SIMD_INLINE void poly_hit(ph_bvh_hit *h, const uint32_t *blk, uint32_t d, uint32
     h->ref = PH_BVH_HIT_LANE | PH_BVH_HIT_POLY | unit << 2 | bl;
 }
 
-/* simd_poly_leaf for the leaf's degree d > 4 (its blocks at b0). */
+/* simd_poly_leaf for the leaf's degree d, 5 <= d <= 8 (its blocks at b0). */
 SIMD_INLINE int poly_leaf(const ph_bvh *bvh, const uint32_t *b0, const uint32_t d, uint32_t index, uint32_t n,
                           ph_rs_ray *rs, const leaf_ray *lr, ph_fill_rule rule, int any, int occlusion,
                           ph_bvh_hit *best, bool *found)
@@ -562,8 +568,20 @@ static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_r
     leaf_ray lr;
     leaf_ray_init(rs, &lr);
     const uint32_t *b0 = ph__poly_block(bvh, index);
-    return b0[0] == 4 ? quad_leaf(bvh, b0, index, n, rs, &lr, rule, any, occlusion, best, found)
-                      : poly_leaf(bvh, b0, b0[0], index, n, rs, &lr, rule, any, occlusion, best, found);
+    /* Each degree with its loops unrolled (blocks hold degrees 4 to 8). */
+    _Static_assert(PH_POLY_MAX_DEGREE == 8, "one case per polygon block degree");
+    switch (b0[0]) {
+    case 4:
+        return quad_leaf(bvh, b0, index, n, rs, &lr, rule, any, occlusion, best, found);
+    case 5:
+        return poly_leaf(bvh, b0, 5, index, n, rs, &lr, rule, any, occlusion, best, found);
+    case 6:
+        return poly_leaf(bvh, b0, 6, index, n, rs, &lr, rule, any, occlusion, best, found);
+    case 7:
+        return poly_leaf(bvh, b0, 7, index, n, rs, &lr, rule, any, occlusion, best, found);
+    default:
+        return poly_leaf(bvh, b0, 8, index, n, rs, &lr, rule, any, occlusion, best, found);
+    }
 }
 
 static int simd_tri_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, ph_fill_rule rule, int any, int occlusion,
