@@ -50,9 +50,9 @@
  * triangles', each decided by the signs of its edge functions as above (a
  * lane with an edge function of zero or NaN goes to the scalar kernel), and
  * a lane inside gets its t and weights from the first fan triangle wound
- * like the face: for quads in the same pass, from that triangle's edge
- * functions, as the triangle lanes get theirs (simd_quads); for the other
- * degrees by the scalar kernel's own functions (ph__rs_fan_tri). That leaf
+ * like the face: a quad's in the same pass, from that triangle's edge
+ * functions, as the triangle lanes get theirs, a larger face's from the
+ * scalar kernel's own functions (ph__rs_fan_tri) on that triangle. That leaf
  * code is out of line, so that the triangle path keeps its registers, except
  * in the quads form of the single-ray query (PH_WIDE_SIMD_QUERY1_QUADS),
  * where the quad leaf is inlined and the triangle leaf is the call.
@@ -225,99 +225,68 @@ SIMD_INLINE __m256 edge8(__m256 ax, __m256 ay, __m256 bx, __m256 by)
     return _mm256_sub_ps(_mm256_mul_ps(ax, by), _mm256_mul_ps(ay, bx));
 }
 
-/* The winding numbers of the 8 lanes of up to two polygon blocks of degree
- * d about the ray, as the crossing rule of ph__rs_polygon counts them, from
- * the face's fan triangles (0, k, k+1), 1 <= k <= d - 2. Each corner is
- * projected as ph__rs_project projects it, and every edge function is the
- * float of ph__rs_edge: the d - 1 functions f_k = e(0, k), of the first edge
- * and the diagonals and (negated, exactly, as e(b, a) = -e(a, b) in floats)
- * the last edge, and the d - 2 functions b_k = e(k, k+1) of the other edges.
- * Triangle k's edge functions are f_k, b_k and -f_{k+1}. When all of them
- * are non-zero (and not NaN) their signs are exact (rounding is monotonic),
- * the origin lies on no edge and no diagonal, and each triangle's winding is
- * +1 (all three positive), -1 (all negative) or 0 (mixed signs), for
- * degenerate projections too (see simd_blocks). The face's boundary is the
- * sum of its fan triangles' boundaries (each diagonal is run once each way),
- * so its winding number, which the crossing rule counts exactly for a point
- * off the boundary, is the sum of theirs, for convex, concave and
- * self-intersecting projections alike. A lane with a zero or NaN edge
- * function goes to the scalar kernel (*unsure), which decides it exactly.
- * Returns the other lanes inside under the rule; winding numbers in w[];
- * fan[k - 1]: the lanes whose triangle k has winding +1 (bits 0-7) and -1
- * (bits 8-15), from which simd_poly_leaf picks the hit's fan triangle. */
-SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, uint32_t d, const ph_rs_ray *rs,
-                                const leaf_ray *lr, ph_fill_rule rule, unsigned *unsure, int w[8],
-                                uint16_t fan[PH_POLY_MAX_DEGREE - 2])
+/* The lanes of up to two polygon blocks of degree d that the ray hits, with
+ * their winding numbers about it as the crossing rule of ph__rs_polygon
+ * counts them, and each hit's t and weights, from the face's fan triangles
+ * (0, k, k+1), 1 <= k <= d - 2. Each corner is projected as ph__rs_project
+ * projects it, and every edge function is the float of ph__rs_edge: the
+ * d - 1 functions f_k = e(0, k), of the first edge and the diagonals and
+ * (negated, exactly, as e(b, a) = -e(a, b) in floats) the last edge, and the
+ * d - 2 functions b_k = e(k, k+1) of the other edges. Triangle k's edge
+ * functions are f_k, b_k and -f_{k+1}. When all of them are non-zero (and not
+ * NaN) their signs are exact (rounding is monotonic), the origin lies on no
+ * edge and no diagonal, and each triangle's winding is +1 (all three
+ * positive), -1 (all negative) or 0 (mixed signs), for degenerate projections
+ * too (see simd_blocks). The face's boundary is the sum of its fan triangles'
+ * boundaries (each diagonal is run once each way), so its winding number,
+ * which the crossing rule counts exactly for a point off the boundary, is the
+ * sum of theirs, for convex, concave and self-intersecting projections alike.
+ * A lane with a zero or NaN edge function goes to the scalar kernel
+ * (*unsure), which decides it exactly.
+ *
+ * An inside lane's hit lies on its first fan triangle wound like the face,
+ * which is its first wound one (the windings are each -1, 0 or +1, and the
+ * face's, their sum, is not zero); fan[] gets its index k - 1. For quads,
+ * that triangle's edge functions, in ph__rs_fan_tri's order (e(b, c),
+ * e(c, a), e(a, b)), are b_k, -f_{k+1} and f_k, so its t, u and v are the
+ * floats of ph__rs_tri_tuv, as simd_blocks computes a triangle's, and its box
+ * test the one of ph__rs_tri_t. Returns the inside lanes (of `valid`) so
+ * decided that hit within [rs->tmin, rs->tmax], with t, u, v and the windings
+ * (w[]) in the arrays; *slow: the other inside lanes (those of faces of more
+ * than 4 corners, and quads whose determinant is zero or not finite or whose
+ * point leaves its fan triangle's box), for which the scalar functions
+ * compute t on triangle fan[]. w[] and fan[] are written when a lane is
+ * inside, t[], u[], v[] when one hits. */
+SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, const uint32_t d, unsigned valid,
+                                const ph_rs_ray *rs, const leaf_ray *lr, ph_fill_rule rule, unsigned *unsure,
+                                unsigned *slow, int w[8], int fan[8], float t[8], float u[8], float v[8])
 {
     const int kx = rs->kx, ky = rs->ky, kz = rs->kz;
     const __m256 ox = lr->ox, oy = lr->oy, oz = lr->oz, sx = lr->sx, sy = lr->sy;
     const __m256 zero = _mm256_setzero_ps();
+    __m256 f[PH_POLY_MAX_DEGREE], e[PH_POLY_MAX_DEGREE], wound[PH_POLY_MAX_DEGREE];
     __m256 x0, y0, xk, yk;
     poly_project(b0, b1, 0, kx, ky, kz, ox, oy, oz, sx, sy, &x0, &y0);
     poly_project(b0, b1, 1, kx, ky, kz, ox, oy, oz, sx, sy, &xk, &yk);
-    __m256 fk = edge8(x0, y0, xk, yk);
-    __m256 zer = _mm256_cmp_ps(fk, zero, _CMP_EQ_UQ);
+    f[1] = edge8(x0, y0, xk, yk);
+    __m256 zer = _mm256_cmp_ps(f[1], zero, _CMP_EQ_UQ);
     __m256i wn = _mm256_setzero_si256();
     for (uint32_t k = 1; k + 1 < d; k++) {
         __m256 xn, yn;
         poly_project(b0, b1, k + 1, kx, ky, kz, ox, oy, oz, sx, sy, &xn, &yn);
-        const __m256 bk = edge8(xk, yk, xn, yn), fn = edge8(x0, y0, xn, yn);
-        zer = _mm256_or_ps(zer, _mm256_or_ps(_mm256_cmp_ps(bk, zero, _CMP_EQ_UQ), _mm256_cmp_ps(fn, zero, _CMP_EQ_UQ)));
+        e[k] = edge8(xk, yk, xn, yn); /* b_k */
+        f[k + 1] = edge8(x0, y0, xn, yn);
+        zer = _mm256_or_ps(zer, _mm256_or_ps(_mm256_cmp_ps(e[k], zero, _CMP_EQ_UQ),
+                                             _mm256_cmp_ps(f[k + 1], zero, _CMP_EQ_UQ)));
         /* Sign bits: +1 when f_k, b_k >= 0 and f_{k+1} < 0; -1 the reverse. */
-        const __m256 pos = _mm256_andnot_ps(_mm256_or_ps(fk, bk), fn), neg = _mm256_andnot_ps(fn, _mm256_and_ps(fk, bk));
-        fan[k - 1] = (uint16_t)((unsigned)_mm256_movemask_ps(pos) | (unsigned)_mm256_movemask_ps(neg) << 8);
+        const __m256 pos = _mm256_andnot_ps(_mm256_or_ps(f[k], e[k]), f[k + 1]);
+        const __m256 neg = _mm256_andnot_ps(f[k + 1], _mm256_and_ps(f[k], e[k]));
+        wound[k] = _mm256_or_ps(pos, neg);
         wn = _mm256_add_epi32(wn, _mm256_srli_epi32(_mm256_castps_si256(pos), 31));
         wn = _mm256_sub_epi32(wn, _mm256_srli_epi32(_mm256_castps_si256(neg), 31));
         xk = xn;
         yk = yn;
-        fk = fn;
     }
-    _mm256_storeu_si256((__m256i *)(void *)w, wn);
-    const __m256i out = rule == PH_RULE_NONZERO
-                            ? _mm256_cmpeq_epi32(wn, _mm256_setzero_si256())
-                            : _mm256_cmpeq_epi32(_mm256_and_si256(wn, _mm256_set1_epi32(1)), _mm256_setzero_si256());
-    *unsure = (unsigned)_mm256_movemask_ps(zer);
-    return ~(unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(out)) & 0xFFu & ~*unsure;
-}
-
-/* simd_polys for quads (d = 4) with the hit's t and weights in the same
- * pass, as simd_blocks computes a triangle's: an inside lane's hit lies on
- * its first fan triangle wound like the face, which for a quad is triangle
- * 0 (corners 0, 1, 2) when that one is wound at all (the windings of the two
- * are each -1, 0 or +1 and the lane's is their sum) and else triangle 1
- * (corners 0, 2, 3); *second gets the lanes on triangle 1. That triangle's
- * edge functions, in ph__rs_fan_tri's order (e(b, c), e(c, a), e(a, b)), are
- * b_k, -f_{k+1} (exactly: see simd_polys) and f_k, so its t, u and v are the
- * floats of ph__rs_tri_tuv, and its box test the one of ph__rs_tri_t. Returns
- * the lanes (of `valid`) so decided that hit within [rs->tmin, rs->tmax],
- * with t, u, v and the windings (w[]) in the arrays; *unsure as simd_polys
- * gives it; *slow: inside lanes whose determinant is zero or not finite or
- * whose point leaves its fan triangle's box, for which the scalar functions
- * compute t on the triangle of *second. w[] and *second are written when a
- * lane is inside, t[], u[], v[] when one hits. */
-SIMD_INLINE unsigned simd_quads(const uint32_t *b0, const uint32_t *b1, unsigned valid, const ph_rs_ray *rs,
-                                const leaf_ray *lr, ph_fill_rule rule, unsigned *unsure, unsigned *slow,
-                                unsigned *second, int w[8], float t[8], float u[8], float v[8])
-{
-    const int kx = rs->kx, ky = rs->ky, kz = rs->kz;
-    const __m256 ox = lr->ox, oy = lr->oy, oz = lr->oz, sx = lr->sx, sy = lr->sy;
-    const __m256 zero = _mm256_setzero_ps();
-    __m256 x[4], y[4];
-    for (uint32_t c = 0; c < 4; c++)
-        poly_project(b0, b1, c, kx, ky, kz, ox, oy, oz, sx, sy, &x[c], &y[c]);
-    const __m256 f1 = edge8(x[0], y[0], x[1], y[1]), f2 = edge8(x[0], y[0], x[2], y[2]);
-    const __m256 f3 = edge8(x[0], y[0], x[3], y[3]);
-    const __m256 e1 = edge8(x[1], y[1], x[2], y[2]), e2 = edge8(x[2], y[2], x[3], y[3]); /* b_1, b_2 */
-    const __m256 zer = _mm256_or_ps(
-        _mm256_or_ps(_mm256_or_ps(_mm256_cmp_ps(f1, zero, _CMP_EQ_UQ), _mm256_cmp_ps(f2, zero, _CMP_EQ_UQ)),
-                     _mm256_or_ps(_mm256_cmp_ps(f3, zero, _CMP_EQ_UQ), _mm256_cmp_ps(e1, zero, _CMP_EQ_UQ))),
-        _mm256_cmp_ps(e2, zero, _CMP_EQ_UQ));
-    /* Sign bits of each triangle's winding, as in simd_polys. */
-    const __m256 pos0 = _mm256_andnot_ps(_mm256_or_ps(f1, e1), f2), neg0 = _mm256_andnot_ps(f2, _mm256_and_ps(f1, e1));
-    const __m256 pos1 = _mm256_andnot_ps(_mm256_or_ps(f2, e2), f3), neg1 = _mm256_andnot_ps(f3, _mm256_and_ps(f2, e2));
-    const __m256i wn = _mm256_sub_epi32(
-        _mm256_add_epi32(_mm256_srli_epi32(_mm256_castps_si256(pos0), 31), _mm256_srli_epi32(_mm256_castps_si256(pos1), 31)),
-        _mm256_add_epi32(_mm256_srli_epi32(_mm256_castps_si256(neg0), 31), _mm256_srli_epi32(_mm256_castps_si256(neg1), 31)));
     const __m256i out = rule == PH_RULE_NONZERO
                             ? _mm256_cmpeq_epi32(wn, _mm256_setzero_si256())
                             : _mm256_cmpeq_epi32(_mm256_and_si256(wn, _mm256_set1_epi32(1)), _mm256_setzero_si256());
@@ -328,42 +297,58 @@ SIMD_INLINE unsigned simd_quads(const uint32_t *b0, const uint32_t *b1, unsigned
     if (!m_in)
         return 0;
     _mm256_storeu_si256((__m256i *)(void *)w, wn);
-    /* Triangle 0's values where it is wound (its sign bits), else triangle 1's. */
-    const __m256 first = _mm256_or_ps(pos0, neg0);
-    *second = ~(unsigned)_mm256_movemask_ps(first) & m_in;
-    const __m256 neg_zero = _mm256_set1_ps(-0.0f);
-    const __m256 ea = _mm256_blendv_ps(e2, e1, first);
-    const __m256 eb = _mm256_xor_ps(_mm256_blendv_ps(f3, f2, first), neg_zero);
-    const __m256 ec = _mm256_blendv_ps(f2, f1, first);
+    /* Each lane's first wound triangle: the last one, replaced by each
+     * earlier one where that one is wound (its sign bits), from the last but
+     * one down to the first. */
+    __m256i fk = _mm256_set1_epi32((int)d - 3);
+    for (uint32_t k = d - 3; k >= 1; k--)
+        fk = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(fk),
+                                                  _mm256_castsi256_ps(_mm256_set1_epi32((int)k - 1)), wound[k]));
+    _mm256_storeu_si256((__m256i *)(void *)fan, fk);
+    /* Past quads, picking each lane's triangle from the d - 2 costs more than
+     * the scalar functions' t for the lane or two that are inside (hexagons:
+     * 6-7% more instructions a ray). */
+    if (d > 4) {
+        *slow = m_in;
+        return 0;
+    }
+    /* The triangle's edge functions and its corners' offsets from the origin
+     * on each axis (ph__rs_within's, taken again from the block), picked in
+     * the same order. */
+    const int axes[3] = { kx, ky, kz };
+    const __m256 o[3] = { ox, oy, oz };
+    __m256 ea = e[d - 2], eb = f[d - 1], ec = f[d - 2], ob[3], oc[3];
+    for (int i = 0; i < 3; i++) {
+        ob[i] = _mm256_sub_ps(loadp(b0, b1, d - 2, axes[i]), o[i]);
+        oc[i] = _mm256_sub_ps(loadp(b0, b1, d - 1, axes[i]), o[i]);
+    }
+    for (uint32_t k = d - 3; k >= 1; k--) {
+        const __m256 s = wound[k];
+        ea = _mm256_blendv_ps(ea, e[k], s);
+        eb = _mm256_blendv_ps(eb, f[k + 1], s);
+        ec = _mm256_blendv_ps(ec, f[k], s);
+        for (int i = 0; i < 3; i++) {
+            ob[i] = _mm256_blendv_ps(ob[i], _mm256_sub_ps(loadp(b0, b1, k, axes[i]), o[i]), s);
+            oc[i] = _mm256_blendv_ps(oc[i], _mm256_sub_ps(loadp(b0, b1, k + 1, axes[i]), o[i]), s);
+        }
+    }
+    eb = _mm256_xor_ps(eb, _mm256_set1_ps(-0.0f)); /* -f_{k+1}: exact */
     const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
     const __m256 det = _mm256_add_ps(_mm256_add_ps(ea, eb), ec);
     const __m256 fast = _mm256_and_ps(
         _mm256_cmp_ps(_mm256_and_ps(det, abs_mask), _mm256_set1_ps(INFINITY), _CMP_LT_OQ),
         _mm256_cmp_ps(det, zero, _CMP_NEQ_UQ));
     const __m256 inv = _mm256_div_ps(_mm256_set1_ps(1.0f), det);
-    /* The corners' offsets from the origin on each axis, the fan triangle's
-     * three picked (corner 0, then 1 or 2, then 2 or 3). */
-    const int axes[3] = { kx, ky, kz };
-    const __m256 o[3] = { ox, oy, oz };
-    __m256 off[3][3];
-    for (int i = 0; i < 3; i++) {
-        const __m256 p1 = _mm256_sub_ps(loadp(b0, b1, 1, axes[i]), o[i]);
-        const __m256 p2 = _mm256_sub_ps(loadp(b0, b1, 2, axes[i]), o[i]);
-        const __m256 p3 = _mm256_sub_ps(loadp(b0, b1, 3, axes[i]), o[i]);
-        off[i][0] = _mm256_sub_ps(loadp(b0, b1, 0, axes[i]), o[i]);
-        off[i][1] = _mm256_blendv_ps(p2, p1, first);
-        off[i][2] = _mm256_blendv_ps(p3, p2, first);
-    }
-    const __m256 sz = lr->sz;
+    const __m256 sz = lr->sz, oa = _mm256_sub_ps(loadp(b0, b1, 0, kz), oz);
     const __m256 tt = _mm256_mul_ps(
-        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(ea, _mm256_mul_ps(sz, off[2][0])),
-                                    _mm256_mul_ps(eb, _mm256_mul_ps(sz, off[2][1]))),
-                      _mm256_mul_ps(ec, _mm256_mul_ps(sz, off[2][2]))),
+        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(ea, _mm256_mul_ps(sz, oa)), _mm256_mul_ps(eb, _mm256_mul_ps(sz, ob[2]))),
+                      _mm256_mul_ps(ec, _mm256_mul_ps(sz, oc[2]))),
         inv);
     __m256 ok = fast;
     for (int i = 0; i < 3; i++) {
-        const __m256 lo = _mm256_min_ps(_mm256_min_ps(off[i][0], off[i][1]), off[i][2]);
-        const __m256 hi = _mm256_max_ps(_mm256_max_ps(off[i][0], off[i][1]), off[i][2]);
+        const __m256 a = i == 2 ? oa : _mm256_sub_ps(loadp(b0, b1, 0, axes[i]), o[i]);
+        const __m256 lo = _mm256_min_ps(_mm256_min_ps(a, ob[i]), oc[i]);
+        const __m256 hi = _mm256_max_ps(_mm256_max_ps(a, ob[i]), oc[i]);
         const __m256 p = _mm256_mul_ps(tt, _mm256_set1_ps(rs->dir[axes[i]]));
         ok = _mm256_and_ps(ok, _mm256_and_ps(_mm256_cmp_ps(lo, p, _CMP_LE_OQ), _mm256_cmp_ps(p, hi, _CMP_LE_OQ)));
     }
@@ -458,67 +443,20 @@ SIMD_INLINE void poly_hit(ph_bvh_hit *h, const uint32_t *blk, uint32_t d, uint32
     h->ref = PH_BVH_HIT_LANE | PH_BVH_HIT_POLY | unit << 2 | bl;
 }
 
-/* simd_poly_leaf for the leaf's degree d, 5 <= d <= 8 (its blocks at b0). */
+/* simd_poly_leaf for the leaf's degree d, 4 <= d <= 8 (its blocks at b0):
+ * the lanes that simd_polys decides take its t and weights, the lanes it
+ * leaves slow the scalar functions' on the same fan triangle, the lanes it is
+ * unsure of the scalar kernel. */
 SIMD_INLINE int poly_leaf(const ph_bvh *bvh, const uint32_t *b0, const uint32_t d, uint32_t index, uint32_t n,
                           ph_rs_ray *rs, const leaf_ray *lr, ph_fill_rule rule, int any, int occlusion,
                           ph_bvh_hit *best, bool *found)
 {
     const uint32_t units = ph__poly_block_units(d);
     const uint32_t *b1 = n > PH_WIDE_LANES ? b0 + (size_t)units * PH_POLY_UNIT_WORDS : NULL;
-    unsigned unsure;
-    int wl[8];
-    uint16_t fan[PH_POLY_MAX_DEGREE - 2];
-    const unsigned valid = (1u << n) - 1u;
-    const unsigned in = simd_polys(b0, b1, d, rs, lr, rule, &unsure, wl, fan) & valid;
-    unsigned m = in | (unsure & valid);
-    int result = LEAF_NONE;
-    while (m) {
-        const uint32_t l = (uint32_t)__builtin_ctz(m);
-        m &= m - 1;
-        const uint32_t k = l / PH_WIDE_LANES, bl = l % PH_WIDE_LANES, unit = index + k * units;
-        const uint32_t *blk = k ? b1 : b0;
-        ph_bvh_hit h;
-        /* An inside lane's first fan triangle wound like the face, as
-         * ph__rs_polygon finds it (one exists: see simd_polys); none (d) for
-         * a lane left to the scalar kernel. */
-        uint32_t f = d;
-        if (in >> l & 1u) {
-            const unsigned want = wl[l] > 0 ? 1u << l : 1u << (l + 8);
-            for (f = 0; f + 2 < d && !(fan[f] & want); f++)
-                ;
-        }
-        if (f + 2 < d) {
-            float t, fu, fv;
-            if (!poly_fan_t(rs, blk, d, bl, f, &t, &fu, &fv))
-                continue;
-            if (occlusion) {
-                *found = true;
-                return LEAF_DONE;
-            }
-            poly_hit(&h, blk, d, unit, bl, t, fu, fv, f, wl[l]);
-        } else if (!ph__bvh_poly_lane_test(bvh, unit, bl, rs, rule, &h)) {
-            continue;
-        }
-        const int r = take_hit(bvh, &h, rs, any, best, found);
-        if (r == LEAF_DONE)
-            return r;
-        result |= r;
-    }
-    return result;
-}
-
-/* simd_poly_leaf for quads: the lanes that simd_quads decides take its t and
- * weights; the others the scalar functions, as in poly_leaf. */
-SIMD_INLINE int quad_leaf(const ph_bvh *bvh, const uint32_t *b0, uint32_t index, uint32_t n, ph_rs_ray *rs,
-                          const leaf_ray *lr, ph_fill_rule rule, int any, int occlusion, ph_bvh_hit *best,
-                          bool *found)
-{
-    const uint32_t units = ph__poly_block_units(4);
-    const uint32_t *b1 = n > PH_WIDE_LANES ? b0 + (size_t)units * PH_POLY_UNIT_WORDS : NULL;
-    unsigned unsure, slow, second = 0;
-    int wl[8];
+    unsigned unsure, slow;
+    int wl[8], fan[8];
     float lt[8], lu[8], lv[8];
-    const unsigned hm = simd_quads(b0, b1, (1u << n) - 1u, rs, lr, rule, &unsure, &slow, &second, wl, lt, lu, lv);
+    const unsigned hm = simd_polys(b0, b1, d, (1u << n) - 1u, rs, lr, rule, &unsure, &slow, wl, fan, lt, lu, lv);
     if (occlusion && hm) {
         *found = true;
         return LEAF_DONE;
@@ -530,19 +468,18 @@ SIMD_INLINE int quad_leaf(const ph_bvh *bvh, const uint32_t *b0, uint32_t index,
         m &= m - 1;
         const uint32_t k = l / PH_WIDE_LANES, bl = l % PH_WIDE_LANES, unit = index + k * units;
         const uint32_t *blk = k ? b1 : b0;
-        const uint32_t f = second >> l & 1u;
         ph_bvh_hit h;
         if (hm >> l & 1u) {
-            poly_hit(&h, blk, 4, unit, bl, lt[l], lu[l], lv[l], f, wl[l]);
+            poly_hit(&h, blk, d, unit, bl, lt[l], lu[l], lv[l], (uint32_t)fan[l], wl[l]);
         } else if (slow >> l & 1u) {
             float t, fu, fv;
-            if (!poly_fan_t(rs, blk, 4, bl, f, &t, &fu, &fv))
+            if (!poly_fan_t(rs, blk, d, bl, (uint32_t)fan[l], &t, &fu, &fv))
                 continue;
             if (occlusion) {
                 *found = true;
                 return LEAF_DONE;
             }
-            poly_hit(&h, blk, 4, unit, bl, t, fu, fv, f, wl[l]);
+            poly_hit(&h, blk, d, unit, bl, t, fu, fv, (uint32_t)fan[l], wl[l]);
         } else if (!ph__bvh_poly_lane_test(bvh, unit, bl, rs, rule, &h)) {
             continue;
         }
@@ -572,7 +509,7 @@ static int simd_poly_leaf(const ph_bvh *bvh, uint32_t index, uint32_t n, ph_rs_r
     _Static_assert(PH_POLY_MAX_DEGREE == 8, "one case per polygon block degree");
     switch (b0[0]) {
     case 4:
-        return quad_leaf(bvh, b0, index, n, rs, &lr, rule, any, occlusion, best, found);
+        return poly_leaf(bvh, b0, 4, index, n, rs, &lr, rule, any, occlusion, best, found);
     case 5:
         return poly_leaf(bvh, b0, 5, index, n, rs, &lr, rule, any, occlusion, best, found);
     case 6:
@@ -615,7 +552,7 @@ SIMD_INLINE int simd_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, const 
         if (quads) {
             const uint32_t *b0 = ph__poly_block(bvh, index);
             if (b0[0] == 4)
-                return quad_leaf(bvh, b0, index, n, rs, lr, rule, any, occlusion, best, found);
+                return poly_leaf(bvh, b0, 4, index, n, rs, lr, rule, any, occlusion, best, found);
         }
         return simd_poly_leaf(bvh, index, n, rs, rule, any, occlusion, best, found);
     }
