@@ -307,32 +307,26 @@ SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, const ui
     _mm256_storeu_si256((__m256i *)(void *)fan, fk);
     /* Past quads, picking each lane's triangle from the d - 2 costs more than
      * the scalar functions' t for the lane or two that are inside (hexagons:
-     * 6-7% more instructions a ray). */
+     * 6-7% more instructions a ray; gathering its corners, 3-5% less time). */
     if (d > 4) {
         *slow = m_in;
         return 0;
     }
-    /* The triangle's edge functions and its corners' offsets from the origin
-     * on each axis (ph__rs_within's, taken again from the block), picked in
-     * the same order. */
+    /* A quad's second fan triangle (corners 0, 2, 3) where the first (0, 1,
+     * 2) is not wound: their edge functions and corners' offsets from the
+     * origin on each axis (ph__rs_within's, taken again from the block)
+     * picked by the first one's sign bits. */
     const int axes[3] = { kx, ky, kz };
-    const __m256 o[3] = { ox, oy, oz };
-    __m256 ea = e[d - 2], eb = f[d - 1], ec = f[d - 2], ob[3], oc[3];
+    const __m256 o[3] = { ox, oy, oz }, first = wound[1];
+    __m256 ob[3], oc[3];
     for (int i = 0; i < 3; i++) {
-        ob[i] = _mm256_sub_ps(loadp(b0, b1, d - 2, axes[i]), o[i]);
-        oc[i] = _mm256_sub_ps(loadp(b0, b1, d - 1, axes[i]), o[i]);
+        const __m256 p2 = _mm256_sub_ps(loadp(b0, b1, 2, axes[i]), o[i]);
+        ob[i] = _mm256_blendv_ps(p2, _mm256_sub_ps(loadp(b0, b1, 1, axes[i]), o[i]), first);
+        oc[i] = _mm256_blendv_ps(_mm256_sub_ps(loadp(b0, b1, 3, axes[i]), o[i]), p2, first);
     }
-    for (uint32_t k = d - 3; k >= 1; k--) {
-        const __m256 s = wound[k];
-        ea = _mm256_blendv_ps(ea, e[k], s);
-        eb = _mm256_blendv_ps(eb, f[k + 1], s);
-        ec = _mm256_blendv_ps(ec, f[k], s);
-        for (int i = 0; i < 3; i++) {
-            ob[i] = _mm256_blendv_ps(ob[i], _mm256_sub_ps(loadp(b0, b1, k, axes[i]), o[i]), s);
-            oc[i] = _mm256_blendv_ps(oc[i], _mm256_sub_ps(loadp(b0, b1, k + 1, axes[i]), o[i]), s);
-        }
-    }
-    eb = _mm256_xor_ps(eb, _mm256_set1_ps(-0.0f)); /* -f_{k+1}: exact */
+    const __m256 ea = _mm256_blendv_ps(e[2], e[1], first);
+    const __m256 eb = _mm256_xor_ps(_mm256_blendv_ps(f[3], f[2], first), _mm256_set1_ps(-0.0f)); /* -f_{k+1}: exact */
+    const __m256 ec = _mm256_blendv_ps(f[2], f[1], first);
     const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
     const __m256 det = _mm256_add_ps(_mm256_add_ps(ea, eb), ec);
     const __m256 fast = _mm256_and_ps(
@@ -805,11 +799,11 @@ done:
 
 /* The single-ray kernel from the root; simd_trace_at starts at a node of the
  * tree (the subtree of `start` only), as packets hand a lone ray over. */
-SIMD_INLINE bool simd_trace(const ph_bvh *bvh, ph_rs_ray *rs0, const ph_bvh_ray *br, ph_fill_rule rule,
+SIMD_INLINE bool simd_trace(const ph_bvh *bvh, ph_rs_ray *rs, const ph_bvh_ray *br, ph_fill_rule rule,
                             const int any, ph_bvh_hit *hit, ph_trace_stats *stats, const int count,
                             const int quads)
 {
-    return simd_trace_at(bvh, rs0, br, rule, any, hit, stats, count, 0, quads);
+    return simd_trace_at(bvh, rs, br, rule, any, hit, stats, count, 0, quads);
 }
 
 bool PH_WIDE_SIMD_NAME(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray *br,
