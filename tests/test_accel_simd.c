@@ -263,6 +263,34 @@ static void test_soup(void)
     tm_free(&m);
 }
 
+/* Soups of random polygons of one degree each, 4 to 8 corners about a random
+ * centre: mostly self-intersecting, with fan triangles wound both ways, so a
+ * face's hit lies on its first fan triangle wound like the face and not, as
+ * often, on its first wound one (in polygon blocks, which one degree fills). */
+static void test_polygon_soups(void)
+{
+    unsigned long long s = 4242;
+    for (uint32_t d = 4; d <= PH_POLY_MAX_DEGREE; d++) {
+        tm_mesh m;
+        tm_init(&m);
+        for (int i = 0; i < 1500; i++) {
+            float c[3];
+            for (int a = 0; a < 3; a++)
+                c[a] = (float)test_rng_uniform(&s, -1, 1);
+            uint32_t v[PH_POLY_MAX_DEGREE];
+            for (uint32_t k = 0; k < d; k++)
+                v[k] = tm_vertex(&m, c[0] + (float)test_rng_uniform(&s, -0.2, 0.2),
+                                 c[1] + (float)test_rng_uniform(&s, -0.2, 0.2),
+                                 c[2] + (float)test_rng_uniform(&s, -0.2, 0.2));
+            tm_face(&m, v, d);
+        }
+        char name[40];
+        snprintf(name, sizeof name, "soup of %u-gons", d);
+        check_mesh(name, &m, NULL, 0, 11 + d);
+        tm_free(&m);
+    }
+}
+
 /* The tree's structure, for a mesh of triangles (all in blocks): every face
  * lies in exactly one leaf, and each of its corners inside the box of every
  * child slot on its path from the root; unused slots and lanes are empty. */
@@ -559,6 +587,7 @@ int main(void)
     RUN(test_polygons);
     RUN(test_polygon_degrees);
     RUN(test_soup);
+    RUN(test_polygon_soups);
     RUN(test_parallel_build_same_tree);
     return test_report();
 }

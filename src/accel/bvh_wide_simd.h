@@ -244,9 +244,9 @@ SIMD_INLINE __m256 edge8(__m256 ax, __m256 ay, __m256 bx, __m256 by)
  * A lane with a zero or NaN edge function goes to the scalar kernel
  * (*unsure), which decides it exactly.
  *
- * An inside lane's hit lies on its first fan triangle wound like the face,
- * which is its first wound one (the windings are each -1, 0 or +1, and the
- * face's, their sum, is not zero); fan[] gets its index k - 1. For quads,
+ * An inside lane's hit lies on its first fan triangle wound like the face
+ * (one is: the windings are each -1, 0 or +1, and the face's is their sum);
+ * fan[] gets its index k - 1. For quads,
  * that triangle's edge functions, in ph__rs_fan_tri's order (e(b, c),
  * e(c, a), e(a, b)), are b_k, -f_{k+1} and f_k, so its t, u and v are the
  * floats of ph__rs_tri_tuv, as simd_blocks computes a triangle's, and its box
@@ -264,7 +264,7 @@ SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, const ui
     const int kx = rs->kx, ky = rs->ky, kz = rs->kz;
     const __m256 ox = lr->ox, oy = lr->oy, oz = lr->oz, sx = lr->sx, sy = lr->sy;
     const __m256 zero = _mm256_setzero_ps();
-    __m256 f[PH_POLY_MAX_DEGREE], e[PH_POLY_MAX_DEGREE], wound[PH_POLY_MAX_DEGREE];
+    __m256 f[PH_POLY_MAX_DEGREE], e[PH_POLY_MAX_DEGREE], pos[PH_POLY_MAX_DEGREE], neg[PH_POLY_MAX_DEGREE];
     __m256 x0, y0, xk, yk;
     poly_project(b0, b1, 0, kx, ky, kz, ox, oy, oz, sx, sy, &x0, &y0);
     poly_project(b0, b1, 1, kx, ky, kz, ox, oy, oz, sx, sy, &xk, &yk);
@@ -279,11 +279,10 @@ SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, const ui
         zer = _mm256_or_ps(zer, _mm256_or_ps(_mm256_cmp_ps(e[k], zero, _CMP_EQ_UQ),
                                              _mm256_cmp_ps(f[k + 1], zero, _CMP_EQ_UQ)));
         /* Sign bits: +1 when f_k, b_k >= 0 and f_{k+1} < 0; -1 the reverse. */
-        const __m256 pos = _mm256_andnot_ps(_mm256_or_ps(f[k], e[k]), f[k + 1]);
-        const __m256 neg = _mm256_andnot_ps(f[k + 1], _mm256_and_ps(f[k], e[k]));
-        wound[k] = _mm256_or_ps(pos, neg);
-        wn = _mm256_add_epi32(wn, _mm256_srli_epi32(_mm256_castps_si256(pos), 31));
-        wn = _mm256_sub_epi32(wn, _mm256_srli_epi32(_mm256_castps_si256(neg), 31));
+        pos[k] = _mm256_andnot_ps(_mm256_or_ps(f[k], e[k]), f[k + 1]);
+        neg[k] = _mm256_andnot_ps(f[k + 1], _mm256_and_ps(f[k], e[k]));
+        wn = _mm256_add_epi32(wn, _mm256_srli_epi32(_mm256_castps_si256(pos[k]), 31));
+        wn = _mm256_sub_epi32(wn, _mm256_srli_epi32(_mm256_castps_si256(neg[k]), 31));
         xk = xn;
         yk = yn;
     }
@@ -297,13 +296,17 @@ SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, const ui
     if (!m_in)
         return 0;
     _mm256_storeu_si256((__m256i *)(void *)w, wn);
-    /* Each lane's first wound triangle: the last one, replaced by each
-     * earlier one where that one is wound (its sign bits), from the last but
-     * one down to the first. */
+    /* Each lane's first triangle wound like the face: the last one, replaced
+     * by each earlier one whose winding has the face's sign (its sign bits),
+     * from the last but one down to the first. */
+    const __m256 face_pos = _mm256_castsi256_ps(_mm256_cmpgt_epi32(wn, _mm256_setzero_si256()));
+    __m256 like[PH_POLY_MAX_DEGREE];
     __m256i fk = _mm256_set1_epi32((int)d - 3);
-    for (uint32_t k = d - 3; k >= 1; k--)
+    for (uint32_t k = d - 3; k >= 1; k--) {
+        like[k] = _mm256_blendv_ps(neg[k], pos[k], face_pos);
         fk = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(fk),
-                                                  _mm256_castsi256_ps(_mm256_set1_epi32((int)k - 1)), wound[k]));
+                                                  _mm256_castsi256_ps(_mm256_set1_epi32((int)k - 1)), like[k]));
+    }
     _mm256_storeu_si256((__m256i *)(void *)fan, fk);
     /* Past quads, picking each lane's triangle from the d - 2 costs more than
      * the scalar functions' t for the lane or two that are inside (hexagons:
@@ -313,11 +316,11 @@ SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, const ui
         return 0;
     }
     /* A quad's second fan triangle (corners 0, 2, 3) where the first (0, 1,
-     * 2) is not wound: their edge functions and corners' offsets from the
-     * origin on each axis (ph__rs_within's, taken again from the block)
-     * picked by the first one's sign bits. */
+     * 2) is not wound like the face: their edge functions and corners'
+     * offsets from the origin on each axis (ph__rs_within's, taken again
+     * from the block) picked by those sign bits. */
     const int axes[3] = { kx, ky, kz };
-    const __m256 o[3] = { ox, oy, oz }, first = wound[1];
+    const __m256 o[3] = { ox, oy, oz }, first = like[1];
     __m256 ob[3], oc[3];
     for (int i = 0; i < 3; i++) {
         const __m256 p2 = _mm256_sub_ps(loadp(b0, b1, 2, axes[i]), o[i]);
