@@ -322,6 +322,11 @@ static void test_errors(void)
     expect_error(f, "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
                     "property float y\nend_header\n0 0\n", PH_ERROR_PARSE,
                  "lacks one of the properties x, y, z");
+    /* Vertices without any property, then faces that index them: an error,
+     * not a mesh whose indices point past its vertices. */
+    expect_error(f, "ply\nformat ascii 1.0\nelement vertex 3\nelement face 1\nproperty list uchar int "
+                    "vertex_indices\nend_header\n3 2 1 0\n", PH_ERROR_PARSE,
+                 "lacks one of the properties x, y, z");
     expect_error(f, "ply\nformat ascii 1.0\nelement face 1\nproperty list uchar float "
                     "vertex_indices\nend_header\n3 0 1 2\n", PH_ERROR_PARSE,
                  "t.in:4: face indices must have an integer type");

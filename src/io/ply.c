@@ -606,9 +606,12 @@ ph_status ph_mesh_load_ply_memory(const void *data, size_t size, const ph_mesh_l
     const ply_element *els = r.elements.data;
     for (size_t i = 0; i < r.elements.count && st == PH_OK; i++) {
         const ply_element *el = &els[i];
-        if (el->props == 0)
+        const bool vertex = ph__token_is(el->name, el->name_len, "vertex");
+        /* Instances without properties take no bytes and are skipped, but
+         * vertices must have x, y and z (which read_vertices reports). */
+        if (el->props == 0 && !(vertex && el->count > 0))
             continue;
-        if (ph__token_is(el->name, el->name_len, "vertex"))
+        if (vertex)
             st = read_vertices(&r, el);
         else if (ph__token_is(el->name, el->name_len, "face"))
             st = read_faces(&r, el);
