@@ -112,6 +112,49 @@ SIMD_INLINE __m256 loadt(const ph_tri_block *b0, const ph_tri_block *b1, int c, 
     return load_rows(b0->v[c][k], b1 ? b1->v[c][k] : NULL);
 }
 
+/* The hits of 8 triangles (the lanes m_in, each inside its triangle) with
+ * edge functions ea, eb, ec (ph__rs_tri_winding's e[0..2]) and corner
+ * offsets off[i][c], corner c minus the origin on axis kx, ky, kz for i = 0,
+ * 1, 2: t, u and v by the float path of ph__rs_tri_tuv, kept where that path
+ * holds (a finite, non-zero determinant) and the point lies in the
+ * triangle's box (ph__rs_tri_t's test: ph__rs_within, from the corners'
+ * offsets as there). *slow gets the other lanes of m_in, which the scalar
+ * functions decide (taking the double path, or clamping t), whether or not t
+ * is in the interval now. Returns the lanes that hit within [rs->tmin,
+ * rs->tmax], with t[], u[], v[] written when there is one. */
+SIMD_INLINE unsigned tri8_hits(const ph_rs_ray *rs, const leaf_ray *lr, unsigned m_in, __m256 ea, __m256 eb,
+                               __m256 ec, const __m256 off[3][3], unsigned *slow, float t[8], float u[8], float v[8])
+{
+    const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff)), sz = lr->sz;
+    const __m256 det = _mm256_add_ps(_mm256_add_ps(ea, eb), ec);
+    __m256 ok = _mm256_and_ps(_mm256_cmp_ps(_mm256_and_ps(det, abs_mask), _mm256_set1_ps(INFINITY), _CMP_LT_OQ),
+                              _mm256_cmp_ps(det, _mm256_setzero_ps(), _CMP_NEQ_UQ));
+    const __m256 inv = _mm256_div_ps(_mm256_set1_ps(1.0f), det);
+    const __m256 tt = _mm256_mul_ps(
+        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(ea, _mm256_mul_ps(sz, off[2][0])),
+                                    _mm256_mul_ps(eb, _mm256_mul_ps(sz, off[2][1]))),
+                      _mm256_mul_ps(ec, _mm256_mul_ps(sz, off[2][2]))),
+        inv);
+    const int axes[3] = { rs->kx, rs->ky, rs->kz };
+    for (int i = 0; i < 3; i++) {
+        const __m256 lo = _mm256_min_ps(_mm256_min_ps(off[i][0], off[i][1]), off[i][2]);
+        const __m256 hi = _mm256_max_ps(_mm256_max_ps(off[i][0], off[i][1]), off[i][2]);
+        const __m256 p = _mm256_mul_ps(tt, _mm256_set1_ps(rs->dir[axes[i]]));
+        ok = _mm256_and_ps(ok, _mm256_and_ps(_mm256_cmp_ps(lo, p, _CMP_LE_OQ), _mm256_cmp_ps(p, hi, _CMP_LE_OQ)));
+    }
+    const unsigned m_ok = (unsigned)_mm256_movemask_ps(ok);
+    *slow = m_in & ~m_ok;
+    const __m256 in_range =
+        _mm256_and_ps(_mm256_cmp_ps(tt, lr->tmin, _CMP_GE_OQ), _mm256_cmp_ps(tt, _mm256_set1_ps(rs->tmax), _CMP_LE_OQ));
+    const unsigned hits = m_in & m_ok & (unsigned)_mm256_movemask_ps(in_range);
+    if (hits) {
+        _mm256_storeu_ps(t, tt);
+        _mm256_storeu_ps(u, _mm256_mul_ps(eb, inv));
+        _mm256_storeu_ps(v, _mm256_mul_ps(ec, inv));
+    }
+    return hits;
+}
+
 /* The lanes `valid` of a leaf's one or two triangle blocks for ray rs (lr:
  * its operands broadcast): returns the lanes that hit within [rs->tmin,
  * rs->tmax] on the kernel's float path (t, u, v in t[], u[], v[]; *pos_out:
@@ -122,8 +165,7 @@ SIMD_INLINE unsigned simd_blocks(const ph_tri_block *b0, const ph_tri_block *b1,
                                  float t[8], float u[8], float v[8])
 {
     const int kx = rs->kx, ky = rs->ky, kz = rs->kz;
-    const __m256 ox = lr->ox, oy = lr->oy, oz = lr->oz, sx = lr->sx, sy = lr->sy, sz = lr->sz;
-    const __m256 tmin = lr->tmin, tmax = _mm256_set1_ps(rs->tmax);
+    const __m256 ox = lr->ox, oy = lr->oy, oz = lr->oz, sx = lr->sx, sy = lr->sy;
     __m256 px[3], py[3], ax[3], ay[3], az[3];
     for (int c = 0; c < 3; c++) {
         az[c] = _mm256_sub_ps(loadt(b0, b1, c, kz), oz);
@@ -148,42 +190,12 @@ SIMD_INLINE unsigned simd_blocks(const ph_tri_block *b0, const ph_tri_block *b1,
     *unsure = m_zer & valid;
     if (!m_in)
         return 0;
-    /* The float path of ph__rs_triangle needs a finite, non-zero determinant. */
-    const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
-    const __m256 det = _mm256_add_ps(_mm256_add_ps(ea, eb), ec);
-    const __m256 fast = _mm256_and_ps(
-        _mm256_cmp_ps(_mm256_and_ps(det, abs_mask), _mm256_set1_ps(INFINITY), _CMP_LT_OQ),
-        _mm256_cmp_ps(det, zero, _CMP_NEQ_UQ));
-    const unsigned m_fast = (unsigned)_mm256_movemask_ps(fast);
-    *unsure |= m_in & ~m_fast;
-    const __m256 inv = _mm256_div_ps(_mm256_set1_ps(1.0f), det);
-    const __m256 tt = _mm256_mul_ps(
-        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(ea, _mm256_mul_ps(sz, az[0])), _mm256_mul_ps(eb, _mm256_mul_ps(sz, az[1]))),
-                      _mm256_mul_ps(ec, _mm256_mul_ps(sz, az[2]))),
-        inv);
-    /* ph__rs_tri_t keeps t when the point lies in the triangle's box
-     * (ph__rs_within, from the corners' offsets as there); a lane whose
-     * point leaves its box goes to the scalar kernel, which clamps t, whether
-     * or not t is in the interval now. */
     const __m256 off[3][3] = { { ax[0], ax[1], ax[2] }, { ay[0], ay[1], ay[2] }, { az[0], az[1], az[2] } };
-    const int axes[3] = { kx, ky, kz };
-    __m256 ok = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
-    for (int i = 0; i < 3; i++) {
-        const __m256 lo = _mm256_min_ps(_mm256_min_ps(off[i][0], off[i][1]), off[i][2]);
-        const __m256 hi = _mm256_max_ps(_mm256_max_ps(off[i][0], off[i][1]), off[i][2]);
-        const __m256 p = _mm256_mul_ps(tt, _mm256_set1_ps(rs->dir[axes[i]]));
-        ok = _mm256_and_ps(ok, _mm256_and_ps(_mm256_cmp_ps(lo, p, _CMP_LE_OQ), _mm256_cmp_ps(p, hi, _CMP_LE_OQ)));
-    }
-    const unsigned within = (unsigned)_mm256_movemask_ps(ok);
-    *unsure |= m_in & m_fast & ~within;
-    const __m256 in_range = _mm256_and_ps(_mm256_cmp_ps(tt, tmin, _CMP_GE_OQ), _mm256_cmp_ps(tt, tmax, _CMP_LE_OQ));
-    const unsigned hits = m_in & m_fast & within & (unsigned)_mm256_movemask_ps(in_range);
-    if (hits) {
-        _mm256_storeu_ps(t, tt);
-        _mm256_storeu_ps(u, _mm256_mul_ps(eb, inv));
-        _mm256_storeu_ps(v, _mm256_mul_ps(ec, inv));
+    unsigned slow;
+    const unsigned hits = tri8_hits(rs, lr, m_in, ea, eb, ec, off, &slow, t, u, v);
+    *unsure |= slow;
+    if (hits)
         *pos_out = m_pos;
-    }
     return hits;
 }
 
@@ -246,17 +258,15 @@ SIMD_INLINE __m256 edge8(__m256 ax, __m256 ay, __m256 bx, __m256 by)
  *
  * An inside lane's hit lies on its first fan triangle wound like the face
  * (one is: the windings are each -1, 0 or +1, and the face's is their sum);
- * fan[] gets its index k - 1. For quads,
- * that triangle's edge functions, in ph__rs_fan_tri's order (e(b, c),
- * e(c, a), e(a, b)), are b_k, -f_{k+1} and f_k, so its t, u and v are the
- * floats of ph__rs_tri_tuv, as simd_blocks computes a triangle's, and its box
- * test the one of ph__rs_tri_t. Returns the inside lanes (of `valid`) so
- * decided that hit within [rs->tmin, rs->tmax], with t, u, v and the windings
- * (w[]) in the arrays; *slow: the other inside lanes (those of faces of more
- * than 4 corners, and quads whose determinant is zero or not finite or whose
- * point leaves its fan triangle's box), for which the scalar functions
- * compute t on triangle fan[]. w[] and fan[] are written when a lane is
- * inside, t[], u[], v[] when one hits. */
+ * fan[] gets its index k - 1. For quads, that triangle's edge functions, in
+ * ph__rs_fan_tri's order (e(b, c), e(c, a), e(a, b)), are b_k, -f_{k+1} and
+ * f_k, and tri8_hits computes its hit as simd_blocks does a triangle's.
+ * Returns the inside lanes (of `valid`) so decided that hit within
+ * [rs->tmin, rs->tmax], with t, u, v and the windings (w[]) in the arrays;
+ * *slow: the other inside lanes (those of faces of more than 4 corners, and
+ * the quads that tri8_hits leaves to the scalar functions), for which those
+ * functions compute t on triangle fan[]. w[] and fan[] are written when a
+ * lane is inside, t[], u[], v[] when one hits. */
 SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, const uint32_t d, unsigned valid,
                                 const ph_rs_ray *rs, const leaf_ray *lr, ph_fill_rule rule, unsigned *unsure,
                                 unsigned *slow, int w[8], int fan[8], float t[8], float u[8], float v[8])
@@ -300,12 +310,12 @@ SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, const ui
      * by each earlier one whose winding has the face's sign (its sign bits),
      * from the last but one down to the first. */
     const __m256 face_pos = _mm256_castsi256_ps(_mm256_cmpgt_epi32(wn, _mm256_setzero_si256()));
-    __m256 like[PH_POLY_MAX_DEGREE];
+    __m256 like = zero; /* after the loop, the first triangle's */
     __m256i fk = _mm256_set1_epi32((int)d - 3);
     for (uint32_t k = d - 3; k >= 1; k--) {
-        like[k] = _mm256_blendv_ps(neg[k], pos[k], face_pos);
+        like = _mm256_blendv_ps(neg[k], pos[k], face_pos);
         fk = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(fk),
-                                                  _mm256_castsi256_ps(_mm256_set1_epi32((int)k - 1)), like[k]));
+                                                  _mm256_castsi256_ps(_mm256_set1_epi32((int)k - 1)), like));
     }
     _mm256_storeu_si256((__m256i *)(void *)fan, fk);
     /* Past quads, picking each lane's triangle from the d - 2 costs more than
@@ -320,46 +330,18 @@ SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, const ui
      * offsets from the origin on each axis (ph__rs_within's, taken again
      * from the block) picked by those sign bits. */
     const int axes[3] = { kx, ky, kz };
-    const __m256 o[3] = { ox, oy, oz }, first = like[1];
-    __m256 ob[3], oc[3];
+    const __m256 o[3] = { ox, oy, oz }, first = like;
+    __m256 off[3][3];
     for (int i = 0; i < 3; i++) {
         const __m256 p2 = _mm256_sub_ps(loadp(b0, b1, 2, axes[i]), o[i]);
-        ob[i] = _mm256_blendv_ps(p2, _mm256_sub_ps(loadp(b0, b1, 1, axes[i]), o[i]), first);
-        oc[i] = _mm256_blendv_ps(_mm256_sub_ps(loadp(b0, b1, 3, axes[i]), o[i]), p2, first);
+        off[i][0] = _mm256_sub_ps(loadp(b0, b1, 0, axes[i]), o[i]);
+        off[i][1] = _mm256_blendv_ps(p2, _mm256_sub_ps(loadp(b0, b1, 1, axes[i]), o[i]), first);
+        off[i][2] = _mm256_blendv_ps(_mm256_sub_ps(loadp(b0, b1, 3, axes[i]), o[i]), p2, first);
     }
     const __m256 ea = _mm256_blendv_ps(e[2], e[1], first);
     const __m256 eb = _mm256_xor_ps(_mm256_blendv_ps(f[3], f[2], first), _mm256_set1_ps(-0.0f)); /* -f_{k+1}: exact */
     const __m256 ec = _mm256_blendv_ps(f[2], f[1], first);
-    const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
-    const __m256 det = _mm256_add_ps(_mm256_add_ps(ea, eb), ec);
-    const __m256 fast = _mm256_and_ps(
-        _mm256_cmp_ps(_mm256_and_ps(det, abs_mask), _mm256_set1_ps(INFINITY), _CMP_LT_OQ),
-        _mm256_cmp_ps(det, zero, _CMP_NEQ_UQ));
-    const __m256 inv = _mm256_div_ps(_mm256_set1_ps(1.0f), det);
-    const __m256 sz = lr->sz, oa = _mm256_sub_ps(loadp(b0, b1, 0, kz), oz);
-    const __m256 tt = _mm256_mul_ps(
-        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(ea, _mm256_mul_ps(sz, oa)), _mm256_mul_ps(eb, _mm256_mul_ps(sz, ob[2]))),
-                      _mm256_mul_ps(ec, _mm256_mul_ps(sz, oc[2]))),
-        inv);
-    __m256 ok = fast;
-    for (int i = 0; i < 3; i++) {
-        const __m256 a = i == 2 ? oa : _mm256_sub_ps(loadp(b0, b1, 0, axes[i]), o[i]);
-        const __m256 lo = _mm256_min_ps(_mm256_min_ps(a, ob[i]), oc[i]);
-        const __m256 hi = _mm256_max_ps(_mm256_max_ps(a, ob[i]), oc[i]);
-        const __m256 p = _mm256_mul_ps(tt, _mm256_set1_ps(rs->dir[axes[i]]));
-        ok = _mm256_and_ps(ok, _mm256_and_ps(_mm256_cmp_ps(lo, p, _CMP_LE_OQ), _mm256_cmp_ps(p, hi, _CMP_LE_OQ)));
-    }
-    const unsigned m_ok = (unsigned)_mm256_movemask_ps(ok);
-    *slow = m_in & ~m_ok;
-    const __m256 in_range =
-        _mm256_and_ps(_mm256_cmp_ps(tt, lr->tmin, _CMP_GE_OQ), _mm256_cmp_ps(tt, _mm256_set1_ps(rs->tmax), _CMP_LE_OQ));
-    const unsigned hits = m_in & m_ok & (unsigned)_mm256_movemask_ps(in_range);
-    if (hits) {
-        _mm256_storeu_ps(t, tt);
-        _mm256_storeu_ps(u, _mm256_mul_ps(eb, inv));
-        _mm256_storeu_ps(v, _mm256_mul_ps(ec, inv));
-    }
-    return hits;
+    return tri8_hits(rs, lr, m_in, ea, eb, ec, off, slow, t, u, v);
 }
 
 /* Row of a node at byte offset off. */
