@@ -291,20 +291,52 @@ static void test_polygon_soups(void)
     }
 }
 
+/* Whether node wn's child orders (ph_wide_node.order) are right: for each
+ * octant, a permutation of the 8 slots, the used ones first, nearest first
+ * along a direction of that octant (by lo + hi summed over the axes, each
+ * negated where the direction is negative). */
+static bool node_orders_ok(const ph_wide_node *wn)
+{
+    for (uint32_t o = 0; o < 8; o++) {
+        const uint32_t w = ph__wide_order(wn, o);
+        uint32_t seen = 0;
+        double prev = -INFINITY;
+        for (uint32_t j = 0; j < PH_WIDE; j++) {
+            const uint32_t k = w >> (3 * j) & 7u;
+            if (seen >> k & 1u || (j < wn->n) != (k < wn->n))
+                return false;
+            seen |= 1u << k;
+            if (k >= wn->n)
+                continue;
+            double key = 0.0;
+            for (int a = 0; a < 3; a++) {
+                const double s = o >> a & 1u ? -1.0 : 1.0;
+                key += s * ((double)wn->b[2 * a][k] + (double)wn->b[2 * a + 1][k]);
+            }
+            if (key < prev)
+                return false;
+            prev = key;
+        }
+    }
+    return true;
+}
+
 /* The tree's structure, for a mesh of triangles (all in blocks): every face
  * lies in exactly one leaf, and each of its corners inside the box of every
- * child slot on its path from the root; unused slots and lanes are empty. */
+ * child slot on its path from the root; unused slots and lanes are empty;
+ * each node's child orders are right (node_orders_ok). */
 static void check_tree(const ph_bvh *b, size_t faces)
 {
     uint32_t *seen = calloc(faces, sizeof *seen);
     typedef struct item { uint32_t node; float lo[3], hi[3]; } item;
     item *stack = malloc((b->wide_count + 1) * sizeof *stack);
     size_t sp = 0;
-    int bad_box = 0, bad_ref = 0;
+    int bad_box = 0, bad_ref = 0, bad_order = 0;
     stack[sp++] = (item){ 0, { -INFINITY, -INFINITY, -INFINITY }, { INFINITY, INFINITY, INFINITY } };
     while (sp) {
         const item it = stack[--sp];
         const ph_wide_node *wn = &b->wide[it.node];
+        bad_order += !node_orders_ok(wn);
         for (uint32_t k = 0; k < PH_WIDE; k++) {
             const uint32_t ref = wn->ref[k];
             if (k >= wn->n) {
@@ -350,6 +382,7 @@ static void check_tree(const ph_bvh *b, size_t faces)
         not_once += seen[f] != 1;
     CHECK_EQ_INT(bad_ref, 0);
     CHECK_EQ_INT(bad_box, 0);
+    CHECK_EQ_INT(bad_order, 0);
     CHECK_EQ_INT(not_once, 0);
     free(stack);
     free(seen);
@@ -424,7 +457,8 @@ static bool same_prep(const ph_rs_ray *rs_a, const ph_bvh_ray *br_a, const ph_rs
  * up to 8 rays (for every kernel this CPU runs) accept the same rays as the
  * reference (ph__rs_setup and ph__bvh_ray_setup) and give the same fields bit
  * for bit, on rays with random and special components (zeros of both signs,
- * subnormals, the range limits, infinities, NaN). */
+ * subnormals, the range limits, infinities, NaN), and the octant of the
+ * direction's signs. */
 static void test_ray_prepare_matches_reference(void)
 {
     const float special[] = { 0.0f, -0.0f, 1e-45f, -1e-45f, 1e-38f, 0x1p-62f, -0x1p-62f, 0x1p-63f,
@@ -468,6 +502,11 @@ static void test_ray_prepare_matches_reference(void)
             ref |= 1u << i;
             accepted++;
             CHECK(same_prep(&rs_a, &br_a, &rs_b[i], &br_b[i]));
+            /* The octant whose child order the kernels take: a bit for each
+             * negative direction axis (-0.0 too). */
+            CHECK(ph__wide_octant(br_a.near_row) ==
+                  ((signbit(rays[i].dir.x) ? 1u : 0u) | (signbit(rays[i].dir.y) ? 2u : 0u) |
+                   (signbit(rays[i].dir.z) ? 4u : 0u)));
         }
         for (int k = 0; k < KERNELS; k++) {
             if (!ph__bvh_select_kernel(&bvh, kernels[k]))

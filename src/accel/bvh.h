@@ -145,8 +145,28 @@ typedef struct ph_wide_node {
     float    b[6][PH_WIDE];
     uint32_t ref[PH_WIDE];  /* see PH_WIDE_LEAF */
     uint32_t n;             /* children in use, packed at the front */
-    uint32_t pad[7];        /* to 256 bytes, four cache lines */
+    /* The order in which a ray of octant o (ph__wide_octant) takes the hit
+     * children: the slots by their boxes' centres along the octant's
+     * diagonal, nearest first, then the unused ones; the slot of rank j in
+     * bits 3j..3j+2 of the little-endian 24-bit word at order[3 o]
+     * (ph__wide_order). */
+    uint8_t  order[3 * 8];
+    uint32_t pad;           /* to 256 bytes, four cache lines */
 } ph_wide_node;
+
+/* The octant of a ray with entry rows near_row (ph_bvh_ray): bit a set when
+ * its direction's axis a is negative (its entry plane the box's hi row). */
+static inline uint32_t ph__wide_octant(const int near_row[3])
+{
+    return (uint32_t)(near_row[0] & 1) | (uint32_t)(near_row[1] & 1) << 1 | (uint32_t)(near_row[2] & 1) << 2;
+}
+
+/* The 24-bit order word of node wn for octant o. */
+static inline uint32_t ph__wide_order(const ph_wide_node *wn, uint32_t o)
+{
+    const uint8_t *p = wn->order + 3 * o;
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16;
+}
 
 /* Up to PH_WIDE_LANES triangles of one leaf, transposed: v[corner][axis][lane].
  * Coordinates are bit-identical copies of the mesh's, so projecting a lane

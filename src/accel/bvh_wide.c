@@ -281,6 +281,41 @@ static void node_set_box(ph_wide_node *wn, uint32_t k, const ph_bvh_node *c)
     }
 }
 
+/* Fills wn->order (see ph_wide_node) once its n boxes are set: for each
+ * octant, the used slots by the sum over the axes of their boxes' lo + hi,
+ * each negated where the octant's direction is negative (twice the centre's
+ * coordinate along the octant's diagonal; ties by slot), then the unused
+ * ones. A ray of that octant takes its hit children in this order instead of
+ * sorting their entry distances, as the GPU traversal of Ylitie, Karras &
+ * Laine ("Efficient incoherent ray traversal on GPUs through compressed wide
+ * BVHs", HPG 2017, section 4) does by placing the children; here each node
+ * keeps all 8 orders. It decides only the order of the visits. */
+static void node_set_order(ph_wide_node *wn)
+{
+    for (uint32_t o = 0; o < 8; o++) {
+        double key[PH_WIDE];
+        uint32_t slot[PH_WIDE];
+        for (uint32_t k = 0; k < PH_WIDE; k++) {
+            uint32_t j = k;
+            if (k < wn->n) {
+                key[k] = 0.0;
+                for (int a = 0; a < 3; a++) {
+                    const double c = (double)wn->b[2 * a][k] + (double)wn->b[2 * a + 1][k];
+                    key[k] += o >> a & 1 ? -c : c;
+                }
+                for (; j > 0 && key[slot[j - 1]] > key[k]; j--) /* insertion among the used slots */
+                    slot[j] = slot[j - 1];
+            }
+            slot[j] = k;
+        }
+        uint32_t w = 0;
+        for (uint32_t j = 0; j < PH_WIDE; j++)
+            w |= slot[j] << (3 * j);
+        for (uint32_t i = 0; i < 3; i++)
+            wn->order[3 * o + i] = (uint8_t)(w >> (8 * i));
+    }
+}
+
 /* ------------------------------------------------------------ SAH-optimal collapse
  *
  * Which binary nodes become the children of each wide node is chosen by the
@@ -426,6 +461,7 @@ static void collapse_node(collapse_ctx *cc, const collapse_plan *plan, uint32_t 
             cc->wp++;
         }
     }
+    node_set_order(wn);
 }
 
 void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a)
@@ -597,6 +633,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
         cc.wide[0].n = 1;
         node_set_box(&cc.wide[0], 0, &nodes[0]);
         cc.wide[0].ref[0] = leaf_ref(&cc, &range);
+        node_set_order(&cc.wide[0]);
     } else {
         collapse_all(&cc, plan, rel, parallel, a);
     }

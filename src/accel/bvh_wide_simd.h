@@ -21,13 +21,18 @@
  * leaves are visited, never an answer: closest hit is the exact minimum over
  * the faces whose boxes are conservatively met, whatever the order.
  *
- * Order: of a node's hit children the nearest is taken at once and the
- * others go on a stack of (node, entry distance), nearest on top, sorted by
- * a bitonic network on (distance, lane) keys, so that no branch depends on
- * the order of the distances. Popped entries farther than the current best
- * hit are skipped. Occlusion queries (any hit, no hit record) take the
- * children in their lanes' order instead and keep only references: no hit
- * can narrow their interval, and sorting cost more than it saved.
+ * Order: a single ray takes a node's hit children in the order the node
+ * keeps for the ray's octant (ph_wide_node.order: by the boxes' centres
+ * along the octant's diagonal), the first at once, the others from a stack
+ * of (node, entry distance), popped in that order; popped entries farther
+ * than the current best hit are skipped. That order costs a table lookup and
+ * three permutes where sorting the entry distances costs a network, and
+ * enters 1-3% more nodes (docs/performance.md, eleventh pass). Occlusion
+ * queries (any hit, no hit record) take the children in their lanes' order
+ * instead and keep only references: no hit can narrow their interval, and
+ * the orders cost more than they saved. Packets sort their children by the
+ * packet's entry bounds with a bitonic network on (distance, lane) keys,
+ * without a branch on the distances.
  *
  * Triangles: the lanes of a leaf's one or two blocks (4 triangles each, all
  * in one 256-bit register) are projected exactly as ph__rs_project
@@ -586,8 +591,8 @@ static int simd_tri_leaf(const ph_bvh *bvh, uint32_t cur, ph_rs_ray *rs, ph_fill
     return simd_leaf(bvh, cur, rs, &lr, rule, any, occlusion, best, found, 0);
 }
 
-/* The keys that order a node's hit children (mask `hitv`, entry distances
- * tn >= 0), and the lane of the nearest. A hit lane's key is its entry
+/* The keys that order a packet's node's hit children (mask `hitv`, entry
+ * distances tn >= 0), and the lane of the nearest. A hit lane's key is its entry
  * distance's bits (ordered as integers, being >= 0) with the lane in the low
  * three bits, a miss's 0, so that sort8_desc puts the hits first, farthest
  * first; the nearest comes from a shorter minimum of the keys, misses as the
@@ -606,48 +611,50 @@ SIMD_INLINE __m256i child_keys(__m256 tn, __m256 hitv, uint32_t *nearest)
     return key;
 }
 
-/* For a mask m of hit children, the lanes of its bits but the lowest, in
- * increasing order, 4 bits each (lane k of the result in bits 4k..4k+3):
- * occlusion queries push those children in that order without sorting. */
-static const uint32_t other_lanes[256] = {
-    0x0000000, 0x0000000, 0x0000000, 0x0000001, 0x0000000, 0x0000002, 0x0000002, 0x0000021,
-    0x0000000, 0x0000003, 0x0000003, 0x0000031, 0x0000003, 0x0000032, 0x0000032, 0x0000321,
-    0x0000000, 0x0000004, 0x0000004, 0x0000041, 0x0000004, 0x0000042, 0x0000042, 0x0000421,
-    0x0000004, 0x0000043, 0x0000043, 0x0000431, 0x0000043, 0x0000432, 0x0000432, 0x0004321,
-    0x0000000, 0x0000005, 0x0000005, 0x0000051, 0x0000005, 0x0000052, 0x0000052, 0x0000521,
-    0x0000005, 0x0000053, 0x0000053, 0x0000531, 0x0000053, 0x0000532, 0x0000532, 0x0005321,
-    0x0000005, 0x0000054, 0x0000054, 0x0000541, 0x0000054, 0x0000542, 0x0000542, 0x0005421,
-    0x0000054, 0x0000543, 0x0000543, 0x0005431, 0x0000543, 0x0005432, 0x0005432, 0x0054321,
-    0x0000000, 0x0000006, 0x0000006, 0x0000061, 0x0000006, 0x0000062, 0x0000062, 0x0000621,
-    0x0000006, 0x0000063, 0x0000063, 0x0000631, 0x0000063, 0x0000632, 0x0000632, 0x0006321,
-    0x0000006, 0x0000064, 0x0000064, 0x0000641, 0x0000064, 0x0000642, 0x0000642, 0x0006421,
-    0x0000064, 0x0000643, 0x0000643, 0x0006431, 0x0000643, 0x0006432, 0x0006432, 0x0064321,
-    0x0000006, 0x0000065, 0x0000065, 0x0000651, 0x0000065, 0x0000652, 0x0000652, 0x0006521,
-    0x0000065, 0x0000653, 0x0000653, 0x0006531, 0x0000653, 0x0006532, 0x0006532, 0x0065321,
-    0x0000065, 0x0000654, 0x0000654, 0x0006541, 0x0000654, 0x0006542, 0x0006542, 0x0065421,
-    0x0000654, 0x0006543, 0x0006543, 0x0065431, 0x0006543, 0x0065432, 0x0065432, 0x0654321,
-    0x0000000, 0x0000007, 0x0000007, 0x0000071, 0x0000007, 0x0000072, 0x0000072, 0x0000721,
-    0x0000007, 0x0000073, 0x0000073, 0x0000731, 0x0000073, 0x0000732, 0x0000732, 0x0007321,
-    0x0000007, 0x0000074, 0x0000074, 0x0000741, 0x0000074, 0x0000742, 0x0000742, 0x0007421,
-    0x0000074, 0x0000743, 0x0000743, 0x0007431, 0x0000743, 0x0007432, 0x0007432, 0x0074321,
-    0x0000007, 0x0000075, 0x0000075, 0x0000751, 0x0000075, 0x0000752, 0x0000752, 0x0007521,
-    0x0000075, 0x0000753, 0x0000753, 0x0007531, 0x0000753, 0x0007532, 0x0007532, 0x0075321,
-    0x0000075, 0x0000754, 0x0000754, 0x0007541, 0x0000754, 0x0007542, 0x0007542, 0x0075421,
-    0x0000754, 0x0007543, 0x0007543, 0x0075431, 0x0007543, 0x0075432, 0x0075432, 0x0754321,
-    0x0000007, 0x0000076, 0x0000076, 0x0000761, 0x0000076, 0x0000762, 0x0000762, 0x0007621,
-    0x0000076, 0x0000763, 0x0000763, 0x0007631, 0x0000763, 0x0007632, 0x0007632, 0x0076321,
-    0x0000076, 0x0000764, 0x0000764, 0x0007641, 0x0000764, 0x0007642, 0x0007642, 0x0076421,
-    0x0000764, 0x0007643, 0x0007643, 0x0076431, 0x0007643, 0x0076432, 0x0076432, 0x0764321,
-    0x0000076, 0x0000765, 0x0000765, 0x0007651, 0x0000765, 0x0007652, 0x0007652, 0x0076521,
-    0x0000765, 0x0007653, 0x0007653, 0x0076531, 0x0007653, 0x0076532, 0x0076532, 0x0765321,
-    0x0000765, 0x0007654, 0x0007654, 0x0076541, 0x0007654, 0x0076542, 0x0076542, 0x0765421,
-    0x0007654, 0x0076543, 0x0076543, 0x0765431, 0x0076543, 0x0765432, 0x0765432, 0x7654321
+/* For an 8-bit mask m, the positions of its set bits but the lowest,
+ * highest first, 4 bits each (entry i in bits 4i..4i+3; 0 past the last):
+ * the single-ray kernel takes a node's first hit child (the lowest bit of m)
+ * at once and pushes the others in this order, so that they are popped
+ * lowest position first. */
+static const uint32_t rest_desc[256] = {
+    0x0000000, 0x0000000, 0x0000000, 0x0000001, 0x0000000, 0x0000002, 0x0000002, 0x0000012,
+    0x0000000, 0x0000003, 0x0000003, 0x0000013, 0x0000003, 0x0000023, 0x0000023, 0x0000123,
+    0x0000000, 0x0000004, 0x0000004, 0x0000014, 0x0000004, 0x0000024, 0x0000024, 0x0000124,
+    0x0000004, 0x0000034, 0x0000034, 0x0000134, 0x0000034, 0x0000234, 0x0000234, 0x0001234,
+    0x0000000, 0x0000005, 0x0000005, 0x0000015, 0x0000005, 0x0000025, 0x0000025, 0x0000125,
+    0x0000005, 0x0000035, 0x0000035, 0x0000135, 0x0000035, 0x0000235, 0x0000235, 0x0001235,
+    0x0000005, 0x0000045, 0x0000045, 0x0000145, 0x0000045, 0x0000245, 0x0000245, 0x0001245,
+    0x0000045, 0x0000345, 0x0000345, 0x0001345, 0x0000345, 0x0002345, 0x0002345, 0x0012345,
+    0x0000000, 0x0000006, 0x0000006, 0x0000016, 0x0000006, 0x0000026, 0x0000026, 0x0000126,
+    0x0000006, 0x0000036, 0x0000036, 0x0000136, 0x0000036, 0x0000236, 0x0000236, 0x0001236,
+    0x0000006, 0x0000046, 0x0000046, 0x0000146, 0x0000046, 0x0000246, 0x0000246, 0x0001246,
+    0x0000046, 0x0000346, 0x0000346, 0x0001346, 0x0000346, 0x0002346, 0x0002346, 0x0012346,
+    0x0000006, 0x0000056, 0x0000056, 0x0000156, 0x0000056, 0x0000256, 0x0000256, 0x0001256,
+    0x0000056, 0x0000356, 0x0000356, 0x0001356, 0x0000356, 0x0002356, 0x0002356, 0x0012356,
+    0x0000056, 0x0000456, 0x0000456, 0x0001456, 0x0000456, 0x0002456, 0x0002456, 0x0012456,
+    0x0000456, 0x0003456, 0x0003456, 0x0013456, 0x0003456, 0x0023456, 0x0023456, 0x0123456,
+    0x0000000, 0x0000007, 0x0000007, 0x0000017, 0x0000007, 0x0000027, 0x0000027, 0x0000127,
+    0x0000007, 0x0000037, 0x0000037, 0x0000137, 0x0000037, 0x0000237, 0x0000237, 0x0001237,
+    0x0000007, 0x0000047, 0x0000047, 0x0000147, 0x0000047, 0x0000247, 0x0000247, 0x0001247,
+    0x0000047, 0x0000347, 0x0000347, 0x0001347, 0x0000347, 0x0002347, 0x0002347, 0x0012347,
+    0x0000007, 0x0000057, 0x0000057, 0x0000157, 0x0000057, 0x0000257, 0x0000257, 0x0001257,
+    0x0000057, 0x0000357, 0x0000357, 0x0001357, 0x0000357, 0x0002357, 0x0002357, 0x0012357,
+    0x0000057, 0x0000457, 0x0000457, 0x0001457, 0x0000457, 0x0002457, 0x0002457, 0x0012457,
+    0x0000457, 0x0003457, 0x0003457, 0x0013457, 0x0003457, 0x0023457, 0x0023457, 0x0123457,
+    0x0000007, 0x0000067, 0x0000067, 0x0000167, 0x0000067, 0x0000267, 0x0000267, 0x0001267,
+    0x0000067, 0x0000367, 0x0000367, 0x0001367, 0x0000367, 0x0002367, 0x0002367, 0x0012367,
+    0x0000067, 0x0000467, 0x0000467, 0x0001467, 0x0000467, 0x0002467, 0x0002467, 0x0012467,
+    0x0000467, 0x0003467, 0x0003467, 0x0013467, 0x0003467, 0x0023467, 0x0023467, 0x0123467,
+    0x0000067, 0x0000567, 0x0000567, 0x0001567, 0x0000567, 0x0002567, 0x0002567, 0x0012567,
+    0x0000567, 0x0003567, 0x0003567, 0x0013567, 0x0003567, 0x0023567, 0x0023567, 0x0123567,
+    0x0000567, 0x0004567, 0x0004567, 0x0014567, 0x0004567, 0x0024567, 0x0024567, 0x0124567,
+    0x0004567, 0x0034567, 0x0034567, 0x0134567, 0x0034567, 0x0234567, 0x0234567, 0x1234567
 };
 
-/* other_lanes[m] as a permutation: its lanes in lanes 0, 1, ... */
-SIMD_INLINE __m256i other_lanes_of(unsigned m)
+/* rest_desc[m] as a permutation: its positions in lanes 0, 1, ... */
+SIMD_INLINE __m256i rest_desc_of(unsigned m)
 {
-    return _mm256_and_si256(_mm256_srlv_epi32(_mm256_set1_epi32((int)other_lanes[m]),
+    return _mm256_and_si256(_mm256_srlv_epi32(_mm256_set1_epi32((int)rest_desc[m]),
                                               _mm256_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28)),
                             _mm256_set1_epi32(7));
 }
@@ -684,6 +691,7 @@ SIMD_INLINE bool simd_trace_at(const ph_bvh *bvh, ph_rs_ray *rs, const ph_bvh_ra
             invf[a] = _mm256_set1_ps(-br->inv_far[a]);
             rn[a] = (size_t)br->near_row[a] * sizeof(float[PH_WIDE]);
         }
+        const size_t oct3 = 3 * (size_t)ph__wide_octant(br->near_row); /* its order's offset in a node */
         leaf_ray lr;
         leaf_ray_init(rs, &lr);
         const __m256 vtmin = _mm256_set1_ps(cull_tmin);
@@ -720,28 +728,34 @@ SIMD_INLINE bool simd_trace_at(const ph_bvh *bvh, ph_rs_ray *rs, const ph_bvh_ra
                     continue;
                 }
                 if (occl) {
-                    const __m256i idx = other_lanes_of(m);
+                    /* The lowest lane at once, the others popped in their
+                     * lanes' order. */
                     _mm256_storeu_si256((__m256i *)(void *)&sref[sp],
                                         _mm256_permutevar8x32_epi32(
-                                            _mm256_load_si256((const __m256i *)(const void *)wn->ref), idx));
+                                            _mm256_load_si256((const __m256i *)(const void *)wn->ref),
+                                            rest_desc_of(m)));
                     sp += (size_t)__builtin_popcount(m) - 1u;
                     cur = wn->ref[__builtin_ctz(m)];
                     continue;
                 }
-                /* Two or more: the nearest is taken, the others pushed so
-                 * that the nearer are popped first (any hit too: a near
-                 * child is likelier to end the search), sorted without
-                 * branches, whose outcome only the data decide; the keys'
-                 * lanes permute the exact distances and the references
-                 * alike. */
-                uint32_t nearest;
-                const __m256i idx = _mm256_and_si256(sort8_desc(child_keys(tn, hitv, &nearest)), _mm256_set1_epi32(7));
+                /* Two or more, taken in the node's order for the ray's
+                 * octant (ph_wide_node.order): the first at once, the others
+                 * pushed with their exact entry distances so that they are
+                 * popped in that order. `rank` holds the slots by rank, mr
+                 * the hit ranks. */
+                uint32_t ow;
+                memcpy(&ow, wn->order + oct3, sizeof ow); /* little-endian (x86); bits 24-31 are not read */
+                const __m256i rank = _mm256_and_si256(
+                    _mm256_srlv_epi32(_mm256_set1_epi32((int)ow), _mm256_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21)),
+                    _mm256_set1_epi32(7));
+                const unsigned mr = (unsigned)_mm256_movemask_ps(_mm256_permutevar8x32_ps(hitv, rank));
+                const __m256i idx = _mm256_permutevar8x32_epi32(rank, rest_desc_of(mr));
                 _mm256_storeu_ps(&st[sp], _mm256_permutevar8x32_ps(tn, idx));
                 _mm256_storeu_si256((__m256i *)(void *)&sref[sp],
                                     _mm256_permutevar8x32_epi32(
                                         _mm256_load_si256((const __m256i *)(const void *)wn->ref), idx));
                 sp += (size_t)__builtin_popcount(m) - 1u;
-                cur = wn->ref[nearest];
+                cur = wn->ref[ow >> (3 * __builtin_ctz(mr)) & 7u];
                 continue;
             }
             if (count) {
@@ -1241,9 +1255,10 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
                 cm = cmask[c];
                 continue;
             }
-            /* Ordered as in the single-ray kernel, by the packet's entry
-             * bounds; occlusion too (the lane order of single-ray occlusion
-             * took 7% more instructions a packet ray, measured). */
+            /* Sorted by the packet's entry bounds, nearest first (its rays
+             * need not share an octant); occlusion too (the lane order of
+             * single-ray occlusion took 7% more instructions a packet ray,
+             * measured). */
             uint32_t nearest;
             const __m256i idx = _mm256_and_si256(sort8_desc(child_keys(tn, lanes_of(m), &nearest)),
                                                  _mm256_set1_epi32(7));
