@@ -284,37 +284,60 @@ static void node_set_box(ph_wide_node *wn, uint32_t k, const ph_bvh_node *c)
 /* Fills wn->order (see ph_wide_node) once its n boxes are set: for each
  * octant, the used slots by the sum over the axes of their boxes' lo + hi,
  * each negated where the octant's direction is negative (twice the centre's
- * coordinate along the octant's diagonal; ties by slot), then the unused
- * ones. A ray of that octant takes its hit children in this order instead of
- * sorting their entry distances, as the GPU traversal of Ylitie, Karras &
- * Laine ("Efficient incoherent ray traversal on GPUs through compressed wide
+ * coordinate along the octant's diagonal), then the unused ones. A ray of
+ * that octant takes its hit children in this order instead of sorting their
+ * entry distances, as the GPU traversal of Ylitie, Karras & Laine
+ * ("Efficient incoherent ray traversal on GPUs through compressed wide
  * BVHs", HPG 2017, section 4) does by placing the children; here each node
- * keeps all 8 orders. It decides only the order of the visits. */
+ * keeps all 8 orders. It decides only the order of the visits. The slots are
+ * sorted by Batcher's odd-even merge network of 19 compare-exchanges, without
+ * branches (a sort's compares mispredict on such data); the opposite octant
+ * o ^ 7 negates every key exactly, so its order is the reverse. */
+#define ORDER_CX(i, j)                                                            \
+    do {                                                                          \
+        const bool sw_ = key[j] < key[i];                                         \
+        const double ki_ = key[i], kj_ = key[j];                                  \
+        const uint32_t si_ = slot[i], sj_ = slot[j];                              \
+        key[i] = sw_ ? kj_ : ki_;                                                 \
+        key[j] = sw_ ? ki_ : kj_;                                                 \
+        slot[i] = sw_ ? sj_ : si_;                                                \
+        slot[j] = sw_ ? si_ : sj_;                                                \
+    } while (0)
+
 static void node_set_order(ph_wide_node *wn)
 {
-    for (uint32_t o = 0; o < 8; o++) {
+    const uint32_t n = wn->n;
+    for (uint32_t o = 0; o < 4; o++) {
+        /* Unused slots key +inf, after every used one. */
         double key[PH_WIDE];
         uint32_t slot[PH_WIDE];
         for (uint32_t k = 0; k < PH_WIDE; k++) {
-            uint32_t j = k;
-            if (k < wn->n) {
-                key[k] = 0.0;
-                for (int a = 0; a < 3; a++) {
-                    const double c = (double)wn->b[2 * a][k] + (double)wn->b[2 * a + 1][k];
-                    key[k] += o >> a & 1 ? -c : c;
-                }
-                for (; j > 0 && key[slot[j - 1]] > key[k]; j--) /* insertion among the used slots */
-                    slot[j] = slot[j - 1];
+            double sum = 0.0;
+            for (uint32_t a = 0; a < 3; a++) {
+                const double c = (double)wn->b[2 * a][k] + (double)wn->b[2 * a + 1][k];
+                sum += o >> a & 1u ? -c : c;
             }
-            slot[j] = k;
+            key[k] = k < n ? sum : INFINITY;
+            slot[k] = k;
         }
-        uint32_t w = 0;
-        for (uint32_t j = 0; j < PH_WIDE; j++)
+        ORDER_CX(0, 1); ORDER_CX(2, 3); ORDER_CX(4, 5); ORDER_CX(6, 7);
+        ORDER_CX(0, 2); ORDER_CX(1, 3); ORDER_CX(4, 6); ORDER_CX(5, 7);
+        ORDER_CX(1, 2); ORDER_CX(5, 6);
+        ORDER_CX(0, 4); ORDER_CX(1, 5); ORDER_CX(2, 6); ORDER_CX(3, 7);
+        ORDER_CX(2, 4); ORDER_CX(3, 5);
+        ORDER_CX(1, 2); ORDER_CX(3, 4); ORDER_CX(5, 6);
+        uint32_t w = 0, wr = 0;
+        for (uint32_t j = 0; j < PH_WIDE; j++) {
             w |= slot[j] << (3 * j);
-        for (uint32_t i = 0; i < 3; i++)
+            wr |= slot[j < n ? n - 1 - j : j] << (3 * j);
+        }
+        for (uint32_t i = 0; i < 3; i++) {
             wn->order[3 * o + i] = (uint8_t)(w >> (8 * i));
+            wn->order[3 * (o ^ 7u) + i] = (uint8_t)(wr >> (8 * i));
+        }
     }
 }
+#undef ORDER_CX
 
 /* ------------------------------------------------------------ SAH-optimal collapse
  *
@@ -461,7 +484,6 @@ static void collapse_node(collapse_ctx *cc, const collapse_plan *plan, uint32_t 
             cc->wp++;
         }
     }
-    node_set_order(wn);
 }
 
 void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a)
@@ -633,7 +655,6 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
         cc.wide[0].n = 1;
         node_set_box(&cc.wide[0], 0, &nodes[0]);
         cc.wide[0].ref[0] = leaf_ref(&cc, &range);
-        node_set_order(&cc.wide[0]);
     } else {
         collapse_all(&cc, plan, rel, parallel, a);
     }
@@ -677,16 +698,20 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
         /* The fill gathers every corner through the permutation (cache
          * misses on large meshes); each leaf writes only its own slots. The
          * calling thread first frees what is left of rel (the binary tree,
-         * which nothing reads any more), the others start filling. */
+         * which nothing reads any more), the others start filling. Then the
+         * nodes' child orders. */
         ph_bvh *bv = bvh;
         const wide_leaf *leaves = cc.leaves;
-        const ptrdiff_t nl = (ptrdiff_t)cc.leaf_count;
+        const ptrdiff_t nl = (ptrdiff_t)cc.leaf_count, nw = (ptrdiff_t)cc.next_wide;
         (void)threads;
         PH_OMP(omp parallel num_threads(threads) if(nl >= PH_WIDE_FILL_PARALLEL_MIN && threads > 1) \
-               default(none) shared(bv, leaves, nl, src, order, piece, rel, a))
+               default(none) shared(bv, leaves, nl, nw, src, order, piece, rel, a))
         {
             PH_OMP(omp master)
             release(a, rel, true);
+            PH_OMP(omp for schedule(static) nowait)
+            for (ptrdiff_t i = 0; i < nw; i++)
+                node_set_order(&bv->wide[i]);
             PH_OMP(omp for schedule(dynamic, PH_WIDE_FILL_CHUNK))
             for (ptrdiff_t i = 0; i < nl; i++) {
                 if (i + PH_WIDE_PREFETCH_SRC < nl)
