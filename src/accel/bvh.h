@@ -149,10 +149,11 @@ typedef struct ph_wide_node {
      * children: the slots by their boxes' centres along the octant's
      * diagonal, nearest first, then the unused ones; the slot of rank j in
      * bits 3j..3j+2 of the little-endian 24-bit word at order[3 o]
-     * (ph__wide_order). */
-    uint8_t  order[3 * 8];
-    uint32_t pad;           /* to 256 bytes, four cache lines */
+     * (ph__wide_order). The last 4 bytes are unused (to 256 bytes, four
+     * cache lines), so that a 4-byte load at order[3 o] stays in the array. */
+    uint8_t  order[3 * 8 + 4];
 } ph_wide_node;
+_Static_assert(sizeof(ph_wide_node) == 256, "a wide node is four cache lines");
 
 /* The octant of a ray with entry rows near_row (ph_bvh_ray): bit a set when
  * its direction's axis a is negative (its entry plane the box's hi row). */
