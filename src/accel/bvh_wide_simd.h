@@ -26,7 +26,7 @@
  * along the octant's diagonal), the first at once, the others from a stack
  * of (node, entry distance), popped in that order; popped entries farther
  * than the current best hit are skipped. That order costs a table lookup and
- * three permutes where sorting the entry distances costs a network, and
+ * four permutes where sorting the entry distances costs a network, and
  * enters 1-3% more nodes (docs/performance.md, eleventh pass). Occlusion
  * queries (any hit, no hit record) take the children in their lanes' order
  * instead and keep only references: no hit can narrow their interval, and
