@@ -325,7 +325,8 @@ SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, const ui
     _mm256_storeu_si256((__m256i *)(void *)fan, fk);
     /* Past quads, picking each lane's triangle from the d - 2 costs more than
      * the scalar functions' t for the lane or two that are inside (hexagons:
-     * 6-7% more instructions a ray; gathering its corners, 3-5% less time). */
+     * by blends, 6-7% more instructions a ray; by gathering its corners, 3-5%
+     * more time; by tri8_hits on copies of the lane, 5% more instructions). */
     if (d > 4) {
         *slow = m_in;
         return 0;
