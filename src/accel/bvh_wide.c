@@ -753,6 +753,13 @@ static inline bool slab_box(const ph_bvh_ray *br, const float lo[3], const float
 {
     float tn = tmin, tf = INFINITY;
     for (int a = 0; a < 3; a++) {
+        /* An axis whose slack reaches 1 (a direction component below the
+         * projection's error, relative to the largest) bounds nothing: and
+         * t (1 -+ s) would no longer grow with t, so a box could be entered
+         * while a larger one that holds it is not, and a split face's count
+         * (count_visit) would wait for a piece whose leaf is never visited. */
+        if (!(br->slack[a] < 1.0f))
+            continue;
         const bool neg = signbit(br->inv[a]);
         float t0 = ((neg ? hi[a] : lo[a]) - br->org[a]) * br->inv[a];
         float t1 = ((neg ? lo[a] : hi[a]) - br->org[a]) * br->inv[a];
