@@ -26,8 +26,10 @@
  * along the octant's diagonal), the first at once, the others from a stack
  * of (node, entry distance), popped in that order; popped entries farther
  * than the current best hit are skipped. That order costs a table lookup and
- * four permutes where sorting the entry distances costs a network, and
- * enters 1-3% more nodes (docs/performance.md, eleventh pass). Occlusion
+ * five permutes where sorting the entry distances costs a network, and
+ * enters 1-3% more nodes (docs/performance.md, eleventh pass). A node with
+ * one hit child takes the same path as one with several, without a branch
+ * between them (twelfth pass). Occlusion
  * queries (any hit, no hit record) take the children in their lanes' order
  * instead and keep only references: no hit can narrow their interval, and
  * the orders cost more than they saved. Packets sort their children by the
@@ -724,13 +726,9 @@ SIMD_INLINE bool simd_trace_at(const ph_bvh *bvh, ph_rs_ray *rs, const ph_bvh_ra
                 unsigned m = (unsigned)_mm256_movemask_ps(hitv);
                 if (!m)
                     goto pop;
-                if ((m & (m - 1)) == 0) {
-                    cur = wn->ref[__builtin_ctz(m)];
-                    continue;
-                }
                 if (occl) {
                     /* The lowest lane at once, the others popped in their
-                     * lanes' order. */
+                     * lanes' order (one or several alike, as below). */
                     _mm256_storeu_si256((__m256i *)(void *)&sref[sp],
                                         _mm256_permutevar8x32_epi32(
                                             _mm256_load_si256((const __m256i *)(const void *)wn->ref),
@@ -739,11 +737,13 @@ SIMD_INLINE bool simd_trace_at(const ph_bvh *bvh, ph_rs_ray *rs, const ph_bvh_ra
                     cur = wn->ref[__builtin_ctz(m)];
                     continue;
                 }
-                /* Two or more, taken in the node's order for the ray's
-                 * octant (ph_wide_node.order): the first at once, the others
-                 * pushed with their exact entry distances so that they are
-                 * popped in that order. `rank` holds the slots by rank, mr
-                 * the hit ranks. */
+                /* Taken in the node's order for the ray's octant
+                 * (ph_wide_node.order): the first at once, the others pushed
+                 * with their exact entry distances so that they are popped
+                 * in that order. `rank` holds the slots by rank, mr the hit
+                 * ranks. One child hit takes the same path: a branch to a
+                 * shorter one is mispredicted too often on incoherent rays
+                 * (docs/performance.md, twelfth pass). */
                 uint32_t ow;
                 memcpy(&ow, wn->order + oct3, sizeof ow); /* little-endian (x86); bits 24-31 are not read */
                 const __m256i rank = _mm256_and_si256(
@@ -756,7 +756,11 @@ SIMD_INLINE bool simd_trace_at(const ph_bvh *bvh, ph_rs_ray *rs, const ph_bvh_ra
                                     _mm256_permutevar8x32_epi32(
                                         _mm256_load_si256((const __m256i *)(const void *)wn->ref), idx));
                 sp += (size_t)__builtin_popcount(m) - 1u;
-                cur = wn->ref[ow >> (3 * __builtin_ctz(mr)) & 7u];
+                uint32_t by_rank[PH_WIDE];
+                _mm256_storeu_si256((__m256i *)(void *)by_rank,
+                                    _mm256_permutevar8x32_epi32(
+                                        _mm256_load_si256((const __m256i *)(const void *)wn->ref), rank));
+                cur = by_rank[__builtin_ctz(mr)];
                 continue;
             }
             if (count) {
