@@ -654,12 +654,12 @@ static const uint32_t rest_desc[256] = {
     0x0004567, 0x0034567, 0x0034567, 0x0134567, 0x0034567, 0x0234567, 0x0234567, 0x1234567
 };
 
-/* rest_desc[m] as a permutation: its positions in lanes 0, 1, ... */
+/* rest_desc[m] as a permutation: its positions in the low 3 bits of lanes
+ * 0, 1, ..., with the higher entries above them, which the permutes ignore
+ * (VPERMD and VPERMPS read only bits 2:0 of each index). */
 SIMD_INLINE __m256i rest_desc_of(unsigned m)
 {
-    return _mm256_and_si256(_mm256_srlv_epi32(_mm256_set1_epi32((int)rest_desc[m]),
-                                              _mm256_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28)),
-                            _mm256_set1_epi32(7));
+    return _mm256_srlv_epi32(_mm256_set1_epi32((int)rest_desc[m]), _mm256_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28));
 }
 
 /* The single-ray kernel; `any` and `count` are constants at each call site,
@@ -740,15 +740,15 @@ SIMD_INLINE bool simd_trace_at(const ph_bvh *bvh, ph_rs_ray *rs, const ph_bvh_ra
                 /* Taken in the node's order for the ray's octant
                  * (ph_wide_node.order): the first at once, the others pushed
                  * with their exact entry distances so that they are popped
-                 * in that order. `rank` holds the slots by rank, mr the hit
-                 * ranks. One child hit takes the same path: a branch to a
-                 * shorter one is mispredicted too often on incoherent rays
+                 * in that order. `rank` holds the slots by rank (in bits
+                 * 2:0, as rest_desc_of), mr the hit ranks. One child hit
+                 * takes the same path: a branch to a shorter one is
+                 * mispredicted too often on incoherent rays
                  * (docs/performance.md, twelfth pass). */
                 uint32_t ow;
-                memcpy(&ow, wn->order + oct3, sizeof ow); /* little-endian (x86); bits 24-31 are not read */
-                const __m256i rank = _mm256_and_si256(
-                    _mm256_srlv_epi32(_mm256_set1_epi32((int)ow), _mm256_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21)),
-                    _mm256_set1_epi32(7));
+                memcpy(&ow, wn->order + oct3, sizeof ow); /* little-endian (x86); bits 24-31 are ignored */
+                const __m256i rank =
+                    _mm256_srlv_epi32(_mm256_set1_epi32((int)ow), _mm256_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21));
                 const unsigned mr = (unsigned)_mm256_movemask_ps(_mm256_permutevar8x32_ps(hitv, rank));
                 const __m256i idx = _mm256_permutevar8x32_epi32(rank, rest_desc_of(mr));
                 _mm256_storeu_ps(&st[sp], _mm256_permutevar8x32_ps(tn, idx));
@@ -1265,8 +1265,7 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
              * single-ray occlusion took 7% more instructions a packet ray,
              * measured). */
             uint32_t nearest;
-            const __m256i idx = _mm256_and_si256(sort8_desc(child_keys(tn, lanes_of(m), &nearest)),
-                                                 _mm256_set1_epi32(7));
+            const __m256i idx = sort8_desc(child_keys(tn, lanes_of(m), &nearest)); /* lanes in bits 2:0 */
             _mm256_storeu_ps(&st[sp], _mm256_permutevar8x32_ps(tn, idx));
             _mm256_storeu_si256((__m256i *)(void *)&sref[sp], _mm256_permutevar8x32_epi32(refs, idx));
             _mm256_storeu_si256((__m256i *)(void *)&smask[sp],
