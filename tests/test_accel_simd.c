@@ -458,7 +458,7 @@ static bool same_prep(const ph_rs_ray *rs_a, const ph_bvh_ray *br_a, const ph_rs
  * reference (ph__rs_setup and ph__bvh_ray_setup) and give the same fields bit
  * for bit, on rays with random and special components (zeros of both signs,
  * subnormals, the range limits, infinities, NaN), and the octant of the
- * direction's signs. */
+ * direction's signs; so does each SIMD kernel's single-ray preparation. */
 static void test_ray_prepare_matches_reference(void)
 {
     const float special[] = { 0.0f, -0.0f, 1e-45f, -1e-45f, 1e-38f, 0x1p-62f, -0x1p-62f, 0x1p-63f,
@@ -466,7 +466,7 @@ static void test_ray_prepare_matches_reference(void)
                               0.5f, 3.0f, -7.25f, 1e30f };
     const size_t ns = sizeof special / sizeof special[0];
     unsigned long long seed = 99;
-    size_t accepted = 0, checked = 0, groups = 0;
+    size_t accepted = 0, checked = 0, groups = 0, singles = 0, simd_groups = 0;
     ph_bvh bvh;
     tm_mesh m;
     tm_uv_sphere(&m, 4, 6, 1.0f);
@@ -518,6 +518,19 @@ static void test_ray_prepare_matches_reference(void)
             for (unsigned i = 0; i < n; i++)
                 if (got >> i & ref >> i & 1u)
                     CHECK(same_prep(&rs8[i], &br8[i], &rs_b[i], &br_b[i]));
+            /* The single-ray query's own preparation, ray by ray. */
+            simd_groups += bvh.wide_prepare8 != NULL;
+            if (bvh.wide_prepare1) {
+                for (unsigned i = 0; i < n; i++) {
+                    ph_rs_ray rs1;
+                    ph_bvh_ray br1;
+                    const bool ok1 = bvh.wide_prepare1(&rays[i], &rs1, &br1);
+                    CHECK(ok1 == (ref >> i & 1u));
+                    if (ok1 && ref >> i & 1u)
+                        CHECK(same_prep(&rs1, &br1, &rs_b[i], &br_b[i]));
+                }
+                singles++;
+            }
             groups++;
         }
     }
@@ -525,6 +538,7 @@ static void test_ray_prepare_matches_reference(void)
     CHECK(accepted > 10000);
     CHECK(checked - accepted > 10000);
     CHECK(groups >= 25000);
+    CHECK(singles == simd_groups); /* every SIMD kernel has its single-ray preparation */
     ph__bvh_free(&bvh, NULL);
     tm_free(&m);
 }

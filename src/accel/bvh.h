@@ -214,6 +214,7 @@ typedef bool (*ph_wide_query1_fn)(const struct ph_bvh *bvh, const ph_ray *ray, p
 typedef unsigned (*ph_wide_trace8_fn)(const struct ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_fill_rule rule,
                                       int any, struct ph_bvh_hit *hits, ph_rs_ray *rs);
 typedef unsigned (*ph_wide_prepare8_fn)(const ph_ray *rays, unsigned n, ph_rs_ray *rs, struct ph_bvh_ray *br);
+typedef bool (*ph_wide_prepare1_fn)(const ph_ray *ray, ph_rs_ray *rs, struct ph_bvh_ray *br);
 
 typedef struct ph_bvh {
     ph_bvh_node *nodes;      /* NULL once built: the wide tree is collapsed from the build's own nodes */
@@ -251,6 +252,7 @@ typedef struct ph_bvh {
     ph_wide_query1_fn wide_query1; /* its whole single-ray query; NULL for the scalar kernel */
     ph_wide_trace8_fn wide_trace8; /* its 8-ray form; NULL for the scalar kernel (rays one by one) */
     ph_wide_prepare8_fn wide_prepare8; /* that form's ray preparation (NULL likewise), for the tests */
+    ph_wide_prepare1_fn wide_prepare1; /* the single-ray query's own preparation (NULL likewise), for the tests */
     const char  *kernel_name;
 } ph_bvh;
 
@@ -348,6 +350,11 @@ unsigned ph__wide_trace8_avx512(const ph_bvh *bvh, const ph_ray *rays, unsigned 
  * tests; padding of br zeroed). */
 unsigned ph__bvh_ray_prepare8_avx2(const ph_ray *rays, unsigned n, ph_rs_ray *rs, ph_bvh_ray *br);
 unsigned ph__bvh_ray_prepare8_avx512(const ph_ray *rays, unsigned n, ph_rs_ray *rs, ph_bvh_ray *br);
+/* The single-ray query's preparation of one ray (simd_query1's, which keeps
+ * the slab operands in registers): what ph__bvh_ray_prepare accepts and
+ * fills, bit for bit (for the tests). */
+bool ph__bvh_ray_prepare1_avx2(const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br);
+bool ph__bvh_ray_prepare1_avx512(const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br);
 
 /* Selects a kernel by name for tests ("scalar", "avx2", "avx512", and
  * "avx2-quads", "avx512-quads": the same with ph__wide_query1_quads_*);

@@ -513,6 +513,7 @@ void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a)
     bvh->wide_query1 = NULL;
     bvh->wide_trace8 = NULL;
     bvh->wide_prepare8 = NULL;
+    bvh->wide_prepare1 = NULL;
 }
 
 static bool env_forces_scalar(void)
@@ -534,6 +535,7 @@ bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name)
         bvh->wide_query1 = NULL;
         bvh->wide_trace8 = NULL;
         bvh->wide_prepare8 = NULL;
+    bvh->wide_prepare1 = NULL;
         bvh->kernel_name = "scalar";
         return true;
     }
@@ -558,6 +560,7 @@ bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name)
                                 : (quads ? ph__wide_query1_quads_avx2 : ph__wide_query1_avx2);
         bvh->wide_trace8 = avx512 ? ph__wide_trace8_avx512 : ph__wide_trace8_avx2;
         bvh->wide_prepare8 = avx512 ? ph__bvh_ray_prepare8_avx512 : ph__bvh_ray_prepare8_avx2;
+        bvh->wide_prepare1 = avx512 ? ph__bvh_ray_prepare1_avx512 : ph__bvh_ray_prepare1_avx2;
         bvh->kernel_name = simd[k].name;
         return true;
     }

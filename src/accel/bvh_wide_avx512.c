@@ -10,6 +10,7 @@
 #  define PH_WIDE_SIMD_QUERY1_QUADS ph__wide_query1_quads_avx512
 #  define PH_WIDE_SIMD_NAME8 ph__wide_trace8_avx512
 #  define PH_WIDE_SIMD_PREPARE8 ph__bvh_ray_prepare8_avx512
+#  define PH_WIDE_SIMD_PREPARE1 ph__bvh_ray_prepare1_avx512
 #  include "accel/bvh_wide_simd.h"
 #else
 typedef int ph_no_avx512_kernel; /* ISO C wants a declaration in every file */

@@ -7,8 +7,8 @@
  * preparation, kernel and hit in one function), PH_WIDE_SIMD_QUERY1_QUADS
  * (the same with the quad leaf inlined instead of the triangle leaf, for
  * scenes mostly of quads), PH_WIDE_SIMD_NAME8 (the 8-ray
- * kernel, see "packets") and PH_WIDE_SIMD_PREPARE8 (its ray preparation, for
- * the tests).
+ * kernel, see "packets"), PH_WIDE_SIMD_PREPARE8 (its ray preparation, for
+ * the tests) and PH_WIDE_SIMD_PREPARE1 (the single-ray query's, likewise).
  *
  * Boxes: the 8 children of a node are tested at once with the folded slab
  * test of ph__bvh_ray_setup: per axis, the entry plane's row is picked once
@@ -69,15 +69,17 @@
  * ph__bvh_hit_fill computes it.
  */
 #if !defined(PH_WIDE_SIMD_NAME) || !defined(PH_WIDE_SIMD_QUERY1) || !defined(PH_WIDE_SIMD_QUERY1_QUADS) || \
-    !defined(PH_WIDE_SIMD_NAME8) || !defined(PH_WIDE_SIMD_PREPARE8)
-#  error "define PH_WIDE_SIMD_NAME, _QUERY1, _QUERY1_QUADS, _NAME8 and _PREPARE8 before including bvh_wide_simd.h"
+    !defined(PH_WIDE_SIMD_NAME8) || !defined(PH_WIDE_SIMD_PREPARE8) || !defined(PH_WIDE_SIMD_PREPARE1)
+#  error "define PH_WIDE_SIMD_NAME, _QUERY1, _QUERY1_QUADS, _NAME8, _PREPARE8 and _PREPARE1 before including bvh_wide_simd.h"
 #endif
 
 #include "accel/bvh.h"
 #include "accel/bvh_prepare.h"
+#include "core/internal.h"
 
 #include <immintrin.h>
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #if defined(__GNUC__)
@@ -662,21 +664,48 @@ SIMD_INLINE __m256i rest_desc_of(unsigned m)
     return _mm256_srlv_epi32(_mm256_set1_epi32((int)rest_desc[m]), _mm256_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28));
 }
 
+/* A ray's slab-test operands for the single-ray kernel: its origin and its
+ * folded factors, negated for slab_t (lanes 0-2), the byte offsets of its
+ * entry rows in a node (exit rows are ^ 32) and of its octant's order. */
+typedef struct trav_ray {
+    __m128 org, ninv_near, ninv_far;
+    size_t rn[3], oct3;
+} trav_ray;
+
+/* trav_ray from the ray's signs (ph_bvh_ray.near_row: bit a of sgn set when
+ * axis a is negative) and its vectors. */
+SIMD_INLINE void trav_of(__m128 org, __m128 inv_near, __m128 inv_far, uint32_t sgn, trav_ray *tr)
+{
+    const __m128 neg = _mm_set1_ps(-0.0f);
+    tr->org = org;
+    tr->ninv_near = _mm_xor_ps(inv_near, neg);
+    tr->ninv_far = _mm_xor_ps(inv_far, neg);
+    for (uint32_t a = 0; a < 3; a++)
+        tr->rn[a] = (size_t)(2 * a + (sgn >> a & 1u)) * sizeof(float[PH_WIDE]);
+    tr->oct3 = 3 * (size_t)sgn;
+}
+
+/* Lane a of v in all 8 lanes. */
+SIMD_INLINE __m256 lane8(__m128 v, int a)
+{
+    return a == 0 ? _mm256_broadcastss_ps(v)
+                  : _mm256_permutevar8x32_ps(_mm256_castps128_ps256(v), _mm256_set1_epi32(a));
+}
+
 /* The single-ray kernel; `any` and `count` are constants at each call site,
  * and so is whether hit is NULL when any is set (an occlusion query: the
  * children are taken in their lanes' order, Embree's any-hit order, since no
  * later hit can narrow the interval, and the stack holds references only).
  * It narrows rs->tmax as it finds hits: callers that keep their ray pass a
- * copy. */
-SIMD_INLINE bool simd_trace_at(const ph_bvh *bvh, ph_rs_ray *rs, const ph_bvh_ray *br,
-                               ph_fill_rule rule, const int any, ph_bvh_hit *hit, ph_trace_stats *stats,
-                               const int count, uint32_t start, const int quads)
+ * copy. The caller has checked that the folded test holds for the ray
+ * (simd_trace_at). */
+SIMD_INLINE bool simd_trace_core(const ph_bvh *bvh, ph_rs_ray *rs, const trav_ray *tr,
+                                 ph_fill_rule rule, const int any, ph_bvh_hit *hit, ph_trace_stats *stats,
+                                 const int count, uint32_t start, const int quads)
 {
     const int occl = any && !hit;
     const float cull_tmin = rs->tmin - fabsf(rs->tmin) * PH_BVH_CULL_SLACK;
     float cull_tmax = rs->tmax + fabsf(rs->tmax) * PH_BVH_CULL_SLACK;
-    if (!(cull_tmin >= 0.0f) || !br->folded)
-        return ph__wide_trace_scalar(bvh, rs, br, rule, any, hit, stats);
     const ph_wide_node *wide = bvh->wide;
     uint64_t visited = 0, boxes = 1, tested = 0;
     bool found = false;
@@ -687,14 +716,14 @@ SIMD_INLINE bool simd_trace_at(const ph_bvh *bvh, ph_rs_ray *rs, const ph_bvh_ra
      * a missing ray as quickly. */
     {
         __m256 org[3], invn[3], invf[3];
-        size_t rn[3]; /* byte offsets of the entry rows in a node; exit rows are ^ 32 */
+        size_t rn[3];
         for (int a = 0; a < 3; a++) {
-            org[a] = _mm256_set1_ps(br->org[a]);
-            invn[a] = _mm256_set1_ps(-br->inv_near[a]); /* negated for slab_t */
-            invf[a] = _mm256_set1_ps(-br->inv_far[a]);
-            rn[a] = (size_t)br->near_row[a] * sizeof(float[PH_WIDE]);
+            org[a] = lane8(tr->org, a);
+            invn[a] = lane8(tr->ninv_near, a);
+            invf[a] = lane8(tr->ninv_far, a);
+            rn[a] = tr->rn[a];
         }
-        const size_t oct3 = 3 * (size_t)ph__wide_octant(br->near_row); /* its order's offset in a node */
+        const size_t oct3 = tr->oct3;
         leaf_ray lr;
         leaf_ray_init(rs, &lr);
         const __m256 vtmin = _mm256_set1_ps(cull_tmin);
@@ -801,6 +830,22 @@ done:
     return found;
 }
 
+/* simd_trace_core for a prepared ray (rs, br), or the scalar kernel where the
+ * folded test does not hold (tmin < 0, or a direction too close to an axis
+ * plane). */
+SIMD_INLINE bool simd_trace_at(const ph_bvh *bvh, ph_rs_ray *rs, const ph_bvh_ray *br,
+                               ph_fill_rule rule, const int any, ph_bvh_hit *hit, ph_trace_stats *stats,
+                               const int count, uint32_t start, const int quads)
+{
+    const float cull_tmin = rs->tmin - fabsf(rs->tmin) * PH_BVH_CULL_SLACK;
+    if (!(cull_tmin >= 0.0f) || !br->folded)
+        return ph__wide_trace_scalar(bvh, rs, br, rule, any, hit, stats);
+    trav_ray tr;
+    trav_of(_mm_loadu_ps(br->org), _mm_loadu_ps(br->inv_near), _mm_loadu_ps(br->inv_far),
+            ph__wide_octant(br->near_row), &tr);
+    return simd_trace_core(bvh, rs, &tr, rule, any, hit, stats, count, start, quads);
+}
+
 /* The single-ray kernel from the root; simd_trace_at starts at a node of the
  * tree (the subtree of `start` only), as packets hand a lone ray over. */
 SIMD_INLINE bool simd_trace(const ph_bvh *bvh, ph_rs_ray *rs, const ph_bvh_ray *br, ph_fill_rule rule,
@@ -897,6 +942,99 @@ SIMD_INLINE void simd_hit_fill(const ph_bvh *bvh, const ph_bvh_hit *bh, ph_hit *
     out->ng.z = ng[2];
 }
 
+/* ph__bvh_ray_prepare for the single-ray query, with the ray's vectors kept
+ * for the traversal instead of stored (its ph_bvh_ray is written only when
+ * the scalar kernel takes the ray, prep1_br): the same floats, from the same
+ * IEEE operations, fewer moves. */
+typedef struct prep1 {
+    __m128 org, inv, slack, inv_near, inv_far; /* ph_bvh_ray's, lanes 0-2 */
+    uint32_t sgn;                              /* the octant: bit a when inv[a] < 0 */
+    bool folded;
+} prep1;
+
+/* For each dominant axis kz and sign of dir[kz] (ph__rs_axes): the lanes of
+ * (dir, 1) that give the shear's numerators (dir[kx], dir[ky], 1, 1), and
+ * (kx, ky, kz) as the ph_rs_ray stores them. */
+static const int32_t prep1_num[3][2][4] = { { { 1, 2, 3, 3 }, { 2, 1, 3, 3 } },
+                                            { { 2, 0, 3, 3 }, { 0, 2, 3, 3 } },
+                                            { { 0, 1, 3, 3 }, { 1, 0, 3, 3 } } };
+static const int32_t prep1_axes[3][2][4] = { { { 1, 2, 0, 0 }, { 2, 1, 0, 0 } },
+                                             { { 2, 0, 1, 0 }, { 0, 2, 1, 0 } },
+                                             { { 0, 1, 2, 0 }, { 1, 0, 2, 0 } } };
+_Static_assert(offsetof(ph_ray, tmin) == 12 && offsetof(ph_ray, dir) == 16 && offsetof(ph_ray, tmax) == 28,
+               "a ray's origin and direction are each followed by a bound");
+_Static_assert(offsetof(ph_rs_ray, dir) == 12 && offsetof(ph_rs_ray, kx) == 24 && offsetof(ph_rs_ray, sx) == 36 &&
+                   offsetof(ph_rs_ray, tmin) == 48 && sizeof(ph_rs_ray) == 56,
+               "ph_rs_ray is written by overlapping 16-byte stores");
+
+SIMD_INLINE bool simd_prepare1(const ph_ray *ray, ph_rs_ray *rs, prep1 *p)
+{
+    const float tmin = ray->tmin, tmax = ray->tmax;
+    if (!(tmin <= tmax))
+        return false;
+    const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff)), one = _mm_set1_ps(1.0f);
+    const __m128 ot = _mm_loadu_ps(&ray->org.x); /* (org, tmin) */
+    const __m128 dt = _mm_loadu_ps(&ray->dir.x); /* (dir, tmax) */
+    const __m128 o = _mm_blend_ps(ot, _mm_setzero_ps(), 8), d = _mm_blend_ps(dt, one, 8);
+    const __m128 ad = _mm_and_ps(d, abs_mask), lim = _mm_set1_ps(PH_COORD_LIMIT);
+    /* ph__rs_setup's range, as ph__bvh_ray_prepare_sse2 checks it. */
+    if (_mm_movemask_ps(_mm_and_ps(_mm_cmple_ps(_mm_and_ps(o, abs_mask), lim), _mm_cmple_ps(ad, lim))) != 0xF)
+        return false;
+    /* The first largest |dir| component (ph__rs_setup's kz) and its value. */
+    const __m128 a1 = _mm_movehdup_ps(ad), a2 = _mm_movehl_ps(ad, ad);
+    const __m128 m01 = _mm_max_ss(a1, ad);
+    const int c1 = _mm_comigt_ss(a1, ad), c2 = _mm_comigt_ss(a2, m01);
+    const int kz = (c1 & ~c2) | c2 << 1; /* c2 ? 2 : c1, without a branch on the ray's direction */
+    const float dmax = _mm_cvtss_f32(_mm_max_ss(a2, m01));
+    if (!(dmax >= 1.0f / PH_COORD_LIMIT))
+        return false;
+    const int neg = _mm_movemask_ps(d) >> kz & 1; /* dir[kz] < 0 (it is not zero) */
+    const __m128 q = _mm_div_ps(
+        _mm_permutevar_ps(d, _mm_loadu_si128((const __m128i *)(const void *)prep1_num[kz][neg])),
+        _mm_permutevar_ps(d, _mm_set1_epi32(kz)));
+    _mm_storeu_ps(rs->org, ot); /* each store's last lane is the next one's first */
+    _mm_storeu_ps(rs->dir, dt);
+    _mm_storeu_si128((__m128i *)(void *)&rs->kx, _mm_loadu_si128((const __m128i *)(const void *)prep1_axes[kz][neg]));
+    _mm_storeu_ps(&rs->sx, q);
+    rs->tmin = tmin;
+    rs->tmax = tmax;
+    /* ph__bvh_ray_setup, as ph__bvh_ray_prepare_sse2 computes it. */
+    const __m128 inv = _mm_div_ps(one, d);
+    const __m128 slack = _mm_and_ps(_mm_mul_ps(_mm_set1_ps(PH_BVH_PROJ_SLACK * dmax), _mm_and_ps(inv, abs_mask)),
+                                    _mm_cmpneq_ps(d, _mm_setzero_ps()));
+    p->org = o;
+    p->inv = inv;
+    p->slack = slack;
+    p->inv_near = _mm_mul_ps(inv, _mm_mul_ps(_mm_sub_ps(one, slack), _mm_set1_ps(1.0f - PH_BVH_FOLD_MARGIN)));
+    p->inv_far = _mm_mul_ps(inv, _mm_mul_ps(_mm_mul_ps(_mm_add_ps(one, slack), _mm_set1_ps(1.0f + PH_BVH_FOLD_MARGIN)),
+                                            _mm_set1_ps(PH_SLAB_FAR_SCALE)));
+    p->folded = (_mm_movemask_ps(_mm_cmple_ps(slack, _mm_set1_ps(PH_BVH_FOLD_MAX_SLACK))) & 7) == 7;
+    p->sgn = (uint32_t)_mm_movemask_ps(inv) & 7u;
+    return true;
+}
+
+/* The ph_bvh_ray of a prepared ray. */
+SIMD_INLINE void prep1_br(const prep1 *p, ph_bvh_ray *br)
+{
+    _mm_storeu_ps(br->org, p->org);
+    _mm_storeu_ps(br->inv, p->inv);
+    _mm_storeu_ps(br->slack, p->slack);
+    _mm_storeu_ps(br->inv_near, p->inv_near);
+    _mm_storeu_ps(br->inv_far, p->inv_far);
+    for (uint32_t a = 0; a < 3; a++)
+        br->near_row[a] = (int)(2 * a + (p->sgn >> a & 1u));
+    br->folded = p->folded;
+}
+
+bool PH_WIDE_SIMD_PREPARE1(const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br)
+{
+    prep1 p;
+    if (!simd_prepare1(ray, rs, &p))
+        return false;
+    prep1_br(&p, br);
+    return true;
+}
+
 /* A whole query of one ray, with nothing between the preparation, the
  * traversal and the hit's fill that a call would cost: the same answer as
  * ph__bvh_ray_prepare, ph__bvh_trace and ph__bvh_hit_fill in turn. Returns
@@ -906,13 +1044,23 @@ SIMD_INLINE bool simd_query1(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule 
                              const int quads)
 {
     ph_rs_ray rs;
-    ph_bvh_ray br;
-    if (!ph__bvh_ray_prepare_sse2(ray, &rs, &br))
+    prep1 p;
+    if (!simd_prepare1(ray, &rs, &p))
         return false;
     ph_bvh_hit bh;
-    const bool found = !any ? simd_trace(bvh, &rs, &br, rule, 0, &bh, NULL, 0, quads)
-                       : hit ? simd_trace(bvh, &rs, &br, rule, 1, &bh, NULL, 0, quads)
-                             : simd_trace(bvh, &rs, &br, rule, 1, NULL, NULL, 0, quads);
+    bool found;
+    const float cull_tmin = rs.tmin - fabsf(rs.tmin) * PH_BVH_CULL_SLACK;
+    if (PH_UNLIKELY(!(cull_tmin >= 0.0f) || !p.folded)) {
+        ph_bvh_ray br;
+        prep1_br(&p, &br);
+        found = ph__wide_trace_scalar(bvh, &rs, &br, rule, any, any && !hit ? NULL : &bh, NULL);
+    } else {
+        trav_ray tr;
+        trav_of(p.org, p.inv_near, p.inv_far, p.sgn, &tr);
+        found = !any ? simd_trace_core(bvh, &rs, &tr, rule, 0, &bh, NULL, 0, 0, quads)
+                : hit ? simd_trace_core(bvh, &rs, &tr, rule, 1, &bh, NULL, 0, 0, quads)
+                      : simd_trace_core(bvh, &rs, &tr, rule, 1, NULL, NULL, 0, 0, quads);
+    }
     if (found && hit)
         simd_hit_fill(bvh, &bh, hit);
     return found;
