@@ -79,7 +79,6 @@
 
 #include <immintrin.h>
 #include <math.h>
-#include <stddef.h>
 #include <string.h>
 
 #if defined(__GNUC__)
@@ -942,97 +941,10 @@ SIMD_INLINE void simd_hit_fill(const ph_bvh *bvh, const ph_bvh_hit *bh, ph_hit *
     out->ng.z = ng[2];
 }
 
-/* ph__bvh_ray_prepare for the single-ray query, with the ray's vectors kept
- * for the traversal instead of stored (its ph_bvh_ray is written only when
- * the scalar kernel takes the ray, prep1_br): the same floats, from the same
- * IEEE operations, fewer moves. */
-typedef struct prep1 {
-    __m128 org, inv, slack, inv_near, inv_far; /* ph_bvh_ray's, lanes 0-2 */
-    uint32_t sgn;                              /* the octant: bit a when inv[a] < 0 */
-    bool folded;
-} prep1;
-
-/* For each dominant axis kz and sign of dir[kz] (ph__rs_axes): the lanes of
- * (dir, 1) that give the shear's numerators (dir[kx], dir[ky], 1, 1), and
- * (kx, ky, kz) as the ph_rs_ray stores them. */
-static const int32_t prep1_num[3][2][4] = { { { 1, 2, 3, 3 }, { 2, 1, 3, 3 } },
-                                            { { 2, 0, 3, 3 }, { 0, 2, 3, 3 } },
-                                            { { 0, 1, 3, 3 }, { 1, 0, 3, 3 } } };
-static const int32_t prep1_axes[3][2][4] = { { { 1, 2, 0, 0 }, { 2, 1, 0, 0 } },
-                                             { { 2, 0, 1, 0 }, { 0, 2, 1, 0 } },
-                                             { { 0, 1, 2, 0 }, { 1, 0, 2, 0 } } };
-_Static_assert(offsetof(ph_ray, tmin) == 12 && offsetof(ph_ray, dir) == 16 && offsetof(ph_ray, tmax) == 28,
-               "a ray's origin and direction are each followed by a bound");
-_Static_assert(offsetof(ph_rs_ray, dir) == 12 && offsetof(ph_rs_ray, kx) == 24 && offsetof(ph_rs_ray, sx) == 36 &&
-                   offsetof(ph_rs_ray, tmin) == 48 && sizeof(ph_rs_ray) == 56,
-               "ph_rs_ray is written by overlapping 16-byte stores");
-
-SIMD_INLINE bool simd_prepare1(const ph_ray *ray, ph_rs_ray *rs, prep1 *p)
-{
-    const float tmin = ray->tmin, tmax = ray->tmax;
-    if (!(tmin <= tmax))
-        return false;
-    const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff)), one = _mm_set1_ps(1.0f);
-    const __m128 ot = _mm_loadu_ps(&ray->org.x); /* (org, tmin) */
-    const __m128 dt = _mm_loadu_ps(&ray->dir.x); /* (dir, tmax) */
-    const __m128 o = _mm_blend_ps(ot, _mm_setzero_ps(), 8), d = _mm_blend_ps(dt, one, 8);
-    const __m128 ad = _mm_and_ps(d, abs_mask), lim = _mm_set1_ps(PH_COORD_LIMIT);
-    /* ph__rs_setup's range, as ph__bvh_ray_prepare_sse2 checks it. */
-    if (_mm_movemask_ps(_mm_and_ps(_mm_cmple_ps(_mm_and_ps(o, abs_mask), lim), _mm_cmple_ps(ad, lim))) != 0xF)
-        return false;
-    /* The first largest |dir| component (ph__rs_setup's kz) and its value. */
-    const __m128 a1 = _mm_movehdup_ps(ad), a2 = _mm_movehl_ps(ad, ad);
-    const __m128 m01 = _mm_max_ss(a1, ad);
-    const int c1 = _mm_comigt_ss(a1, ad), c2 = _mm_comigt_ss(a2, m01);
-    const int kz = (c1 & ~c2) | c2 << 1; /* c2 ? 2 : c1, without a branch on the ray's direction */
-    const float dmax = _mm_cvtss_f32(_mm_max_ss(a2, m01));
-    if (!(dmax >= 1.0f / PH_COORD_LIMIT))
-        return false;
-    const int neg = _mm_movemask_ps(d) >> kz & 1; /* dir[kz] < 0 (it is not zero) */
-    const __m128 q = _mm_div_ps(
-        _mm_permutevar_ps(d, _mm_loadu_si128((const __m128i *)(const void *)prep1_num[kz][neg])),
-        _mm_permutevar_ps(d, _mm_set1_epi32(kz)));
-    _mm_storeu_ps(rs->org, ot); /* each store's last lane is the next one's first */
-    _mm_storeu_ps(rs->dir, dt);
-    _mm_storeu_si128((__m128i *)(void *)&rs->kx, _mm_loadu_si128((const __m128i *)(const void *)prep1_axes[kz][neg]));
-    _mm_storeu_ps(&rs->sx, q);
-    rs->tmin = tmin;
-    rs->tmax = tmax;
-    /* ph__bvh_ray_setup, as ph__bvh_ray_prepare_sse2 computes it. */
-    const __m128 inv = _mm_div_ps(one, d);
-    const __m128 slack = _mm_and_ps(_mm_mul_ps(_mm_set1_ps(PH_BVH_PROJ_SLACK * dmax), _mm_and_ps(inv, abs_mask)),
-                                    _mm_cmpneq_ps(d, _mm_setzero_ps()));
-    p->org = o;
-    p->inv = inv;
-    p->slack = slack;
-    p->inv_near = _mm_mul_ps(inv, _mm_mul_ps(_mm_sub_ps(one, slack), _mm_set1_ps(1.0f - PH_BVH_FOLD_MARGIN)));
-    p->inv_far = _mm_mul_ps(inv, _mm_mul_ps(_mm_mul_ps(_mm_add_ps(one, slack), _mm_set1_ps(1.0f + PH_BVH_FOLD_MARGIN)),
-                                            _mm_set1_ps(PH_SLAB_FAR_SCALE)));
-    p->folded = (_mm_movemask_ps(_mm_cmple_ps(slack, _mm_set1_ps(PH_BVH_FOLD_MAX_SLACK))) & 7) == 7;
-    p->sgn = (uint32_t)_mm_movemask_ps(inv) & 7u;
-    return true;
-}
-
-/* The ph_bvh_ray of a prepared ray. */
-SIMD_INLINE void prep1_br(const prep1 *p, ph_bvh_ray *br)
-{
-    _mm_storeu_ps(br->org, p->org);
-    _mm_storeu_ps(br->inv, p->inv);
-    _mm_storeu_ps(br->slack, p->slack);
-    _mm_storeu_ps(br->inv_near, p->inv_near);
-    _mm_storeu_ps(br->inv_far, p->inv_far);
-    for (uint32_t a = 0; a < 3; a++)
-        br->near_row[a] = (int)(2 * a + (p->sgn >> a & 1u));
-    br->folded = p->folded;
-}
-
+/* ph__bvh_ray_prepare as the single-ray query runs it, for the tests. */
 bool PH_WIDE_SIMD_PREPARE1(const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br)
 {
-    prep1 p;
-    if (!simd_prepare1(ray, rs, &p))
-        return false;
-    prep1_br(&p, br);
-    return true;
+    return ph__bvh_ray_prepare_sse2(ray, rs, br);
 }
 
 /* A whole query of one ray, with nothing between the preparation, the
@@ -1044,15 +956,15 @@ SIMD_INLINE bool simd_query1(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule 
                              const int quads)
 {
     ph_rs_ray rs;
-    prep1 p;
-    if (!simd_prepare1(ray, &rs, &p))
+    ph_bvh_prep p;
+    if (!ph__bvh_prep(ray, &rs, &p))
         return false;
     ph_bvh_hit bh;
     bool found;
     const float cull_tmin = rs.tmin - fabsf(rs.tmin) * PH_BVH_CULL_SLACK;
     if (PH_UNLIKELY(!(cull_tmin >= 0.0f) || !p.folded)) {
         ph_bvh_ray br;
-        prep1_br(&p, &br);
+        ph__bvh_prep_br(&p, &br);
         found = ph__wide_trace_scalar(bvh, &rs, &br, rule, any, any && !hit ? NULL : &bh, NULL);
     } else {
         trav_ray tr;
