@@ -64,9 +64,11 @@
  * in the quads form of the single-ray query (PH_WIDE_SIMD_QUERY1_QUADS),
  * where the quad leaf is inlined and the triangle leaf is the call.
  *
- * The whole single-ray query fills the hit itself (simd_hit_fill), with a
- * blocked face's normal computed in one register of doubles, bit for bit as
- * ph__bvh_hit_fill computes it.
+ * The whole single-ray query prepares its ray itself (ph__bvh_prep, keeping
+ * the slab operands in registers; the ph_bvh_ray is written only for a ray
+ * that the scalar kernel takes) and fills the hit itself (simd_hit_fill),
+ * with a blocked face's normal computed in one register of doubles, bit for
+ * bit as ph__bvh_hit_fill computes it.
  */
 #if !defined(PH_WIDE_SIMD_NAME) || !defined(PH_WIDE_SIMD_QUERY1) || !defined(PH_WIDE_SIMD_QUERY1_QUADS) || \
     !defined(PH_WIDE_SIMD_NAME8) || !defined(PH_WIDE_SIMD_PREPARE8) || !defined(PH_WIDE_SIMD_PREPARE1)
