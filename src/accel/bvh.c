@@ -1064,7 +1064,7 @@ bool ph__bvh_ray_prepare_ref(const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br)
 #if defined(__SSE2__)
 bool ph__bvh_ray_prepare(const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br)
 {
-    return ph__bvh_ray_prepare_sse2(ray, rs, br);
+    return ph__bvh_ray_prepare_vec(ray, rs, br);
 }
 #else
 bool ph__bvh_ray_prepare(const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br)

@@ -122,7 +122,7 @@ static inline void ph__bvh_prep_br(const ph_bvh_prep *p, ph_bvh_ray *br)
     br->folded = p->folded;
 }
 
-static inline bool ph__bvh_ray_prepare_sse2(const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br)
+static inline bool ph__bvh_ray_prepare_vec(const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br)
 {
     ph_bvh_prep p;
     if (!ph__bvh_prep(ray, rs, &p))

@@ -693,6 +693,26 @@ SIMD_INLINE __m256 lane8(__m128 v, int a)
                   : _mm256_permutevar8x32_ps(_mm256_castps128_ps256(v), _mm256_set1_epi32(a));
 }
 
+/* The lower end of a ray's interval for the box tests: tmin widened by
+ * PH_BVH_CULL_SLACK (the upper end likewise, when it narrows). */
+SIMD_INLINE float cull_lo(float tmin)
+{
+    return tmin - fabsf(tmin) * PH_BVH_CULL_SLACK;
+}
+
+SIMD_INLINE float cull_hi(float tmax)
+{
+    return tmax + fabsf(tmax) * PH_BVH_CULL_SLACK;
+}
+
+/* Whether the SIMD kernel takes a prepared ray: its folded test holds and
+ * its interval starts at or after the origin; the others take the scalar
+ * kernel. */
+SIMD_INLINE bool simd_takes(const ph_rs_ray *rs, bool folded)
+{
+    return cull_lo(rs->tmin) >= 0.0f && folded;
+}
+
 /* The single-ray kernel; `any` and `count` are constants at each call site,
  * and so is whether hit is NULL when any is set (an occlusion query: the
  * children are taken in their lanes' order, Embree's any-hit order, since no
@@ -705,8 +725,8 @@ SIMD_INLINE bool simd_trace_core(const ph_bvh *bvh, ph_rs_ray *rs, const trav_ra
                                  const int count, uint32_t start, const int quads)
 {
     const int occl = any && !hit;
-    const float cull_tmin = rs->tmin - fabsf(rs->tmin) * PH_BVH_CULL_SLACK;
-    float cull_tmax = rs->tmax + fabsf(rs->tmax) * PH_BVH_CULL_SLACK;
+    const float cull_tmin = cull_lo(rs->tmin);
+    float cull_tmax = cull_hi(rs->tmax);
     const ph_wide_node *wide = bvh->wide;
     uint64_t visited = 0, boxes = 1, tested = 0;
     bool found = false;
@@ -802,7 +822,7 @@ SIMD_INLINE bool simd_trace_core(const ph_bvh *bvh, ph_rs_ray *rs, const trav_ra
                 if (r == LEAF_DONE)
                     goto done;
                 if (r == LEAF_CLOSER) {
-                    cull_tmax = rs->tmax + fabsf(rs->tmax) * PH_BVH_CULL_SLACK;
+                    cull_tmax = cull_hi(rs->tmax);
                     vtmax = _mm256_set1_ps(cull_tmax);
                 }
             }
@@ -838,8 +858,7 @@ SIMD_INLINE bool simd_trace_at(const ph_bvh *bvh, ph_rs_ray *rs, const ph_bvh_ra
                                ph_fill_rule rule, const int any, ph_bvh_hit *hit, ph_trace_stats *stats,
                                const int count, uint32_t start, const int quads)
 {
-    const float cull_tmin = rs->tmin - fabsf(rs->tmin) * PH_BVH_CULL_SLACK;
-    if (!(cull_tmin >= 0.0f) || !br->folded)
+    if (!simd_takes(rs, br->folded))
         return ph__wide_trace_scalar(bvh, rs, br, rule, any, hit, stats);
     trav_ray tr;
     trav_of(_mm_loadu_ps(br->org), _mm_loadu_ps(br->inv_near), _mm_loadu_ps(br->inv_far),
@@ -946,7 +965,7 @@ SIMD_INLINE void simd_hit_fill(const ph_bvh *bvh, const ph_bvh_hit *bh, ph_hit *
 /* ph__bvh_ray_prepare as the single-ray query runs it, for the tests. */
 bool PH_WIDE_SIMD_PREPARE1(const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br)
 {
-    return ph__bvh_ray_prepare_sse2(ray, rs, br);
+    return ph__bvh_ray_prepare_vec(ray, rs, br);
 }
 
 /* A whole query of one ray, with nothing between the preparation, the
@@ -963,8 +982,7 @@ SIMD_INLINE bool simd_query1(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rule 
         return false;
     ph_bvh_hit bh;
     bool found;
-    const float cull_tmin = rs.tmin - fabsf(rs.tmin) * PH_BVH_CULL_SLACK;
-    if (PH_UNLIKELY(!(cull_tmin >= 0.0f) || !p.folded)) {
+    if (PH_UNLIKELY(!simd_takes(&rs, p.folded))) {
         ph_bvh_ray br;
         ph__bvh_prep_br(&p, &br);
         found = ph__wide_trace_scalar(bvh, &rs, &br, rule, any, any && !hit ? NULL : &bh, NULL);
@@ -1283,7 +1301,7 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
                 }
             } else if (simd_trace_at(bvh, &ray, &br, rule, 0, &h, NULL, 0, cur, 0) &&
                        take_hit(bvh, &h, &rs[i], 0, &best[i], &fnd[i]) == LEAF_CLOSER) {
-                ctmax[i] = rs[i].tmax + fabsf(rs[i].tmax) * PH_BVH_CULL_SLACK;
+                ctmax[i] = cull_hi(rs[i].tmax);
                 vtmax = hmax8(_mm256_blendv_ps(_mm256_set1_ps(-INFINITY), _mm256_loadu_ps(ctmax), act_lanes));
             }
             goto pop;
@@ -1345,7 +1363,7 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
                 if (r == LEAF_DONE) {
                     done |= 1u << i;
                 } else if (r == LEAF_CLOSER) {
-                    ctmax[i] = rs[i].tmax + fabsf(rs[i].tmax) * PH_BVH_CULL_SLACK;
+                    ctmax[i] = cull_hi(rs[i].tmax);
                         closer = true;
                 }
             }
