@@ -371,28 +371,42 @@ static bool intersect_generic(const ph_scene *scene, const ph_ray *ray, unsigned
     return found;
 }
 
+/* The kernel's one-call query (no counters to keep), when the scene has one
+ * (committed, a SIMD kernel): true with *found, *hit as the query's answer;
+ * false when intersect_generic must answer. */
+static inline bool query1(const ph_scene *scene, const ph_ray *ray, int any, ph_hit *hit, bool *found)
+{
+    if (!scene || !ray || !scene->committed || !scene->bvh.wide_query1)
+        return false;
+    *found = scene->bvh.wide_query1(&scene->bvh, ray, scene->rule, any, hit);
+    if (hit && !*found)
+        hit_clear(hit);
+    return true;
+}
+
 bool ph_scene_intersect_ex(const ph_scene *scene, const ph_ray *ray, unsigned flags, ph_hit *hit,
                            ph_trace_stats *stats)
 {
-    if (stats || !scene || !ray || !scene->committed || !scene->bvh.wide_query1)
-        return intersect_generic(scene, ray, flags, hit, stats);
-    /* The kernel's one-call query (no counters to keep). */
-    const bool found = scene->bvh.wide_query1(&scene->bvh, ray, scene->rule, (flags & PH_TRACE_ANY) ? 1 : 0, hit);
-    if (hit && !found)
-        hit_clear(hit);
-    return found;
+    bool found;
+    if (!stats && query1(scene, ray, (flags & PH_TRACE_ANY) ? 1 : 0, hit, &found))
+        return found;
+    return intersect_generic(scene, ray, flags, hit, stats);
 }
 
 bool ph_scene_intersect(const ph_scene *scene, const ph_ray *ray, ph_hit *hit)
 {
-    return ph_scene_intersect_ex(scene, ray, PH_TRACE_CLOSEST, hit, NULL);
+    bool found;
+    if (query1(scene, ray, 0, hit, &found))
+        return found;
+    return intersect_generic(scene, ray, PH_TRACE_CLOSEST, hit, NULL);
 }
 
 bool ph_scene_occluded(const ph_scene *scene, const ph_ray *ray)
 {
-    if (!scene || !ray || !scene->committed || !scene->bvh.wide_query1)
-        return intersect_generic(scene, ray, PH_TRACE_ANY, NULL, NULL);
-    return scene->bvh.wide_query1(&scene->bvh, ray, scene->rule, 1, NULL);
+    bool found;
+    if (query1(scene, ray, 1, NULL, &found))
+        return found;
+    return intersect_generic(scene, ray, PH_TRACE_ANY, NULL, NULL);
 }
 
 size_t ph_scene_intersect_all(const ph_scene *scene, const ph_ray *ray, ph_hit *hits,
