@@ -791,25 +791,25 @@ SIMD_INLINE bool simd_trace_core(const ph_bvh *bvh, ph_rs_ray *rs, const trav_ra
                  * (ph_wide_node.order): the first at once, the others pushed
                  * with their exact entry distances so that they are popped
                  * in that order. `rank` holds the slots by rank (in bits
-                 * 2:0, as rest_desc_of), mr the hit ranks. One child hit
-                 * takes the same path: a branch to a shorter one is
-                 * mispredicted too often on incoherent rays
+                 * 2:0, as rest_desc_of), mr the hit ranks, refs_r and tn_r
+                 * the references and entry distances in rank order. One
+                 * child hit takes the same path: a branch to a shorter one
+                 * is mispredicted too often on incoherent rays
                  * (docs/performance.md, twelfth pass). */
                 uint32_t ow;
                 memcpy(&ow, wn->order + oct3, sizeof ow); /* little-endian (x86); bits 24-31 are ignored */
                 const __m256i rank =
                     _mm256_srlv_epi32(_mm256_set1_epi32((int)ow), _mm256_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21));
                 const unsigned mr = (unsigned)_mm256_movemask_ps(_mm256_permutevar8x32_ps(hitv, rank));
-                const __m256i idx = _mm256_permutevar8x32_epi32(rank, rest_desc_of(mr));
-                _mm256_storeu_ps(&st[sp], _mm256_permutevar8x32_ps(tn, idx));
-                _mm256_storeu_si256((__m256i *)(void *)&sref[sp],
-                                    _mm256_permutevar8x32_epi32(
-                                        _mm256_load_si256((const __m256i *)(const void *)wn->ref), idx));
+                const __m256i refs_r = _mm256_permutevar8x32_epi32(
+                    _mm256_load_si256((const __m256i *)(const void *)wn->ref), rank);
+                const __m256 tn_r = _mm256_permutevar8x32_ps(tn, rank);
+                const __m256i rest = rest_desc_of(mr);
+                _mm256_storeu_ps(&st[sp], _mm256_permutevar8x32_ps(tn_r, rest));
+                _mm256_storeu_si256((__m256i *)(void *)&sref[sp], _mm256_permutevar8x32_epi32(refs_r, rest));
                 sp += (size_t)__builtin_popcount(m) - 1u;
                 uint32_t by_rank[PH_WIDE];
-                _mm256_storeu_si256((__m256i *)(void *)by_rank,
-                                    _mm256_permutevar8x32_epi32(
-                                        _mm256_load_si256((const __m256i *)(const void *)wn->ref), rank));
+                _mm256_storeu_si256((__m256i *)(void *)by_rank, refs_r);
                 cur = by_rank[__builtin_ctz(mr)];
                 continue;
             }
