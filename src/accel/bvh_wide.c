@@ -535,7 +535,7 @@ bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name)
         bvh->wide_query1 = NULL;
         bvh->wide_trace8 = NULL;
         bvh->wide_prepare8 = NULL;
-    bvh->wide_prepare1 = NULL;
+        bvh->wide_prepare1 = NULL;
         bvh->kernel_name = "scalar";
         return true;
     }
