@@ -126,8 +126,11 @@ static void emb_ray(const ph_ray *r, struct RTCRay *e)
     e->flags = 0;
 }
 
-/* Face hit by Embree (PH_INDEX_NONE for a miss). */
-static uint32_t emb_closest(RTCScene sc, const tri_soup *s, const ph_ray *r, float *t)
+/* Triangle hit by Embree (its primID; PH_INDEX_NONE for a miss). The timed
+ * loops keep this, as polyhit's keep its hit's face_id, and map it to the
+ * mesh's face (emb_faces) after the clock stops: a lookup of the soup's face
+ * table for every hit would be timed against Embree alone. */
+static uint32_t emb_closest(RTCScene sc, const ph_ray *r)
 {
     struct RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
@@ -136,8 +139,15 @@ static uint32_t emb_closest(RTCScene sc, const tri_soup *s, const ph_ray *r, flo
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(sc, &ctx, &rh);
-    *t = rh.ray.tfar;
-    return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? PH_INDEX_NONE : s->face[rh.hit.primID];
+    return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? PH_INDEX_NONE : rh.hit.primID;
+}
+
+/* Embree's triangles in prim[0..n) as the faces they come from, in place. */
+static void emb_faces(const tri_soup *s, uint32_t *prim, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        if (prim[i] != PH_INDEX_NONE)
+            prim[i] = s->face[prim[i]];
 }
 
 static bool emb_occluded(RTCScene sc, const ph_ray *r)
@@ -150,8 +160,9 @@ static bool emb_occluded(RTCScene sc, const ph_ray *r)
     return ray.tfar == -INFINITY;
 }
 
-/* Rays i .. i+7 (fewer at the end) as one packet: the closest hit's face
- * into prim[] (when prim is not NULL), else occlusion into occ[]. */
+/* Rays i .. i+7 (fewer at the end) as one packet: the closest hit's
+ * triangle (emb_closest) into prim[] (when prim is not NULL), else occlusion
+ * into occ[]. */
 static void emb_packet8(RTCScene sc, const ph_ray *r, size_t n, uint32_t *prim, uint8_t *occ)
 {
     struct RTCIntersectContext ctx;
@@ -191,10 +202,9 @@ enum { QUERY_CLOSEST, QUERY_ANY, QUERY_PACKET8, QUERY_PACKET8_ANY };
 typedef struct run_ctx {
     const ph_scene *ph;
     RTCScene        emb;
-    const tri_soup *soup;
     const ph_ray   *rays;
     size_t          n;
-    uint32_t       *face;  /* per ray: the face hit (closest) */
+    uint32_t       *face;  /* per ray: the face (polyhit) or triangle (Embree) hit, closest */
     uint8_t        *occ;   /* per ray: occluded (any) */
 } run_ctx;
 
@@ -237,10 +247,8 @@ static double run(const run_ctx *c, int engine, int query, int threads)
             c->occ[i] = ph_scene_occluded(c->ph, &c->rays[i]);
     } else if (query == QUERY_CLOSEST) {
 #pragma omp parallel for schedule(static, CHUNK) num_threads(threads)
-        for (ptrdiff_t i = 0; i < n; i++) {
-            float t;
-            c->face[i] = emb_closest(c->emb, c->soup, &c->rays[i], &t);
-        }
+        for (ptrdiff_t i = 0; i < n; i++)
+            c->face[i] = emb_closest(c->emb, &c->rays[i]);
     } else {
 #pragma omp parallel for schedule(static, CHUNK) num_threads(threads)
         for (ptrdiff_t i = 0; i < n; i++)
@@ -287,8 +295,8 @@ static bool find_interior(const ph_scene *sc, ph_aabb b, ph_vec3 *out)
     return false;
 }
 
-static void watertight(const ph_mesh *m, const ph_scene *sc, RTCScene emb, RTCScene emb_robust,
-                       const tri_soup *soup, ph_aabb b, const char *name)
+static void watertight(const ph_mesh *m, const ph_scene *sc, RTCScene emb, RTCScene emb_robust, ph_aabb b,
+                       const char *name)
 {
     ph_mesh_report rep;
     if (ph_mesh_analyze(m, 0.0f, &rep, NULL) != PH_OK || !rep.closed) {
@@ -321,10 +329,9 @@ static void watertight(const ph_mesh *m, const ph_scene *sc, RTCScene emb, RTCSc
     const ptrdiff_t count = (ptrdiff_t)n;
 #pragma omp parallel for schedule(static, CHUNK) reduction(+ : esc[:3])
     for (ptrdiff_t i = 0; i < count; i++) {
-        float t;
         esc[0] += !ph_scene_intersect(sc, &rays[i], NULL);
-        esc[1] += emb_closest(emb, soup, &rays[i], &t) == PH_INDEX_NONE;
-        esc[2] += emb_closest(emb_robust, soup, &rays[i], &t) == PH_INDEX_NONE;
+        esc[1] += emb_closest(emb, &rays[i]) == PH_INDEX_NONE;
+        esc[2] += emb_closest(emb_robust, &rays[i]) == PH_INDEX_NONE;
     }
     printf("| %s | %zu | %lld (%.3f%%) | %lld (%.3f%%) | %lld (%.3f%%) |\n", name, n, esc[0],
            100.0 * (double)esc[0] / (double)n, esc[1], 100.0 * (double)esc[1] / (double)n, esc[2],
@@ -451,7 +458,7 @@ int main(int argc, char **argv)
         printf("| ray kind | polyhit closest | Embree closest | ratio | polyhit any | Embree any | ratio | hit rate | "
                "disagree closest / any |\n|---|---|---|---|---|---|---|---|---|\n");
         for (int k = 0; k < 3; k++) {
-            run_ctx c = { sc, emb, &soup, rays[k], nrays, face_ph, occ_ph };
+            run_ctx c = { sc, emb, rays[k], nrays, face_ph, occ_ph };
             run_ctx e = c;
             e.face = face_emb;
             e.occ = occ_emb;
@@ -469,6 +476,7 @@ int main(int argc, char **argv)
                 }
             }
             size_t dis_c = 0, dis_a = 0, hits = 0;
+            emb_faces(&soup, face_emb, nrays);
             for (size_t i = 0; i < nrays; i++) {
                 dis_c += face_ph[i] != face_emb[i];
                 dis_a += occ_ph[i] != occ_emb[i];
@@ -501,6 +509,7 @@ int main(int argc, char **argv)
                     }
                 }
                 size_t dis_p = 0, dis_pa = 0;
+                emb_faces(&soup, face_emb, nrays);
                 for (size_t i = 0; i < nrays; i++) {
                     dis_p += face_ph[i] != face_emb[i];
                     dis_pa += occ_ph[i] != occ_emb[i];
@@ -517,7 +526,7 @@ int main(int argc, char **argv)
             RTCScene robust = emb_build(dev, &soup, true);
             printf("\n| mesh | rays at vertices and edge midpoints | escaped polyhit | escaped Embree default | "
                    "escaped Embree robust |\n|---|---|---|---|---|\n");
-            watertight(&mesh, sc, emb, robust, &soup, box, name);
+            watertight(&mesh, sc, emb, robust, box, name);
             rtcReleaseScene(robust);
         }
         rtcReleaseScene(emb);
