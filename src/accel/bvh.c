@@ -782,8 +782,7 @@ void ph__bvh_free(ph_bvh *bvh, const ph_allocator *a)
         return;
     if (bvh->nodes)
         ph__free(a, bvh->nodes, bvh->node_count * sizeof *bvh->nodes);
-    if (bvh->prims_mem)
-        ph__free(a, bvh->prims_mem, bvh->prims_bytes);
+    ph__region_free(a, &bvh->prims_region);
     if (bvh->pieces)
         ph__free(a, bvh->pieces, bvh->piece_count * sizeof *bvh->pieces);
     ph__bvh_free_wide(bvh, a);

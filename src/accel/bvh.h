@@ -23,6 +23,7 @@
 #define PH_ACCEL_BVH_H
 
 #include "polyhit/scene.h"
+#include "core/internal.h"
 #include "geom/ray_space.h"
 
 #include <stdint.h>
@@ -220,8 +221,7 @@ typedef struct ph_bvh {
     ph_bvh_node *nodes;      /* NULL once built: the wide tree is collapsed from the build's own nodes */
     size_t       node_count; /* binary nodes (kept for the statistics) */
     ph_bvh_prim *prims;      /* prim_count records of the primitives outside blocks (PH_WIDE_ALIGN aligned) */
-    void        *prims_mem;  /* the allocation holding `prims`, of prims_bytes */
-    size_t       prims_bytes;
+    ph_region    prims_region; /* the allocation holding `prims` */
     size_t       prim_count;
     float       *verts;      /* 3 * vert_count floats: corners of the primitives not in blocks */
     size_t       vert_count;
@@ -231,15 +231,12 @@ typedef struct ph_bvh {
     float        root_lo[3], root_hi[3]; /* the root's padded box */
     ph_wide_node *wide;      /* wide_count wide nodes (PH_WIDE_ALIGN aligned); wide[0] is the root */
     size_t       wide_count;
-    void        *wide_mem;   /* the allocation holding `wide` */
-    size_t       wide_bytes;
+    ph_region    wide_region; /* the allocation holding `wide` */
     ph_tri_block *blocks;    /* block_count triangle blocks (PH_WIDE_ALIGN aligned) */
-    void        *blocks_mem; /* the allocation holding `blocks`, of blocks_bytes */
-    size_t       blocks_bytes;
+    ph_region    blocks_region; /* the allocation holding `blocks` */
     size_t       block_count;
     uint32_t    *pblocks;    /* polygon blocks, punit_count units of 64 bytes (PH_WIDE_ALIGN aligned) */
-    void        *pblocks_mem;
-    size_t       pblocks_bytes;
+    ph_region    pblocks_region;
     size_t       punit_count;
     size_t       quad_block_count; /* polygon blocks of degree 4 (ph_bvh.block_count counts triangle blocks) */
     ph_bvh_piece *pieces;    /* piece_count references of split faces (PH_BUILD_QUALITY_HIGH), or NULL */
@@ -266,11 +263,6 @@ typedef struct ph_bvh_params {
  * the calling thread through `a`; on failure nothing is left allocated. */
 ph_status ph__bvh_build(ph_bvh *out, const ph_bvh_source *src, size_t n,
                         const ph_bvh_params *params, const ph_allocator *a, ph_error *err);
-
-/* count * size bytes starting on a PH_WIDE_ALIGN boundary (nodes, blocks and
- * records are read by cache line); *mem and *bytes receive the allocation to
- * pass to ph__free. NULL on overflow or failure. */
-void *ph__bvh_alloc_aligned(const ph_allocator *a, size_t count, size_t size, void **mem, size_t *bytes);
 
 /* Frees what ph__bvh_build allocated and zeroes *bvh. */
 void ph__bvh_free(ph_bvh *bvh, const ph_allocator *a);

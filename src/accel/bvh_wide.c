@@ -43,45 +43,6 @@
 
 /* ---------------------------------------------------------------- build */
 
-void *ph__bvh_alloc_aligned(const ph_allocator *a, size_t count, size_t size, void **mem, size_t *bytes)
-{
-    size_t n;
-    *mem = NULL;
-    *bytes = 0;
-    if (!ph__mul_size(count, size, &n) || !ph__add_size(n, PH_WIDE_ALIGN, &n))
-        return NULL;
-    *mem = ph__alloc(a, n);
-    if (!*mem)
-        return NULL;
-    ph__advise_huge_pages(*mem, n);
-    *bytes = n;
-    const uintptr_t at = ((uintptr_t)*mem + PH_WIDE_ALIGN - 1) & ~(uintptr_t)(PH_WIDE_ALIGN - 1);
-    return (void *)at;
-}
-
-/* Shrinks a block of ph__bvh_alloc_aligned (*mem, *bytes; `aligned` its
- * aligned start) to its first `used` bytes from `aligned`, and returns the
- * aligned start, which moves when the allocator moves the block (the data
- * then moves to the new block's aligned start). When the allocator cannot
- * shrink it the block stays as it is: shrinking only gives memory back. */
-static void *shrink_aligned(const ph_allocator *a, void *aligned, size_t used, void **mem, size_t *bytes)
-{
-    size_t n;
-    if (!ph__add_size(used, PH_WIDE_ALIGN, &n) || n >= *bytes)
-        return aligned;
-    const size_t off = (size_t)((char *)aligned - (char *)*mem);
-    char *p = ph__realloc(a, *mem, *bytes, n);
-    if (!p)
-        return aligned;
-    const uintptr_t at = ((uintptr_t)p + PH_WIDE_ALIGN - 1) & ~(uintptr_t)(PH_WIDE_ALIGN - 1);
-    const size_t noff = (size_t)(at - (uintptr_t)p);
-    if (noff != off) /* off, noff < PH_WIDE_ALIGN: both copies lie in the n bytes */
-        memmove(p + noff, p + off, used);
-    *mem = p;
-    *bytes = n;
-    return (void *)at;
-}
-
 static double node_area(const ph_bvh_node *nd)
 {
     const double dx = (double)nd->hi[0] - nd->lo[0], dy = (double)nd->hi[1] - nd->lo[1],
@@ -488,12 +449,9 @@ static void collapse_node(collapse_ctx *cc, const collapse_plan *plan, uint32_t 
 
 void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a)
 {
-    if (bvh->wide_mem)
-        ph__free(a, bvh->wide_mem, bvh->wide_bytes);
-    if (bvh->blocks_mem)
-        ph__free(a, bvh->blocks_mem, bvh->blocks_bytes);
-    if (bvh->pblocks_mem)
-        ph__free(a, bvh->pblocks_mem, bvh->pblocks_bytes);
+    ph__region_free(a, &bvh->wide_region);
+    ph__region_free(a, &bvh->blocks_region);
+    ph__region_free(a, &bvh->pblocks_region);
     if (bvh->verts)
         ph__free(a, bvh->verts, bvh->vert_count * 3 * sizeof(float));
     if (bvh->lane_piece)
@@ -501,14 +459,11 @@ void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a)
     bvh->lane_piece = NULL;
     bvh->lane_piece_count = 0;
     bvh->wide = NULL;
-    bvh->wide_mem = NULL;
     bvh->blocks = NULL;
-    bvh->blocks_mem = NULL;
     bvh->pblocks = NULL;
-    bvh->pblocks_mem = NULL;
     bvh->verts = NULL;
-    bvh->wide_count = bvh->wide_bytes = bvh->block_count = bvh->blocks_bytes = bvh->vert_count = 0;
-    bvh->punit_count = bvh->pblocks_bytes = bvh->quad_block_count = 0;
+    bvh->wide_count = bvh->block_count = bvh->vert_count = 0;
+    bvh->punit_count = bvh->quad_block_count = 0;
     bvh->wide_trace = NULL;
     bvh->wide_query1 = NULL;
     bvh->wide_trace8 = NULL;
@@ -633,7 +588,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
     cc.next_wide = 1;
     /* The wide nodes are made in place, in an array of the bound's size
      * that is shrunk to the nodes made. */
-    bvh->wide = ph__bvh_alloc_aligned(a, cap, sizeof(ph_wide_node), &bvh->wide_mem, &bvh->wide_bytes);
+    bvh->wide = ph__region_alloc(a, cap, sizeof(ph_wide_node), PH_WIDE_ALIGN, &bvh->wide_region);
     cc.wide = bvh->wide;
     cc.work = ph__alloc_array(a, cap, sizeof *cc.work);
     cc.leaves = ph__alloc_array(a, bvh->leaf_count, sizeof *cc.leaves);
@@ -666,7 +621,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
     ph__free(a, cc.work, cap * sizeof *cc.work);
     cc.work = NULL;
     /* The exact number of nodes, on cache-line boundaries. */
-    bvh->wide = shrink_aligned(a, bvh->wide, cc.next_wide * sizeof(ph_wide_node), &bvh->wide_mem, &bvh->wide_bytes);
+    bvh->wide = ph__region_shrink(a, &bvh->wide_region, bvh->wide, cc.next_wide * sizeof(ph_wide_node), PH_WIDE_ALIGN);
     bvh->wide_count = cc.next_wide;
     /* The collapse has counted the blocks, records and corners. */
     const size_t blocks = cc.next_block, punits = cc.next_punit, records = cc.next_prim, corners = cc.next_vert;
@@ -678,17 +633,17 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
                              "limit of %u",
                              blocks, punits, records, (unsigned)PH_WIDE_INDEX_MASK);
     }
-    bvh->blocks = blocks ? ph__bvh_alloc_aligned(a, blocks, sizeof *bvh->blocks, &bvh->blocks_mem, &bvh->blocks_bytes)
+    bvh->blocks = blocks ? ph__region_alloc(a, blocks, sizeof *bvh->blocks, PH_WIDE_ALIGN, &bvh->blocks_region)
                          : NULL;
     bvh->block_count = blocks;
-    bvh->pblocks = punits ? ph__bvh_alloc_aligned(a, punits, PH_POLY_UNIT_WORDS * sizeof(uint32_t),
-                                                  &bvh->pblocks_mem, &bvh->pblocks_bytes)
+    bvh->pblocks = punits ? ph__region_alloc(a, punits, PH_POLY_UNIT_WORDS * sizeof(uint32_t), PH_WIDE_ALIGN,
+                                             &bvh->pblocks_region)
                           : NULL;
     bvh->punit_count = punits;
     bvh->quad_block_count = cc.quad_blocks;
     bvh->verts = corners ? ph__alloc_array(a, corners, 3 * sizeof(float)) : NULL;
     bvh->vert_count = corners;
-    bvh->prims = records ? ph__bvh_alloc_aligned(a, records, sizeof *bvh->prims, &bvh->prims_mem, &bvh->prims_bytes)
+    bvh->prims = records ? ph__region_alloc(a, records, sizeof *bvh->prims, PH_WIDE_ALIGN, &bvh->prims_region)
                          : NULL;
     if (piece && blocks + punits) {
         bvh->lane_piece_count = (blocks + punits) * PH_WIDE_LANES;

@@ -60,4 +60,26 @@ void  ph__free(const ph_allocator *a, void *ptr, size_t size);
  * hint that never fails. */
 void ph__advise_huge_pages(void *p, size_t bytes);
 
+/* A large array that rays read at random (huge_pages.c): from the allocator,
+ * or, with the default one on Linux and 4 MiB or more, a mapping of its own
+ * on a 2 MiB boundary that is advised for huge pages before its first write. */
+typedef struct ph_region {
+    void  *mem;    /* the allocation or mapping; NULL: none */
+    size_t bytes;  /* its size */
+    bool   mapped; /* a mapping of its own (else the allocator's block) */
+} ph_region;
+
+/* count * size bytes starting on an `align` boundary (a power of two, at most
+ * 2 MiB), recorded in *r (zeroed first). NULL on overflow or failure. */
+void *ph__region_alloc(const ph_allocator *a, size_t count, size_t size, size_t align, ph_region *r);
+
+/* Shrinks region r, whose data start at `aligned`, to its first `used` bytes
+ * from there, and returns where they now start (the allocator may move a
+ * block; a mapping shrinks in place). When it cannot shrink, r stays as it
+ * is: shrinking only gives memory back. */
+void *ph__region_shrink(const ph_allocator *a, ph_region *r, void *aligned, size_t used, size_t align);
+
+/* Frees region r (none: nothing) and zeroes it. */
+void ph__region_free(const ph_allocator *a, ph_region *r);
+
 #endif /* PH_CORE_INTERNAL_H */

@@ -1,0 +1,270 @@
+/*
+ * test_core_region.c - the large arrays of huge_pages.c: with the default
+ * allocator on Linux an array of 4 MiB or more is a mapping of its own on a
+ * 2 MiB boundary, every byte of it writable, shrunk in place with its data
+ * kept; smaller arrays, and every array under allocator hooks, come from the
+ * allocator on the requested boundary and go back to it; overflowing sizes
+ * are refused. A scene whose blocks take such a mapping traces as a scene
+ * built through hooks does.
+ */
+#include "test.h"
+
+#include <polyhit/polyhit.h>
+
+#include <stdint.h>
+
+#include "core/internal.h"
+#include "scene/scene_internal.h"
+
+#define MIB ((size_t)1 << 20)
+
+typedef struct counting {
+    int    allocs, frees;
+    size_t live; /* bytes allocated and not yet freed */
+} counting;
+
+static void *count_alloc(void *user, size_t size)
+{
+    counting *c = user;
+    c->allocs++;
+    c->live += size;
+    return malloc(size);
+}
+
+static void count_free(void *user, void *ptr, size_t size)
+{
+    counting *c = user;
+    if (!ptr)
+        return;
+    c->frees++;
+    c->live -= size;
+    free(ptr);
+}
+
+/* Writes a pattern over bytes [0, n) and checks that it reads back. */
+static int pattern_holds(unsigned char *p, size_t from, size_t n, int write)
+{
+    for (size_t i = from; i < n; i++) {
+        const unsigned char v = (unsigned char)(i * 131u >> 3);
+        if (write)
+            p[i] = v;
+        else if (p[i] != v)
+            return 0;
+    }
+    return 1;
+}
+
+#if defined(__linux__)
+/* Whether the mapping holding p carries the huge-page advice ("hg" among the
+ * VmFlags of /proc/self/smaps); -1 when that cannot be read, or the kernel
+ * has no transparent huge pages (the advice is then refused, as a hint may
+ * be). */
+static int advised_huge(const void *p)
+{
+    FILE *thp = fopen("/sys/kernel/mm/transparent_hugepage/enabled", "r");
+    if (!thp)
+        return -1;
+    fclose(thp);
+    FILE *f = fopen("/proc/self/smaps", "r");
+    if (!f)
+        return -1;
+    char line[512];
+    int in = 0, found = -1;
+    while (fgets(line, sizeof line, f)) {
+        unsigned long lo, hi;
+        char dash;
+        if (sscanf(line, "%lx%c%lx", &lo, &dash, &hi) == 3 && dash == '-') {
+            in = (uintptr_t)p >= lo && (uintptr_t)p < hi;
+            continue;
+        }
+        if (in && strncmp(line, "VmFlags:", 8) == 0) {
+            found = strstr(line, " hg") != NULL;
+            break;
+        }
+    }
+    fclose(f);
+    return found;
+}
+#endif
+
+/* The default allocator: a large array's own mapping, 2 MiB-aligned, every
+ * byte writable; shrinking keeps the data in place and gives pages back. */
+static void test_large_default(void)
+{
+    ph_region r;
+    const size_t n = 6 * MIB + 123;
+    unsigned char *p = ph__region_alloc(NULL, n, 1, 64, &r);
+    CHECK(p != NULL);
+    if (!p)
+        return;
+    CHECK(r.mem != NULL);
+    CHECK(r.bytes >= n);
+    CHECK(pattern_holds(p, 0, n, 1));
+#if defined(__linux__)
+    CHECK(r.mapped);
+    CHECK((uintptr_t)p % (2 * MIB) == 0);
+    CHECK(r.bytes < n + 2 * MIB); /* the alignment's slack is given back */
+    CHECK(advised_huge(p) != 0);  /* advised (-1: not to be seen here) */
+#endif
+    const size_t used = MIB + 5;
+    unsigned char *q = ph__region_shrink(NULL, &r, p, used, 64);
+    CHECK(q != NULL && (uintptr_t)q % 64 == 0);
+    CHECK(r.bytes >= used && r.bytes <= n + 64);
+#if defined(__linux__)
+    CHECK(q == p);              /* in place */
+    CHECK(r.bytes < 2 * MIB);   /* the pages past the used ones are gone */
+#endif
+    CHECK(pattern_holds(q, 0, used, 0));
+    ph__region_free(NULL, &r);
+    CHECK(r.mem == NULL && r.bytes == 0 && !r.mapped);
+    ph__region_free(NULL, &r); /* none: nothing */
+}
+
+/* Small arrays, and any array under hooks, come from the allocator, aligned
+ * as asked, and go back to it with the size it gave. */
+static void test_allocator_paths(void)
+{
+    ph_region r;
+    unsigned char *p = ph__region_alloc(NULL, 1000, 3, 64, &r);
+    CHECK(p != NULL && !r.mapped && (uintptr_t)p % 64 == 0);
+    if (p)
+        CHECK(pattern_holds(p, 0, 3000, 1));
+    ph__region_free(NULL, &r);
+
+    counting c = { 0, 0, 0 };
+    ph_allocator a;
+    memset(&a, 0, sizeof a);
+    a.alloc_fn = count_alloc;
+    a.free_fn = count_free;
+    a.user = &c;
+    const size_t n = 5 * MIB;
+    p = ph__region_alloc(&a, n / 4, 4, 64, &r);
+    CHECK(p != NULL && !r.mapped && (uintptr_t)p % 64 == 0);
+    CHECK_EQ_INT(c.allocs, 1);
+    if (p)
+        CHECK(pattern_holds(p, 0, n, 1));
+    /* Shrinking under hooks without realloc_fn: a new block, the data moved
+     * to its aligned start. */
+    unsigned char *q = ph__region_shrink(&a, &r, p, 4096, 64);
+    CHECK(q != NULL && (uintptr_t)q % 64 == 0);
+    if (q)
+        CHECK(pattern_holds(q, 0, 4096, 0));
+    CHECK_EQ_INT(c.allocs, 2);
+    CHECK_EQ_INT(c.frees, 1);
+    ph__region_free(&a, &r);
+    CHECK_EQ_INT(c.frees, 2);
+    CHECK_EQ_INT(c.live, 0);
+}
+
+/* count * size overflowing, or too large to add the alignment to: NULL and
+ * an empty region, nothing allocated. */
+static void test_overflow(void)
+{
+    ph_region r;
+    CHECK(ph__region_alloc(NULL, SIZE_MAX / 2, 3, 64, &r) == NULL);
+    CHECK(r.mem == NULL && r.bytes == 0);
+    counting c = { 0, 0, 0 };
+    ph_allocator a;
+    memset(&a, 0, sizeof a);
+    a.alloc_fn = count_alloc;
+    a.free_fn = count_free;
+    a.user = &c;
+    CHECK(ph__region_alloc(&a, SIZE_MAX - 10, 1, 64, &r) == NULL);
+    CHECK(r.mem == NULL);
+    CHECK_EQ_INT(c.allocs, 0);
+    ph__region_free(&a, &r);
+    CHECK_EQ_INT(c.frees, 0);
+}
+
+/* A grid of 2 * 300 * 300 triangles (180,000): its blocks take about 7.9 MB,
+ * so the default allocator maps them. Hits of a scene built that way equal,
+ * field by field, those of the same scene built through hooks. */
+static void test_scene_on_mapped_blocks(void)
+{
+    enum { G = 300 };
+    const size_t nv = (size_t)(G + 1) * (G + 1), nf = (size_t)2 * G * G;
+    float *pos = malloc(nv * 3 * sizeof(float));
+    uint32_t *idx = malloc(nf * 3 * sizeof(uint32_t)), *off = malloc((nf + 1) * sizeof(uint32_t));
+    CHECK(pos && idx && off);
+    if (!pos || !idx || !off) {
+        free(pos);
+        free(idx);
+        free(off);
+        return;
+    }
+    for (size_t k = 0; k <= nf; k++)
+        off[k] = (uint32_t)(3 * k);
+    for (size_t j = 0; j <= G; j++)
+        for (size_t i = 0; i <= G; i++) {
+            float *v = pos + 3 * (j * (G + 1) + i);
+            v[0] = (float)i;
+            v[1] = (float)j;
+            v[2] = 0.25f * sinf(0.1f * (float)i) * cosf(0.13f * (float)j);
+        }
+    size_t f = 0;
+    for (uint32_t j = 0; j < G; j++)
+        for (uint32_t i = 0; i < G; i++) {
+            const uint32_t a = j * (G + 1) + i, b = a + 1, c = a + G + 1, d = c + 1;
+            uint32_t *t = idx + 3 * f;
+            t[0] = a, t[1] = b, t[2] = d, t[3] = a, t[4] = d, t[5] = c;
+            f += 2;
+        }
+    counting c = { 0, 0, 0 };
+    ph_scene *sc[2] = { NULL, NULL };
+    for (int k = 0; k < 2; k++) {
+        ph_scene_options opt;
+        memset(&opt, 0, sizeof opt);
+        if (k) {
+            opt.allocator.alloc_fn = count_alloc;
+            opt.allocator.free_fn = count_free;
+            opt.allocator.user = &c;
+        }
+        ph_mesh m;
+        memset(&m, 0, sizeof m);
+        m.vertex_count = nv;
+        m.positions = pos;
+        m.face_count = nf;
+        m.face_offsets = off;
+        m.corner_count = 3 * nf;
+        m.corner_vertex = idx;
+        CHECK(ph_scene_create(&opt, &sc[k], NULL) == PH_OK);
+        CHECK(ph_scene_add_mesh(sc[k], &m, NULL, NULL) == PH_OK);
+        CHECK(ph_scene_commit(sc[k], NULL) == PH_OK);
+    }
+    CHECK(sc[0]->bvh.blocks_region.bytes >= 4 * MIB);
+#if defined(__linux__)
+    CHECK(sc[0]->bvh.blocks_region.mapped);
+    CHECK((uintptr_t)sc[0]->bvh.blocks % (2 * MIB) == 0);
+#endif
+    for (int k = 0; k < 2; k++) /* the nodes, shrunk to the count made, still on cache lines */
+        CHECK((uintptr_t)sc[k]->bvh.wide % 64 == 0 && (uintptr_t)sc[k]->bvh.blocks % 64 == 0 &&
+              sc[k]->bvh.wide_region.bytes < sc[k]->bvh.wide_count * sizeof(ph_wide_node) + 4096 + 64);
+    CHECK(!sc[1]->bvh.blocks_region.mapped);
+    size_t hits = 0, same = 0;
+    for (int i = 0; i < 20000; i++) {
+        const float x = 0.5f + (float)(i % 299) + 0.37f * (float)(i % 7);
+        const float y = 0.5f + (float)(i * 7 % 299) + 0.11f * (float)(i % 5);
+        const ph_ray ray = { { x, y, 5.0f }, 0.0f, { 0.01f * (float)(i % 11 - 5), 0.02f, -1.0f }, INFINITY };
+        ph_hit h[2];
+        const bool hit0 = ph_scene_intersect(sc[0], &ray, &h[0]), hit1 = ph_scene_intersect(sc[1], &ray, &h[1]);
+        hits += hit0;
+        same += hit0 == hit1 && memcmp(&h[0], &h[1], sizeof h[0]) == 0;
+    }
+    CHECK(hits > 15000);
+    CHECK_EQ_INT(same, 20000);
+    ph_scene_destroy(sc[0]);
+    ph_scene_destroy(sc[1]);
+    CHECK_EQ_INT(c.live, 0);
+    free(pos);
+    free(idx);
+    free(off);
+}
+
+int main(void)
+{
+    RUN(test_large_default);
+    RUN(test_allocator_paths);
+    RUN(test_overflow);
+    RUN(test_scene_on_mapped_blocks);
+    return test_report();
+}
