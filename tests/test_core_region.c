@@ -163,6 +163,14 @@ static void test_overflow(void)
     ph_region r;
     CHECK(ph__region_alloc(NULL, SIZE_MAX / 2, 3, 64, &r) == NULL);
     CHECK(r.mem == NULL && r.bytes == 0);
+    /* Sizes that fit in a size_t but not once rounded up to pages, or to
+     * the 2 MiB boundary: refused, not wrapped around to a small mapping. */
+    const size_t near_max[3] = { SIZE_MAX - 10, SIZE_MAX - ((size_t)1 << 20), SIZE_MAX / 2 + 1 };
+    for (int i = 0; i < 3; i++) {
+        void *p = ph__region_alloc(NULL, near_max[i], 1, 64, &r);
+        CHECK(p == NULL && r.mem == NULL && r.bytes == 0);
+        ph__region_free(NULL, &r);
+    }
     counting c = { 0, 0, 0 };
     ph_allocator a;
     memset(&a, 0, sizeof a);

@@ -57,9 +57,14 @@ static size_t page_bytes(void)
     return ps > 0 ? (size_t)ps : 4096;
 }
 
-static size_t round_up(size_t n, size_t to) /* to: a power of two; n + to does not overflow */
+/* n rounded up to a multiple of `to` (a power of two) in *out; false when
+ * that overflows. */
+static bool round_up(size_t n, size_t to, size_t *out)
 {
-    return (n + to - 1) & ~(to - 1);
+    if (!ph__add_size(n, to - 1, out))
+        return false;
+    *out &= ~(to - 1);
+    return true;
 }
 
 /* n bytes (n >= PH_HUGE_PAGE_MIN_BYTES) in a mapping of their own that starts
@@ -67,9 +72,8 @@ static size_t round_up(size_t n, size_t to) /* to: a power of two; n + to does n
  * when the system has no such mapping to give. */
 static void *map_region(size_t n, size_t *bytes)
 {
-    const size_t len = round_up(n, page_bytes());
-    size_t span;
-    if (!ph__add_size(len, PH_HUGE_PAGE_BYTES, &span))
+    size_t len, span;
+    if (!round_up(n, page_bytes(), &len) || !ph__add_size(len, PH_HUGE_PAGE_BYTES, &span))
         return NULL;
     char *m = mmap(NULL, span, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
     if (m == MAP_FAILED)
@@ -119,8 +123,9 @@ void *ph__region_shrink(const ph_allocator *a, ph_region *r, void *aligned, size
 #if defined(PH_HAVE_REGION_MAP)
     if (r->mapped) {
         /* In place: the pages past the used ones go back to the system. */
-        const size_t keep = round_up(off + used, page_bytes());
-        if (keep < r->bytes && munmap((char *)r->mem + keep, r->bytes - keep) == 0)
+        size_t keep;
+        if (round_up(off + used, page_bytes(), &keep) && keep > 0 && keep < r->bytes &&
+            munmap((char *)r->mem + keep, r->bytes - keep) == 0)
             r->bytes = keep;
         return aligned;
     }
