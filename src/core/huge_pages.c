@@ -25,28 +25,10 @@
 #  include <unistd.h>
 #endif
 
-/* Below this size a region cannot hold an aligned 2 MiB page. */
+/* Below this size a block from the allocator cannot hold an aligned 2 MiB
+ * page; an array of it or more gets a mapping of its own. */
 #define PH_HUGE_PAGE_MIN_BYTES ((size_t)4 << 20)
 #define PH_HUGE_PAGE_BYTES ((size_t)2 << 20)
-
-void ph__advise_huge_pages(void *p, size_t bytes)
-{
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-    if (!p || bytes < PH_HUGE_PAGE_MIN_BYTES)
-        return;
-    const long ps = sysconf(_SC_PAGESIZE);
-    if (ps <= 0)
-        return;
-    const uintptr_t page = (uintptr_t)ps;
-    const uintptr_t lo = ((uintptr_t)p + page - 1) & ~(page - 1);
-    const uintptr_t hi = ((uintptr_t)p + bytes) & ~(page - 1);
-    if (hi > lo)
-        (void)madvise((void *)lo, hi - lo, MADV_HUGEPAGE); /* a hint: failure changes nothing */
-#else
-    (void)p;
-    (void)bytes;
-#endif
-}
 
 #if defined(__linux__) && defined(MADV_HUGEPAGE) && defined(MAP_ANONYMOUS)
 #  define PH_HAVE_REGION_MAP 1
@@ -65,6 +47,19 @@ static bool round_up(size_t n, size_t to, size_t *out)
         return false;
     *out &= ~(to - 1);
     return true;
+}
+
+/* Asks that the whole pages of bytes at p (a block the allocator gave and
+ * nothing has written yet) be backed by huge pages; a hint that never fails. */
+static void advise_huge_pages(void *p, size_t bytes)
+{
+    if (bytes < PH_HUGE_PAGE_MIN_BYTES)
+        return;
+    const uintptr_t page = (uintptr_t)page_bytes();
+    const uintptr_t lo = ((uintptr_t)p + page - 1) & ~(page - 1);
+    const uintptr_t hi = ((uintptr_t)p + bytes) & ~(page - 1);
+    if (hi > lo)
+        (void)madvise((void *)lo, hi - lo, MADV_HUGEPAGE); /* a hint: failure changes nothing */
 }
 
 /* n bytes (n >= PH_HUGE_PAGE_MIN_BYTES) in a mapping of their own that starts
@@ -112,7 +107,9 @@ void *ph__region_alloc(const ph_allocator *a, size_t count, size_t size, size_t 
     r->mem = ph__alloc(a, n);
     if (!r->mem)
         return NULL;
-    ph__advise_huge_pages(r->mem, n);
+#if defined(PH_HAVE_REGION_MAP)
+    advise_huge_pages(r->mem, n);
+#endif
     r->bytes = n;
     return (void *)(((uintptr_t)r->mem + align - 1) & ~(uintptr_t)(align - 1));
 }
