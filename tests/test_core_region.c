@@ -15,6 +15,7 @@
 
 #include "core/internal.h"
 #include "scene/scene_internal.h"
+#include "scene_meshes.h"
 
 #define MIB ((size_t)1 << 20)
 
@@ -39,6 +40,18 @@ static void count_free(void *user, void *ptr, size_t size)
     c->frees++;
     c->live -= size;
     free(ptr);
+}
+
+/* Hooks that count into *c (no realloc_fn: polyhit then allocates, copies
+ * and frees). */
+static ph_allocator counting_hooks(counting *c)
+{
+    ph_allocator a;
+    memset(&a, 0, sizeof a);
+    a.alloc_fn = count_alloc;
+    a.free_fn = count_free;
+    a.user = c;
+    return a;
 }
 
 /* Writes a pattern over bytes [0, n) and checks that it reads back. */
@@ -132,11 +145,7 @@ static void test_allocator_paths(void)
     ph__region_free(NULL, &r);
 
     counting c = { 0, 0, 0 };
-    ph_allocator a;
-    memset(&a, 0, sizeof a);
-    a.alloc_fn = count_alloc;
-    a.free_fn = count_free;
-    a.user = &c;
+    const ph_allocator a = counting_hooks(&c);
     const size_t n = 5 * MIB;
     p = ph__region_alloc(&a, n / 4, 4, 64, &r);
     CHECK(p != NULL && !r.mapped && (uintptr_t)p % 64 == 0);
@@ -172,11 +181,7 @@ static void test_overflow(void)
         ph__region_free(NULL, &r);
     }
     counting c = { 0, 0, 0 };
-    ph_allocator a;
-    memset(&a, 0, sizeof a);
-    a.alloc_fn = count_alloc;
-    a.free_fn = count_free;
-    a.user = &c;
+    const ph_allocator a = counting_hooks(&c);
     CHECK(ph__region_alloc(&a, SIZE_MAX - 10, 1, 64, &r) == NULL);
     CHECK(r.mem == NULL);
     CHECK_EQ_INT(c.allocs, 0);
@@ -190,51 +195,25 @@ static void test_overflow(void)
 static void test_scene_on_mapped_blocks(void)
 {
     enum { G = 300 };
-    const size_t nv = (size_t)(G + 1) * (G + 1), nf = (size_t)2 * G * G;
-    float *pos = malloc(nv * 3 * sizeof(float));
-    uint32_t *idx = malloc(nf * 3 * sizeof(uint32_t)), *off = malloc((nf + 1) * sizeof(uint32_t));
-    CHECK(pos && idx && off);
-    if (!pos || !idx || !off) {
-        free(pos);
-        free(idx);
-        free(off);
-        return;
-    }
-    for (size_t k = 0; k <= nf; k++)
-        off[k] = (uint32_t)(3 * k);
-    for (size_t j = 0; j <= G; j++)
-        for (size_t i = 0; i <= G; i++) {
-            float *v = pos + 3 * (j * (G + 1) + i);
-            v[0] = (float)i;
-            v[1] = (float)j;
-            v[2] = 0.25f * sinf(0.1f * (float)i) * cosf(0.13f * (float)j);
-        }
-    size_t f = 0;
+    tm_mesh grid;
+    tm_init(&grid);
+    for (int j = 0; j <= G; j++)
+        for (int i = 0; i <= G; i++)
+            tm_vertex(&grid, (float)i, (float)j, 0.25f * sinf(0.1f * (float)i) * cosf(0.13f * (float)j));
     for (uint32_t j = 0; j < G; j++)
         for (uint32_t i = 0; i < G; i++) {
-            const uint32_t a = j * (G + 1) + i, b = a + 1, c = a + G + 1, d = c + 1;
-            uint32_t *t = idx + 3 * f;
-            t[0] = a, t[1] = b, t[2] = d, t[3] = a, t[4] = d, t[5] = c;
-            f += 2;
+            const uint32_t v = j * (G + 1) + i;
+            tm_tri(&grid, v, v + 1, v + G + 2);
+            tm_tri(&grid, v, v + G + 2, v + G + 1);
         }
+    const ph_mesh m = tm_view(&grid);
     counting c = { 0, 0, 0 };
     ph_scene *sc[2] = { NULL, NULL };
     for (int k = 0; k < 2; k++) {
         ph_scene_options opt;
         memset(&opt, 0, sizeof opt);
-        if (k) {
-            opt.allocator.alloc_fn = count_alloc;
-            opt.allocator.free_fn = count_free;
-            opt.allocator.user = &c;
-        }
-        ph_mesh m;
-        memset(&m, 0, sizeof m);
-        m.vertex_count = nv;
-        m.positions = pos;
-        m.face_count = nf;
-        m.face_offsets = off;
-        m.corner_count = 3 * nf;
-        m.corner_vertex = idx;
+        if (k)
+            opt.allocator = counting_hooks(&c);
         CHECK(ph_scene_create(&opt, &sc[k], NULL) == PH_OK);
         CHECK(ph_scene_add_mesh(sc[k], &m, NULL, NULL) == PH_OK);
         CHECK(ph_scene_commit(sc[k], NULL) == PH_OK);
@@ -244,10 +223,10 @@ static void test_scene_on_mapped_blocks(void)
     CHECK(sc[0]->bvh.blocks_region.mapped);
     CHECK((uintptr_t)sc[0]->bvh.blocks % (2 * MIB) == 0);
 #endif
+    CHECK(!sc[1]->bvh.blocks_region.mapped);
     for (int k = 0; k < 2; k++) /* the nodes, shrunk to the count made, still on cache lines */
         CHECK((uintptr_t)sc[k]->bvh.wide % 64 == 0 && (uintptr_t)sc[k]->bvh.blocks % 64 == 0 &&
               sc[k]->bvh.wide_region.bytes < sc[k]->bvh.wide_count * sizeof(ph_wide_node) + 4096 + 64);
-    CHECK(!sc[1]->bvh.blocks_region.mapped);
     size_t hits = 0, same = 0;
     for (int i = 0; i < 20000; i++) {
         const float x = 0.5f + (float)(i % 299) + 0.37f * (float)(i % 7);
@@ -263,9 +242,7 @@ static void test_scene_on_mapped_blocks(void)
     ph_scene_destroy(sc[0]);
     ph_scene_destroy(sc[1]);
     CHECK_EQ_INT(c.live, 0);
-    free(pos);
-    free(idx);
-    free(off);
+    tm_free(&grid);
 }
 
 int main(void)
