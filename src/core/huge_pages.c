@@ -64,7 +64,7 @@ static void advise_huge_pages(void *p, size_t bytes)
 
 /* n bytes (n >= PH_HUGE_PAGE_MIN_BYTES) in a mapping of their own that starts
  * on a 2 MiB boundary: a larger mapping is made and its ends returned. NULL
- * when the system has no such mapping to give. */
+ * when the system has no such mapping to give (out of memory). */
 static void *map_region(size_t n, size_t *bytes)
 {
     size_t len, span;
@@ -92,14 +92,15 @@ void *ph__region_alloc(const ph_allocator *a, size_t count, size_t size, size_t 
         return NULL;
 #if defined(PH_HAVE_REGION_MAP)
     if ((!a || !a->alloc_fn) && n >= PH_HUGE_PAGE_MIN_BYTES) {
+        /* No fallback to malloc: it would map arrays this large too. */
         size_t bytes;
         void *p = map_region(n, &bytes);
-        if (p) { /* 2 MiB-aligned, so on any smaller power-of-two boundary too */
-            r->mem = p;
-            r->bytes = bytes;
-            r->mapped = true;
-            return p;
-        }
+        if (!p)
+            return NULL;
+        r->mem = p; /* 2 MiB-aligned, so on any smaller power-of-two boundary too */
+        r->bytes = bytes;
+        r->mapped = true;
+        return p;
     }
 #endif
     if (!ph__add_size(n, align, &n))
