@@ -54,10 +54,10 @@ static ph_allocator counting_hooks(counting *c)
     return a;
 }
 
-/* Writes a pattern over bytes [0, n) and checks that it reads back. */
-static int pattern_holds(unsigned char *p, size_t from, size_t n, int write)
+/* Writes a pattern over bytes [0, n) (write), or checks that they hold it. */
+static int pattern_holds(unsigned char *p, size_t n, int write)
 {
-    for (size_t i = from; i < n; i++) {
+    for (size_t i = 0; i < n; i++) {
         const unsigned char v = (unsigned char)(i * 131u >> 3);
         if (write)
             p[i] = v;
@@ -112,7 +112,7 @@ static void test_large_default(void)
         return;
     CHECK(r.mem != NULL);
     CHECK(r.bytes >= n);
-    CHECK(pattern_holds(p, 0, n, 1));
+    CHECK(pattern_holds(p, n, 1));
 #if defined(__linux__)
     CHECK(r.mapped);
     CHECK((uintptr_t)p % (2 * MIB) == 0);
@@ -127,7 +127,7 @@ static void test_large_default(void)
     CHECK(q == p);              /* in place */
     CHECK(r.bytes < 2 * MIB);   /* the pages past the used ones are gone */
 #endif
-    CHECK(pattern_holds(q, 0, used, 0));
+    CHECK(pattern_holds(q, used, 0));
     ph__region_free(NULL, &r);
     CHECK(r.mem == NULL && r.bytes == 0 && !r.mapped);
     ph__region_free(NULL, &r); /* none: nothing */
@@ -141,7 +141,7 @@ static void test_allocator_paths(void)
     unsigned char *p = ph__region_alloc(NULL, 1000, 3, 64, &r);
     CHECK(p != NULL && !r.mapped && (uintptr_t)p % 64 == 0);
     if (p)
-        CHECK(pattern_holds(p, 0, 3000, 1));
+        CHECK(pattern_holds(p, 3000, 1));
     ph__region_free(NULL, &r);
 
     counting c = { 0, 0, 0 };
@@ -151,13 +151,13 @@ static void test_allocator_paths(void)
     CHECK(p != NULL && !r.mapped && (uintptr_t)p % 64 == 0);
     CHECK_EQ_INT(c.allocs, 1);
     if (p)
-        CHECK(pattern_holds(p, 0, n, 1));
+        CHECK(pattern_holds(p, n, 1));
     /* Shrinking under hooks without realloc_fn: a new block, the data moved
      * to its aligned start. */
     unsigned char *q = ph__region_shrink(&a, &r, p, 4096, 64);
     CHECK(q != NULL && (uintptr_t)q % 64 == 0);
     if (q)
-        CHECK(pattern_holds(q, 0, 4096, 0));
+        CHECK(pattern_holds(q, 4096, 0));
     CHECK_EQ_INT(c.allocs, 2);
     CHECK_EQ_INT(c.frees, 1);
     ph__region_free(&a, &r);

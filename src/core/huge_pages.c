@@ -30,6 +30,12 @@
 #define PH_HUGE_PAGE_MIN_BYTES ((size_t)4 << 20)
 #define PH_HUGE_PAGE_BYTES ((size_t)2 << 20)
 
+/* p rounded up to a multiple of `to` (a power of two). */
+static uintptr_t align_up(uintptr_t p, size_t to)
+{
+    return (p + to - 1) & ~(uintptr_t)(to - 1);
+}
+
 #if defined(__linux__) && defined(MADV_HUGEPAGE) && defined(MAP_ANONYMOUS)
 #  define PH_HAVE_REGION_MAP 1
 
@@ -55,9 +61,9 @@ static void advise_huge_pages(void *p, size_t bytes)
 {
     if (bytes < PH_HUGE_PAGE_MIN_BYTES)
         return;
-    const uintptr_t page = (uintptr_t)page_bytes();
-    const uintptr_t lo = ((uintptr_t)p + page - 1) & ~(page - 1);
-    const uintptr_t hi = ((uintptr_t)p + bytes) & ~(page - 1);
+    const size_t page = page_bytes();
+    const uintptr_t lo = align_up((uintptr_t)p, page);
+    const uintptr_t hi = ((uintptr_t)p + bytes) & ~(uintptr_t)(page - 1);
     if (hi > lo)
         (void)madvise((void *)lo, hi - lo, MADV_HUGEPAGE); /* a hint: failure changes nothing */
 }
@@ -73,7 +79,7 @@ static void *map_region(size_t n, size_t *bytes)
     char *m = mmap(NULL, span, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
     if (m == MAP_FAILED)
         return NULL;
-    char *at = (char *)(((uintptr_t)m + PH_HUGE_PAGE_BYTES - 1) & ~(uintptr_t)(PH_HUGE_PAGE_BYTES - 1));
+    char *at = (char *)align_up((uintptr_t)m, PH_HUGE_PAGE_BYTES);
     if (at > m)
         (void)munmap(m, (size_t)(at - m));
     if (m + span > at + len)
@@ -112,7 +118,7 @@ void *ph__region_alloc(const ph_allocator *a, size_t count, size_t size, size_t 
     advise_huge_pages(r->mem, n);
 #endif
     r->bytes = n;
-    return (void *)(((uintptr_t)r->mem + align - 1) & ~(uintptr_t)(align - 1));
+    return (void *)align_up((uintptr_t)r->mem, align);
 }
 
 void *ph__region_shrink(const ph_allocator *a, ph_region *r, void *aligned, size_t used, size_t align)
@@ -134,7 +140,7 @@ void *ph__region_shrink(const ph_allocator *a, ph_region *r, void *aligned, size
     char *p = ph__realloc(a, r->mem, r->bytes, n);
     if (!p)
         return aligned; /* the block stays as it is: shrinking only gives memory back */
-    const uintptr_t at = ((uintptr_t)p + align - 1) & ~(uintptr_t)(align - 1);
+    const uintptr_t at = align_up((uintptr_t)p, align);
     const size_t noff = (size_t)(at - (uintptr_t)p);
     if (noff != off) /* off, noff < align: both copies lie in the n bytes */
         memmove(p + noff, p + off, used);

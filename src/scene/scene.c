@@ -305,9 +305,10 @@ ph_status ph_scene_commit(ph_scene *scene, ph_error *err)
         mesh_free(a, &scene->meshes[mi]);
     size_t bytes = sizeof *scene + scene->mesh_capacity * sizeof(scene_mesh);
     /* The binary nodes are gone by now: only the wide tree is counted. */
-    bytes += scene->bvh.prims_region.bytes + scene->bvh.vert_count * 3 * sizeof(float) + scene->bvh.wide_region.bytes +
-             scene->bvh.blocks_region.bytes + scene->bvh.pblocks_region.bytes + scene->bvh.piece_count * sizeof(ph_bvh_piece) +
-             scene->bvh.lane_piece_count * sizeof(uint32_t);
+    const ph_bvh *bvh = &scene->bvh;
+    bytes += bvh->prims_region.bytes + bvh->vert_count * 3 * sizeof(float) + bvh->wide_region.bytes +
+             bvh->blocks_region.bytes + bvh->pblocks_region.bytes + bvh->piece_count * sizeof(ph_bvh_piece) +
+             bvh->lane_piece_count * sizeof(uint32_t);
     st.memory_bytes = bytes;
     scene->stats = st;
     scene->committed = true;
