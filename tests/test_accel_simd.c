@@ -349,9 +349,9 @@ static void check_tree(const ph_bvh *b, size_t faces)
                 child.hi[a] = fminf(it.hi[a], wn->b[2 * a + 1][k]);
             }
             if (!(ref & PH_WIDE_LEAF)) {
-                bad_ref += ref >= b->wide_count;
-                if (ref < b->wide_count) {
-                    child.node = ref;
+                bad_ref += ref % PH_WIDE_REF_STEP != 0 || ref / PH_WIDE_REF_STEP >= b->wide_count;
+                if (ref % PH_WIDE_REF_STEP == 0 && ref / PH_WIDE_REF_STEP < b->wide_count) {
+                    child.node = ref / PH_WIDE_REF_STEP;
                     stack[sp++] = child;
                 }
                 continue;

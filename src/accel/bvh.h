@@ -119,7 +119,8 @@ typedef struct ph_bvh_piece {
 #define PH_WIDE_FILL_CHUNK 256      /* leaves per scheduling chunk of the parallel fill */
 #define PH_WIDE_PLAN_TASK_DEPTH 6   /* the collapse's plan runs as tasks down to this depth */
 
-/* A child reference. Inner child: the index of its wide node (top bit clear).
+/* A child reference. Inner child: ph__wide_ref_of(the index of its wide
+ * node), top bit clear.
  * Leaf: PH_WIDE_LEAF | (PH_WIDE_BLOCKS when its primitives are triangles held
  * in triangle blocks, PH_WIDE_BLOCKS | PH_WIDE_POLYS when they are polygons of
  * one degree from 4 to PH_POLY_MAX_DEGREE held in polygon blocks) |
@@ -155,6 +156,23 @@ typedef struct ph_wide_node {
     uint8_t  order[3 * 8 + 4];
 } ph_wide_node;
 _Static_assert(sizeof(ph_wide_node) == 256, "a wide node is four cache lines");
+
+/* An inner child's reference is its node's byte offset in ph_bvh.wide over
+ * PH_WIDE_REF_SCALE, so that a kernel reaches the node by one scaled-index
+ * address (wide + ref * 8) where an index would take a shift and an add on
+ * the path from one node's box test to the next node's loads. */
+#define PH_WIDE_REF_SCALE 8u
+#define PH_WIDE_REF_STEP ((uint32_t)(sizeof(ph_wide_node) / PH_WIDE_REF_SCALE))
+
+static inline uint32_t ph__wide_ref_of(uint32_t index)
+{
+    return index * PH_WIDE_REF_STEP;
+}
+
+static inline const ph_wide_node *ph__wide_node_at(const ph_wide_node *wide, uint32_t ref)
+{
+    return (const ph_wide_node *)(const void *)((const char *)wide + (size_t)ref * PH_WIDE_REF_SCALE);
+}
 
 /* The octant of a ray with entry rows near_row (ph_bvh_ray): bit a set when
  * its direction's axis a is negative (its entry plane the box's hi row). */

@@ -439,7 +439,7 @@ static void collapse_node(collapse_ctx *cc, const collapse_plan *plan, uint32_t 
             wn->ref[c] = leaf_ref(cc, &range);
         } else {
             const uint32_t slot = cc->next_wide++;
-            wn->ref[c] = slot;
+            wn->ref[c] = ph__wide_ref_of(slot);
             cc->work[cc->wp][0] = kids[c];
             cc->work[cc->wp][1] = slot;
             cc->wp++;
@@ -576,7 +576,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
     /* Each wide node consumes a binary inner node: a bound on their number. */
     const size_t inner = bvh->node_count - bvh->leaf_count;
     const size_t cap = inner > 0 ? inner : 1;
-    if (cap >= PH_WIDE_LEAF) { /* an inner child's reference is its node's index, top bit clear */
+    if (cap >= PH_WIDE_LEAF / PH_WIDE_REF_STEP) { /* an inner child's reference (ph__wide_ref_of) has its top bit clear */
         release(a, rel, true);
         return ph__error_set(err, PH_ERROR_LIMIT, "%zu BVH nodes exceed the wide BVH limit", cap);
     }
@@ -831,7 +831,7 @@ bool ph__wide_trace_scalar(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh
                 goto done;
             continue;
         }
-        const ph_wide_node *wn = &wide[it.ref];
+        const ph_wide_node *wn = ph__wide_node_at(wide, it.ref);
         wide_item kids[PH_WIDE];
         uint32_t m = 0;
         boxes += wn->n;
@@ -926,7 +926,7 @@ size_t ph__bvh_visit(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *b
                 break;
             continue;
         }
-        const ph_wide_node *wn = &wide[ref];
+        const ph_wide_node *wn = ph__wide_node_at(wide, ref);
         for (uint32_t k = 0; k < wn->n; k++) {
             float t;
             if (slab_lane(br, wn, k, cull_tmin, cull_tmax, &t))

@@ -757,7 +757,7 @@ SIMD_INLINE bool simd_trace_core(const ph_bvh *bvh, ph_rs_ray *rs, const trav_ra
         uint32_t cur = start;
         for (;;) {
             if (!(cur & PH_WIDE_LEAF)) {
-                const ph_wide_node *wn = &wide[cur];
+                const ph_wide_node *wn = ph__wide_node_at(wide, cur);
                 if (count) {
                     visited++;
                     boxes += wn->n;
@@ -769,9 +769,15 @@ SIMD_INLINE bool simd_trace_core(const ph_bvh *bvh, ph_rs_ray *rs, const trav_ra
                 const __m256 ty1 = slab_t(wn, rn[1] ^ sizeof(float[PH_WIDE]), org[1], invf[1]);
                 const __m256 tz1 = slab_t(wn, rn[2] ^ sizeof(float[PH_WIDE]), org[2], invf[2]);
                 /* max/min return their second operand on NaN (0 * inf on a
-                 * slab boundary of a ray parallel to it): that term is ignored. */
-                const __m256 tn = _mm256_max_ps(tx0, _mm256_max_ps(ty0, _mm256_max_ps(tz0, vtmin)));
-                const __m256 tf = _mm256_min_ps(tx1, _mm256_min_ps(ty1, _mm256_min_ps(tz1, vtmax)));
+                 * slab boundary of a ray parallel to it). Taken in pairs, two
+                 * levels deep where a chain is three (each level is on the
+                 * path from a node's loads to the next node's address;
+                 * docs/performance.md, fourteenth pass): a NaN in x is
+                 * ignored, one in y drops x as well, one in z is ignored, and
+                 * the bound never drops. A NaN can only widen the interval
+                 * of a box, so the test stays conservative. */
+                const __m256 tn = _mm256_max_ps(_mm256_max_ps(tx0, ty0), _mm256_max_ps(tz0, vtmin));
+                const __m256 tf = _mm256_min_ps(_mm256_min_ps(tx1, ty1), _mm256_min_ps(tz1, vtmax));
                 const __m256 hitv = _mm256_cmp_ps(tn, tf, _CMP_LE_OQ);
                 unsigned m = (unsigned)_mm256_movemask_ps(hitv);
                 if (!m)
@@ -784,7 +790,7 @@ SIMD_INLINE bool simd_trace_core(const ph_bvh *bvh, ph_rs_ray *rs, const trav_ra
                                             _mm256_load_si256((const __m256i *)(const void *)wn->ref),
                                             rest_desc_of(m)));
                     sp += (size_t)__builtin_popcount(m) - 1u;
-                    cur = wn->ref[__builtin_ctz(m)];
+                    cur = wn->ref[(uint32_t)__builtin_ctz(m)];
                     continue;
                 }
                 /* Taken in the node's order for the ray's octant
@@ -810,7 +816,7 @@ SIMD_INLINE bool simd_trace_core(const ph_bvh *bvh, ph_rs_ray *rs, const trav_ra
                 sp += (size_t)__builtin_popcount(m) - 1u;
                 uint32_t by_rank[PH_WIDE];
                 _mm256_storeu_si256((__m256i *)(void *)by_rank, refs_r);
-                cur = by_rank[__builtin_ctz(mr)];
+                cur = by_rank[(uint32_t)__builtin_ctz(mr)];
                 continue;
             }
             if (count) {
@@ -1307,7 +1313,7 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
             goto pop;
         }
         if (!(cur & PH_WIDE_LEAF)) {
-            const ph_wide_node *wn = &wide[cur];
+            const ph_wide_node *wn = ph__wide_node_at(wide, cur);
             __m256 tn = vtmin, tf = vtmax;
             for (int a = 2; a >= 0; a--) {
                 /* Both products of x = plane - org as slab_t makes them. */
