@@ -189,8 +189,9 @@ static void test_overflow(void)
     CHECK_EQ_INT(c.frees, 0);
 }
 
-/* A grid of 2 * 300 * 300 triangles (180,000): its blocks take about 7.9 MB,
- * so the default allocator maps them. Hits of a scene built that way equal,
+/* A grid of 2 * 300 * 300 triangles (180,000): its blocks take about 7.9 MB
+ * and its commit's sources, records and binary nodes 5.8-11.5 MB each, so
+ * the default allocator maps them all. Hits of a scene built that way equal,
  * field by field, those of the same scene built through hooks. */
 static void test_scene_on_mapped_blocks(void)
 {

@@ -119,10 +119,11 @@ PH_API char *ph_error_format(const ph_error *err, char *buf, size_t size);
 
 /* Allocator hooks. Zero-initialised hooks (all NULL) mean malloc/realloc/free,
  * except that on Linux a scene's arrays of 4 MiB or more (its BVH's nodes and
- * blocks) are then memory mappings of their own (mmap), on 2 MiB boundaries
- * and advised for transparent huge pages, so that a large scene's structure
- * does not land on pages already faulted in small. With alloc_fn set, every
- * byte comes from the hooks.
+ * blocks, and the commit's temporary arrays) are then memory mappings of their
+ * own (mmap), on 2 MiB boundaries and advised for transparent huge pages, so
+ * that a large scene's structure does not land on pages already faulted in
+ * small and a large commit takes one page fault per 2 MiB instead of per 4 KiB.
+ * With alloc_fn set, every byte comes from the hooks.
  * When alloc_fn is set, free_fn must be set too (calls taking hooks return
  * PH_ERROR_INVALID_ARGUMENT otherwise); realloc_fn may be NULL, then polyhit
  * uses alloc_fn + copy + free_fn.

@@ -908,12 +908,17 @@ static ph_status build_over(ph_bvh *out, const ph_bvh_source *src, size_t n, con
         return ph__error_set(err, PH_ERROR_LIMIT, "%zu primitives exceed the wide BVH limit of %zu", n,
                              (size_t)PH_WIDE_INDEX_MASK * PH_WIDE_LANES);
 
+    /* The build's temporaries are regions: on a large mesh, hundreds of MB
+     * written once through, whose faults in small pages cost more than the
+     * build's own work on some hosts (docs/performance.md, fourteenth pass). */
     const size_t tmp_nodes = 2 * n - 1;
-    float *rec = ph__alloc_array(a, n, PH_BVH_REC * sizeof(float));
-    float *rec2 = ph__alloc_array(a, n, PH_BVH_REC * sizeof(float));
-    uint32_t *idx = ph__alloc_array(a, n, sizeof(uint32_t));
-    uint32_t *deg = ph__alloc_array(a, n, sizeof(uint32_t));
-    ph_bvh_node *tmp = ph__alloc_array(a, tmp_nodes, sizeof(ph_bvh_node));
+    ph_region rec_r, rec2_r, idx_r, deg_r, tmp_r, piece_r;
+    memset(&piece_r, 0, sizeof piece_r);
+    float *rec = ph__region_alloc(a, n, PH_BVH_REC * sizeof(float), PH_WIDE_ALIGN, &rec_r);
+    float *rec2 = ph__region_alloc(a, n, PH_BVH_REC * sizeof(float), PH_WIDE_ALIGN, &rec2_r);
+    uint32_t *idx = ph__region_alloc(a, n, sizeof(uint32_t), PH_WIDE_ALIGN, &idx_r);
+    uint32_t *deg = ph__region_alloc(a, n, sizeof(uint32_t), PH_WIDE_ALIGN, &deg_r);
+    ph_bvh_node *tmp = ph__region_alloc(a, tmp_nodes, sizeof(ph_bvh_node), PH_WIDE_ALIGN, &tmp_r);
     if (!rec || !rec2 || !idx || !deg || !tmp)
         goto oom;
     bvh_bounds root;
@@ -978,36 +983,30 @@ static ph_status build_over(ph_bvh *out, const ph_bvh_source *src, size_t n, con
     out->sah_cost = root_area > 0.0 ? st.cost / root_area : 0.0;
     uint32_t *piece = NULL;
     if (refs) {
-        piece = ph__alloc_array(a, n, sizeof *piece);
-        if (!piece || !make_pieces(out, refs, piece, a)) {
-            if (piece)
-                ph__free(a, piece, n * sizeof *piece);
+        piece = ph__region_alloc(a, n, sizeof *piece, PH_WIDE_ALIGN, &piece_r);
+        if (!piece || !make_pieces(out, refs, piece, a))
             goto oom;
-        }
     }
     {
         /* The records and the binary tree go to the wide build, which frees
          * them while its other threads work. */
-        ph_bvh_release rel = { { rec, rec2 },
-                               { n * PH_BVH_REC * sizeof(float), n * PH_BVH_REC * sizeof(float) },
-                               tmp,
-                               tmp_nodes * sizeof(ph_bvh_node) };
+        ph_bvh_release rel = { { rec_r, rec2_r }, tmp_r };
         const ph_status wst = ph__bvh_build_wide(out, tmp, src, idx, deg, piece, threads, &rel, a, err);
-        if (piece)
-            ph__free(a, piece, n * sizeof *piece);
-        ph__free(a, idx, n * sizeof(uint32_t));
-        ph__free(a, deg, n * sizeof(uint32_t));
+        ph__region_free(a, &piece_r);
+        ph__region_free(a, &idx_r);
+        ph__region_free(a, &deg_r);
         if (wst != PH_OK)
             ph__bvh_free(out, a);
         return wst;
     }
 
 oom:
-    ph__free(a, rec, n * PH_BVH_REC * sizeof(float));
-    ph__free(a, rec2, n * PH_BVH_REC * sizeof(float));
-    ph__free(a, idx, n * sizeof(uint32_t));
-    ph__free(a, deg, n * sizeof(uint32_t));
-    ph__free(a, tmp, tmp_nodes * sizeof(ph_bvh_node));
+    ph__region_free(a, &rec_r);
+    ph__region_free(a, &rec2_r);
+    ph__region_free(a, &idx_r);
+    ph__region_free(a, &deg_r);
+    ph__region_free(a, &tmp_r);
+    ph__region_free(a, &piece_r);
     ph__bvh_free(out, a);
     return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory building the BVH (%zu faces)", n);
 }

@@ -86,6 +86,7 @@ typedef struct ph_bvh_refs {
     float        (*box)[6];    /* each reference's box: lo, hi */
     uint32_t      *face_first; /* a split face's first reference; UINT32_MAX for a face not split */
     size_t         count;      /* 0: no face was split */
+    ph_region      src_region, box_region, face_first_region; /* the allocations of the three arrays */
 } ph_bvh_refs;
 
 /* Splits the large faces of src[0..n) into references within the build's
@@ -325,12 +326,10 @@ bool ph__bvh_ray_prepare_ref(const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br);
 typedef struct ph_bvh_release {
     /* Freed on the calling thread (the allocator hooks' promise) while a
      * second thread runs the collapse, which reads none of them. */
-    void  *early[PH_BVH_RELEASE_MAX];
-    size_t early_bytes[PH_BVH_RELEASE_MAX];
+    ph_region early[PH_BVH_RELEASE_MAX];
     /* The binary tree (`nodes`), freed once the collapse has read it, on the
      * calling thread while the others start the fill. */
-    void  *nodes;
-    size_t nodes_bytes;
+    ph_region nodes;
 } ph_bvh_release;
 ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh_source *src,
                              const uint32_t *order, const uint32_t *degree, const uint32_t *piece, int threads,

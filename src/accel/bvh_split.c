@@ -331,12 +331,9 @@ static size_t extra_bound(const ph_bvh_source *src, size_t n, const split_rule *
 
 void ph__bvh_refs_free(ph_bvh_refs *r, const ph_allocator *a)
 {
-    if (r->src)
-        ph__free(a, r->src, r->count * sizeof *r->src);
-    if (r->box)
-        ph__free(a, r->box, r->count * sizeof *r->box);
-    if (r->face_first)
-        ph__free(a, r->face_first, r->count * sizeof *r->face_first);
+    ph__region_free(a, &r->src_region);
+    ph__region_free(a, &r->box_region);
+    ph__region_free(a, &r->face_first_region);
     memset(r, 0, sizeof *r);
 }
 
@@ -367,7 +364,9 @@ ph_status ph__bvh_split_refs(const ph_bvh_source *src, size_t n, int threads, co
     }
     if (!isfinite(rule.amin))
         return PH_OK;
-    uint32_t *first = ph__alloc_array(a, n, sizeof *first);
+    /* Regions, as the build's other temporaries (bvh.c). */
+    ph_region first_r;
+    uint32_t *first = ph__region_alloc(a, n, sizeof *first, PH_WIDE_ALIGN, &first_r);
     if (!first)
         return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory splitting %zu faces", n);
     /* Each face's references, counted (in parallel), then each face's first
@@ -382,16 +381,16 @@ ph_status ph__bvh_split_refs(const ph_bvh_source *src, size_t n, int threads, co
     for (size_t i = 0; i < n; i++)
         extra += first[i] - 1;
     if (extra == 0 || n + extra > UINT32_MAX / 2) {
-        ph__free(a, first, n * sizeof *first);
+        ph__region_free(a, &first_r);
         return PH_OK; /* nothing split, or beyond the build's limits: the faces alone */
     }
     const size_t count = n + extra;
-    out->src = ph__alloc_array(a, count, sizeof *out->src);
-    out->box = ph__alloc_array(a, count, sizeof *out->box);
-    out->face_first = ph__alloc_array(a, count, sizeof *out->face_first);
+    out->src = ph__region_alloc(a, count, sizeof *out->src, PH_WIDE_ALIGN, &out->src_region);
+    out->box = ph__region_alloc(a, count, sizeof *out->box, PH_WIDE_ALIGN, &out->box_region);
+    out->face_first = ph__region_alloc(a, count, sizeof *out->face_first, PH_WIDE_ALIGN, &out->face_first_region);
     out->count = count;
     if (!out->src || !out->box || !out->face_first) {
-        ph__free(a, first, n * sizeof *first);
+        ph__region_free(a, &first_r);
         ph__bvh_refs_free(out, a);
         return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory splitting %zu faces into %zu references",
                              n, count);
@@ -414,6 +413,6 @@ ph_status ph__bvh_split_refs(const ph_bvh_source *src, size_t n, int threads, co
             out->face_first[f + j] = c > 1 ? f : UINT32_MAX;
         }
     }
-    ph__free(a, first, n * sizeof *first);
+    ph__region_free(a, &first_r);
     return PH_OK;
 }

@@ -527,14 +527,10 @@ bool ph__bvh_select_kernel(ph_bvh *bvh, const char *name)
  * `nodes` the binary tree too. */
 static void release(const ph_allocator *a, ph_bvh_release *rel, bool nodes)
 {
-    for (int i = 0; i < PH_BVH_RELEASE_MAX; i++) {
-        ph__free(a, rel->early[i], rel->early_bytes[i]);
-        rel->early[i] = NULL;
-    }
-    if (nodes) {
-        ph__free(a, rel->nodes, rel->nodes_bytes);
-        rel->nodes = NULL;
-    }
+    for (int i = 0; i < PH_BVH_RELEASE_MAX; i++)
+        ph__region_free(a, &rel->early[i]);
+    if (nodes)
+        ph__region_free(a, &rel->nodes);
 }
 
 /* Runs the collapse planned in plan, and frees rel's early blocks on the
@@ -590,11 +586,13 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
      * that is shrunk to the nodes made. */
     bvh->wide = ph__region_alloc(a, cap, sizeof(ph_wide_node), PH_WIDE_ALIGN, &bvh->wide_region);
     cc.wide = bvh->wide;
-    cc.work = ph__alloc_array(a, cap, sizeof *cc.work);
-    cc.leaves = ph__alloc_array(a, bvh->leaf_count, sizeof *cc.leaves);
+    /* The collapse's temporaries are regions, as the build's (bvh.c). */
+    ph_region work_r, leaves_r, plan_r;
+    cc.work = ph__region_alloc(a, cap, sizeof *cc.work, PH_WIDE_ALIGN, &work_r);
+    cc.leaves = ph__region_alloc(a, bvh->leaf_count, sizeof *cc.leaves, PH_WIDE_ALIGN, &leaves_r);
     /* The build's tree is sparse: its nodes use slots up to 2 n - 1. */
     const size_t slots = 2 * bvh->prim_count - 1;
-    collapse_plan *plan = ph__alloc_array(a, slots, sizeof *plan);
+    collapse_plan *plan = ph__region_alloc(a, slots, sizeof *plan, PH_WIDE_ALIGN, &plan_r);
     if (!bvh->wide || !cc.work || !cc.leaves || !plan)
         goto oom;
     {
@@ -616,10 +614,8 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
     } else {
         collapse_all(&cc, plan, rel, parallel, a);
     }
-    ph__free(a, plan, slots * sizeof *plan);
-    plan = NULL;
-    ph__free(a, cc.work, cap * sizeof *cc.work);
-    cc.work = NULL;
+    ph__region_free(a, &plan_r);
+    ph__region_free(a, &work_r);
     /* The exact number of nodes, on cache-line boundaries. */
     bvh->wide = ph__region_shrink(a, &bvh->wide_region, bvh->wide, cc.next_wide * sizeof(ph_wide_node), PH_WIDE_ALIGN);
     bvh->wide_count = cc.next_wide;
@@ -627,7 +623,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
     const size_t blocks = cc.next_block, punits = cc.next_punit, records = cc.next_prim, corners = cc.next_vert;
     if (blocks > PH_WIDE_INDEX_MASK || punits > PH_WIDE_INDEX_MASK || records > PH_WIDE_INDEX_MASK) {
         release(a, rel, true);
-        ph__free(a, cc.leaves, bvh->leaf_count * sizeof *cc.leaves);
+        ph__region_free(a, &leaves_r);
         return ph__error_set(err, PH_ERROR_LIMIT,
                              "%zu triangle blocks, %zu polygon block units or %zu records exceed the wide BVH "
                              "limit of %u",
@@ -682,7 +678,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
             }
         }
     }
-    ph__free(a, cc.leaves, bvh->leaf_count * sizeof *cc.leaves);
+    ph__region_free(a, &leaves_r);
     /* Only the primitives outside blocks have a record. */
     ph__bvh_select_kernel(bvh, "scalar");
     if (!env_forces_scalar()) {
@@ -692,12 +688,9 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
     }
     return PH_OK;
 oom:
-    if (plan)
-        ph__free(a, plan, slots * sizeof *plan);
-    if (cc.leaves)
-        ph__free(a, cc.leaves, bvh->leaf_count * sizeof *cc.leaves);
-    if (cc.work)
-        ph__free(a, cc.work, cap * sizeof *cc.work);
+    ph__region_free(a, &plan_r);
+    ph__region_free(a, &leaves_r);
+    ph__region_free(a, &work_r);
     release(a, rel, true);
     ph__bvh_free_wide(bvh, a);
     return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory building the wide BVH");

@@ -1,11 +1,14 @@
 /*
  * huge_pages.c - the large arrays that a ray reads at random (the BVH's
- * nodes, triangle and polygon blocks, records), allocated so that they can be
- * backed by transparent huge pages (Linux madvise MADV_HUGEPAGE; see the
- * kernel's admin-guide/mm/transhuge document). A ray touches a few cache
- * lines spread over the whole structure, so with 4 KiB pages most node loads
- * of a large scene also miss the TLB; 2 MiB pages cover a scene's structure
- * with a few entries.
+ * nodes, triangle and polygon blocks, records) and the build's large
+ * temporaries, allocated so that they can be backed by transparent huge pages
+ * (Linux madvise MADV_HUGEPAGE; see the kernel's admin-guide/mm/transhuge
+ * document). A ray touches a few cache lines spread over the whole structure,
+ * so with 4 KiB pages most node loads of a large scene also miss the TLB;
+ * 2 MiB pages cover a scene's structure with a few entries. A build writes
+ * hundreds of MB of fresh temporaries on a large mesh: in 4 KiB pages that is
+ * one page fault per 4 KiB, whose cost on a virtual machine can exceed the
+ * build's own work; in 2 MiB pages, one per 2 MiB.
  *
  * The advice acts only on pages not yet touched, and only on whole 2 MiB
  * ranges. malloc often returns memory that earlier allocations have already

@@ -55,10 +55,10 @@ void *ph__realloc_array(const ph_allocator *a, void *ptr, size_t old_count, size
                         size_t size);
 void  ph__free(const ph_allocator *a, void *ptr, size_t size);
 
-/* A large array that rays read at random (huge_pages.c): from the allocator
- * (advised for huge pages, a hint), or, with the default one on Linux and 4
- * MiB or more, a mapping of its own on a 2 MiB boundary that is advised for
- * huge pages before its first write. */
+/* A large array that rays read at random or that a build writes once through
+ * (huge_pages.c): from the allocator (advised for huge pages, a hint), or,
+ * with the default one on Linux and 4 MiB or more, a mapping of its own on a
+ * 2 MiB boundary that is advised for huge pages before its first write. */
 typedef struct ph_region {
     void  *mem;    /* the allocation or mapping; NULL: none */
     size_t bytes;  /* its size */

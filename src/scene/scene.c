@@ -235,7 +235,9 @@ ph_status ph_scene_commit(ph_scene *scene, ph_error *err)
     st.face_count = scene->total_faces;
     st.first_degenerate_mesh = PH_INDEX_NONE;
     st.first_degenerate_face = PH_INDEX_NONE;
-    ph_bvh_source *src = ph__alloc_array(a, scene->total_faces, sizeof *src);
+    /* A region, as the build's other temporaries (accel/bvh.c). */
+    ph_region src_r;
+    ph_bvh_source *src = ph__region_alloc(a, scene->total_faces, sizeof *src, PH_WIDE_ALIGN, &src_r);
     if (!src)
         return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory committing %zu faces",
                              scene->total_faces);
@@ -289,7 +291,7 @@ ph_status ph_scene_commit(ph_scene *scene, ph_error *err)
     params.quality = scene->quality;
     params.thread_count = scene->thread_count;
     ph_status status = ph__bvh_build(&scene->bvh, src, n, &params, a, err);
-    ph__free(a, src, scene->total_faces * sizeof *src);
+    ph__region_free(a, &src_r);
     if (status != PH_OK)
         return status;
     st.primitive_count = n;
