@@ -572,7 +572,8 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
     /* Each wide node consumes a binary inner node: a bound on their number. */
     const size_t inner = bvh->node_count - bvh->leaf_count;
     const size_t cap = inner > 0 ? inner : 1;
-    if (cap >= PH_WIDE_LEAF / PH_WIDE_REF_STEP) { /* an inner child's reference (ph__wide_ref_of) has its top bit clear */
+    /* An inner child's reference (ph__wide_ref_of) keeps its top bit clear. */
+    if (cap >= PH_WIDE_LEAF / PH_WIDE_REF_STEP) {
         release(a, rel, true);
         return ph__error_set(err, PH_ERROR_LIMIT, "%zu BVH nodes exceed the wide BVH limit", cap);
     }
