@@ -910,7 +910,9 @@ static ph_status build_over(ph_bvh *out, const ph_bvh_source *src, size_t n, con
 
     /* The build's temporaries are regions: on a large mesh, hundreds of MB
      * written once through, whose faults in small pages cost more than the
-     * build's own work on some hosts (docs/performance.md, fourteenth pass). */
+     * build's own work on some hosts (docs/performance.md, fourteenth pass).
+     * The binary tree's slots are written sparsely (build_node), so they stay
+     * in small pages, which fault in only where a node is written. */
     const size_t tmp_nodes = 2 * n - 1;
     ph_region rec_r, rec2_r, idx_r, deg_r, tmp_r, piece_r;
     memset(&piece_r, 0, sizeof piece_r);
@@ -918,7 +920,7 @@ static ph_status build_over(ph_bvh *out, const ph_bvh_source *src, size_t n, con
     float *rec2 = ph__region_alloc(a, n, PH_BVH_REC * sizeof(float), PH_WIDE_ALIGN, &rec2_r);
     uint32_t *idx = ph__region_alloc(a, n, sizeof(uint32_t), PH_WIDE_ALIGN, &idx_r);
     uint32_t *deg = ph__region_alloc(a, n, sizeof(uint32_t), PH_WIDE_ALIGN, &deg_r);
-    ph_bvh_node *tmp = ph__region_alloc(a, tmp_nodes, sizeof(ph_bvh_node), PH_WIDE_ALIGN, &tmp_r);
+    ph_bvh_node *tmp = ph__region_alloc_sparse(a, tmp_nodes, sizeof(ph_bvh_node), &tmp_r);
     if (!rec || !rec2 || !idx || !deg || !tmp)
         goto oom;
     bvh_bounds root;
