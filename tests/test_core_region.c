@@ -168,7 +168,8 @@ static void test_allocator_paths(void)
 
 /* A sparse array, however large, is the allocator's block as it is: never a
  * mapping of its own, never advised for huge pages, the exact size through
- * hooks; an overflowing size allocates nothing. */
+ * hooks (one byte for none, as ph__alloc asks); an overflowing size
+ * allocates nothing. */
 static void test_sparse(void)
 {
     ph_region r;
@@ -195,9 +196,14 @@ static void test_sparse(void)
     ph__region_free(&a, &r);
     CHECK_EQ_INT(c.frees, 1);
     CHECK_EQ_INT(c.live, 0);
+    /* Nothing asked: the one byte ph__alloc asks for, and freed as such. */
+    CHECK(ph__region_alloc_sparse(&a, 0, 8, &r) != NULL);
+    CHECK(c.live == 1 && r.bytes == 1);
+    ph__region_free(&a, &r);
+    CHECK_EQ_INT(c.live, 0);
     CHECK(ph__region_alloc_sparse(&a, SIZE_MAX / 2, 3, &r) == NULL);
     CHECK(r.mem == NULL && r.bytes == 0);
-    CHECK_EQ_INT(c.allocs, 1);
+    CHECK_EQ_INT(c.allocs, 2);
 }
 
 /* count * size overflowing, or too large to add the alignment to: NULL and

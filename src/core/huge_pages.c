@@ -130,6 +130,8 @@ void *ph__region_alloc_sparse(const ph_allocator *a, size_t count, size_t size, 
     memset(r, 0, sizeof *r);
     if (!ph__mul_size(count, size, &n))
         return NULL;
+    if (n == 0)
+        n = 1; /* what ph__alloc asks the allocator for, so that the free names it */
     r->mem = ph__alloc(a, n);
     r->bytes = r->mem ? n : 0;
     return r->mem;
