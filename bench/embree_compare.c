@@ -468,14 +468,15 @@ int main(int argc, char **argv)
         ph_scene_get_stats(sc, &st, NULL);
         ph_mem = st.memory_bytes;
         const double bp = bench_median(b_ph, repeats), be = bench_median(b_emb, repeats);
-        double bs[2];
-        ratio_span(b_ph, b_emb, repeats, bs); /* polyhit's time over Embree's, as the median's ratio */
+        double span_b[2];
+        ratio_span(b_ph, b_emb, repeats, span_b); /* polyhit's time over Embree's, as the median's ratio */
         printf("\n%d thread%s: build polyhit %.1f ms, Embree %.1f ms (polyhit/Embree time %.2f, %.2f-%.2f); memory "
                "polyhit %.1f MB (%.0f B/face), Embree %.1f MB (%.0f B/triangle); polyhit kernel %s\n",
-               th, th > 1 ? "s" : "", bp, be, bp / be, bs[0], bs[1], (double)ph_mem / 1e6,
-               (double)ph_mem / (double)mesh.face_count, (double)emb_mem / 1e6, (double)emb_mem / (double)soup.tri_count,
-               st.kernel);
-        printf("csv,build,%s,%d,%.3f,%.3f,%zu,%lld,%.4f,%.4f\n", name, th, bp, be, ph_mem, emb_mem, bs[0], bs[1]);
+               th, th > 1 ? "s" : "", bp, be, bp / be, span_b[0], span_b[1], (double)ph_mem / 1e6,
+               (double)ph_mem / (double)mesh.face_count, (double)emb_mem / 1e6,
+               (double)emb_mem / (double)soup.tri_count, st.kernel);
+        printf("csv,build,%s,%d,%.3f,%.3f,%zu,%lld,%.4f,%.4f\n", name, th, bp, be, ph_mem, emb_mem, span_b[0],
+               span_b[1]);
         printf("| ray kind | polyhit closest | Embree closest | ratio | polyhit any | Embree any | ratio | hit rate | "
                "disagree closest / any |\n|---|---|---|---|---|---|---|---|---|\n");
         for (int k = 0; k < 3; k++) {
@@ -507,15 +508,15 @@ int main(int argc, char **argv)
             const double ma[2] = { bench_median(ta[0], repeats), bench_median(ta[1], repeats) };
             const double rc[2] = { nrays / mc[0] / 1e3, nrays / mc[1] / 1e3 };
             const double ra[2] = { nrays / ma[0] / 1e3, nrays / ma[1] / 1e3 };
-            double sc2[2], sa[2];
-            ratio_span(tc[1], tc[0], repeats, sc2);
-            ratio_span(ta[1], ta[0], repeats, sa);
+            double span_c[2], span_a[2];
+            ratio_span(tc[1], tc[0], repeats, span_c);
+            ratio_span(ta[1], ta[0], repeats, span_a);
             printf("| %s | %.2f | %.2f | %.2f (%.2f-%.2f) | %.2f | %.2f | %.2f (%.2f-%.2f) | %.0f%% | %zu / %zu |\n",
-                   ph_ray_kind_name((ph_ray_kind)k), rc[0], rc[1], rc[0] / rc[1], sc2[0], sc2[1], ra[0], ra[1],
-                   ra[0] / ra[1], sa[0], sa[1], 100.0 * (double)hits / (double)nrays, dis_c, dis_a);
+                   ph_ray_kind_name((ph_ray_kind)k), rc[0], rc[1], rc[0] / rc[1], span_c[0], span_c[1], ra[0],
+                   ra[1], ra[0] / ra[1], span_a[0], span_a[1], 100.0 * (double)hits / (double)nrays, dis_c, dis_a);
             printf("csv,trace,%s,%d,%s,%.4f,%.4f,%.4f,%.4f,%zu,%zu,%.4f,%.4f,%.4f,%.4f\n", name, th,
-                   ph_ray_kind_name((ph_ray_kind)k), rc[0], rc[1], ra[0], ra[1], dis_c, dis_a, sc2[0], sc2[1], sa[0],
-                   sa[1]);
+                   ph_ray_kind_name((ph_ray_kind)k), rc[0], rc[1], ra[0], ra[1], dis_c, dis_a, span_c[0], span_c[1],
+                   span_a[0], span_a[1]);
             if (k == PH_RAYS_PRIMARY) {
                 double tq[MAX_REPEATS], ap[MAX_REPEATS], aq[MAX_REPEATS];
                 for (int r = 0; r < repeats; r++) {
@@ -541,14 +542,15 @@ int main(int argc, char **argv)
                 }
                 const double rp = nrays / bench_median(tp, repeats) / 1e3, rq = nrays / bench_median(tq, repeats) / 1e3;
                 const double rpa = nrays / bench_median(ap, repeats) / 1e3, rqa = nrays / bench_median(aq, repeats) / 1e3;
-                double sp[2], spa[2];
-                ratio_span(tp, tq, repeats, sp);
-                ratio_span(ap, aq, repeats, spa);
+                double span_p[2], span_pa[2];
+                ratio_span(tp, tq, repeats, span_p);
+                ratio_span(ap, aq, repeats, span_pa);
                 printf("| primary, packets of 8: polyhit batch / rtcIntersect8, rtcOccluded8 | %.2f | %.2f | "
                        "%.2f (%.2f-%.2f) | %.2f | %.2f | %.2f (%.2f-%.2f) | | %zu / %zu |\n",
-                       rq, rp, rq / rp, sp[0], sp[1], rqa, rpa, rqa / rpa, spa[0], spa[1], dis_p, dis_pa);
-                printf("csv,packet8,%s,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", name, th, rq, rp, rqa, rpa, sp[0],
-                       sp[1], spa[0], spa[1]);
+                       rq, rp, rq / rp, span_p[0], span_p[1], rqa, rpa, rqa / rpa, span_pa[0], span_pa[1], dis_p,
+                       dis_pa);
+                printf("csv,packet8,%s,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", name, th, rq, rp, rqa, rpa,
+                       span_p[0], span_p[1], span_pa[0], span_pa[1]);
             }
         }
         if (ti + 1 == nthreads && mesh.face_count <= tight_max) {
