@@ -247,9 +247,9 @@ SIMD_INLINE __m256 edge8(__m256 ax, __m256 ay, __m256 bx, __m256 by)
     return _mm256_sub_ps(_mm256_mul_ps(ax, by), _mm256_mul_ps(ay, bx));
 }
 
-/* The lanes of up to two polygon blocks of degree d that the ray hits, with
- * their winding numbers about it as the crossing rule of ph__rs_polygon
- * counts them, and each hit's t and weights, from the face's fan triangles
+/* The lanes of up to two polygon blocks of degree d, 5 <= d <= 8, whose
+ * faces the ray passes through, with their winding numbers about it as the
+ * crossing rule of ph__rs_polygon counts them, from the face's fan triangles
  * (0, k, k+1), 1 <= k <= d - 2. Each corner is projected as ph__rs_project
  * projects it, and every edge function is the float of ph__rs_edge: the
  * d - 1 functions f_k = e(0, k), of the first edge and the diagonals and
@@ -268,18 +268,13 @@ SIMD_INLINE __m256 edge8(__m256 ax, __m256 ay, __m256 bx, __m256 by)
  *
  * An inside lane's hit lies on its first fan triangle wound like the face
  * (one is: the windings are each -1, 0 or +1, and the face's is their sum);
- * fan[] gets its index k - 1. For quads, that triangle's edge functions, in
- * ph__rs_fan_tri's order (e(b, c), e(c, a), e(a, b)), are b_k, -f_{k+1} and
- * f_k, and tri8_hits computes its hit as simd_blocks does a triangle's.
- * Returns the inside lanes (of `valid`) so decided that hit within
- * [rs->tmin, rs->tmax], with t, u, v and the windings (w[]) in the arrays;
- * *slow: the other inside lanes (those of faces of more than 4 corners, and
- * the quads that tri8_hits leaves to the scalar functions), for which those
- * functions compute t on triangle fan[]. w[] and fan[] are written when a
- * lane is inside, t[], u[], v[] when one hits. */
+ * fan[] gets its index k - 1, and the scalar functions compute t on it.
+ * Quads take simd_quads instead. Returns no hits: the inside lanes (of
+ * `valid`) go to *slow, with the windings in w[] and the triangles in
+ * fan[], written when a lane is inside. */
 SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, const uint32_t d, unsigned valid,
                                 const ph_rs_ray *rs, const leaf_ray *lr, ph_fill_rule rule, unsigned *unsure,
-                                unsigned *slow, int w[8], int fan[8], float t[8], float u[8], float v[8])
+                                unsigned *slow, int w[8], int fan[8])
 {
     const int kx = rs->kx, ky = rs->ky, kz = rs->kz;
     const __m256 ox = lr->ox, oy = lr->oy, oz = lr->oz, sx = lr->sx, sy = lr->sy;
@@ -320,38 +315,86 @@ SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, const ui
      * by each earlier one whose winding has the face's sign (its sign bits),
      * from the last but one down to the first. */
     const __m256 face_pos = _mm256_castsi256_ps(_mm256_cmpgt_epi32(wn, _mm256_setzero_si256()));
-    __m256 like = zero; /* after the loop, the first triangle's */
     __m256i fk = _mm256_set1_epi32((int)d - 3);
     for (uint32_t k = d - 3; k >= 1; k--) {
-        like = _mm256_blendv_ps(neg[k], pos[k], face_pos);
+        const __m256 like = _mm256_blendv_ps(neg[k], pos[k], face_pos);
         fk = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(fk),
                                                   _mm256_castsi256_ps(_mm256_set1_epi32((int)k - 1)), like));
     }
     _mm256_storeu_si256((__m256i *)(void *)fan, fk);
-    /* Past quads, picking each lane's triangle from the d - 2 costs more than
-     * the scalar functions' t for the lane or two that are inside (hexagons:
-     * by blends, 6-7% more instructions a ray; by gathering its corners, 3-5%
-     * more time; by tri8_hits on copies of the lane, 5% more instructions). */
-    if (d > 4) {
-        *slow = m_in;
+    /* Picking each lane's triangle from the d - 2 here for its t costs more
+     * than the scalar functions' t for the lane or two that are inside
+     * (hexagons: by blends, 6-7% more instructions a ray; by gathering its
+     * corners, 3-5% more time; by tri8_hits on copies of the lane, 5% more
+     * instructions). */
+    *slow = m_in;
+    return 0;
+}
+
+/* simd_polys for quads (d = 4), with each hit's t and weights. The edge
+ * functions are the same five floats: f_1 = e(0, 1), b_1 = e(1, 2),
+ * f_2 = e(0, 2), b_2 = e(2, 3), f_3 = e(0, 3), and with none of them zero or
+ * NaN their signs are exact. Triangle (0, 1, 2) contains the origin when f_1,
+ * b_1 and -f_2 have one sign, triangle (0, 2, 3) when f_2, b_2 and -f_3 do,
+ * and the two cannot both contain it with one winding (that needs f_2 > 0
+ * and f_2 < 0), so a quad's winding number is -1, 0 or +1: it is inside,
+ * under either fill rule, when exactly one of its triangles contains the
+ * origin, and that triangle is the one wound like the face. With sign bits,
+ * triangle (0, 1, 2) contains it when sign(f_1) = sign(b_1) != sign(f_2):
+ * two xors and an andnot, where the winding sum takes integer adds and a
+ * compare. That triangle's edge functions in ph__rs_fan_tri's order (e(b, c),
+ * e(c, a), e(a, b)) are b_k, -f_{k+1} and f_k, and tri8_hits computes its
+ * hit as simd_blocks does a triangle's. Returns the inside lanes (of
+ * `valid`) that hit within [rs->tmin, rs->tmax], with t, u, v and the
+ * windings (w[]) in the arrays; *slow: the inside lanes that tri8_hits leaves
+ * to the scalar functions, which compute t on triangle fan[]. w[] and fan[]
+ * are written when a lane is inside, t[], u[], v[] when one hits. */
+SIMD_INLINE unsigned simd_quads(const uint32_t *b0, const uint32_t *b1, unsigned valid, const ph_rs_ray *rs,
+                                const leaf_ray *lr, unsigned *unsure, unsigned *slow, int w[8], int fan[8],
+                                float t[8], float u[8], float v[8])
+{
+    const int kx = rs->kx, ky = rs->ky, kz = rs->kz;
+    const __m256 ox = lr->ox, oy = lr->oy, oz = lr->oz, sx = lr->sx, sy = lr->sy;
+    const __m256 zero = _mm256_setzero_ps();
+    __m256 x[4], y[4];
+    for (uint32_t c = 0; c < 4; c++)
+        poly_project(b0, b1, c, kx, ky, kz, ox, oy, oz, sx, sy, &x[c], &y[c]);
+    const __m256 f1 = edge8(x[0], y[0], x[1], y[1]), e1 = edge8(x[1], y[1], x[2], y[2]);
+    const __m256 f2 = edge8(x[0], y[0], x[2], y[2]), e2 = edge8(x[2], y[2], x[3], y[3]);
+    const __m256 f3 = edge8(x[0], y[0], x[3], y[3]);
+    const __m256 zer = _mm256_or_ps(
+        _mm256_or_ps(_mm256_or_ps(_mm256_cmp_ps(f1, zero, _CMP_EQ_UQ), _mm256_cmp_ps(e1, zero, _CMP_EQ_UQ)),
+                     _mm256_or_ps(_mm256_cmp_ps(f2, zero, _CMP_EQ_UQ), _mm256_cmp_ps(e2, zero, _CMP_EQ_UQ))),
+        _mm256_cmp_ps(f3, zero, _CMP_EQ_UQ));
+    const __m256 in1 = _mm256_andnot_ps(_mm256_xor_ps(f1, e1), _mm256_xor_ps(f1, f2));
+    const __m256 in2 = _mm256_andnot_ps(_mm256_xor_ps(f2, e2), _mm256_xor_ps(f2, f3));
+    const unsigned m_zer = (unsigned)_mm256_movemask_ps(zer) & valid;
+    const unsigned m_in = (unsigned)_mm256_movemask_ps(_mm256_xor_ps(in1, in2)) & valid & ~m_zer;
+    *unsure = m_zer;
+    *slow = 0;
+    if (!m_in)
         return 0;
-    }
-    /* A quad's second fan triangle (corners 0, 2, 3) where the first (0, 1,
-     * 2) is not wound like the face: their edge functions and corners'
-     * offsets from the origin on each axis (ph__rs_within's, taken again
-     * from the block) picked by those sign bits. */
+    /* The triangle's winding: -1 when its edge functions are negative (the
+     * sign bit of f_1 or f_2), else +1; its index 0 or 1. */
+    const __m256 neg = _mm256_blendv_ps(f2, f1, in1);
+    const __m256i ones = _mm256_set1_epi32(1);
+    _mm256_storeu_si256((__m256i *)(void *)w, _mm256_or_si256(_mm256_srai_epi32(_mm256_castps_si256(neg), 31), ones));
+    _mm256_storeu_si256((__m256i *)(void *)fan, _mm256_andnot_si256(_mm256_srai_epi32(_mm256_castps_si256(in1), 31), ones));
+    /* The triangle's corners' offsets from the origin on each axis
+     * (ph__rs_within's, taken again from the block) and its edge functions,
+     * picked by in1's sign bits. */
     const int axes[3] = { kx, ky, kz };
-    const __m256 o[3] = { ox, oy, oz }, first = like;
+    const __m256 o[3] = { ox, oy, oz };
     __m256 off[3][3];
     for (int i = 0; i < 3; i++) {
         const __m256 p2 = _mm256_sub_ps(loadp(b0, b1, 2, axes[i]), o[i]);
         off[i][0] = _mm256_sub_ps(loadp(b0, b1, 0, axes[i]), o[i]);
-        off[i][1] = _mm256_blendv_ps(p2, _mm256_sub_ps(loadp(b0, b1, 1, axes[i]), o[i]), first);
-        off[i][2] = _mm256_blendv_ps(_mm256_sub_ps(loadp(b0, b1, 3, axes[i]), o[i]), p2, first);
+        off[i][1] = _mm256_blendv_ps(p2, _mm256_sub_ps(loadp(b0, b1, 1, axes[i]), o[i]), in1);
+        off[i][2] = _mm256_blendv_ps(_mm256_sub_ps(loadp(b0, b1, 3, axes[i]), o[i]), p2, in1);
     }
-    const __m256 ea = _mm256_blendv_ps(e[2], e[1], first);
-    const __m256 eb = _mm256_xor_ps(_mm256_blendv_ps(f[3], f[2], first), _mm256_set1_ps(-0.0f)); /* -f_{k+1}: exact */
-    const __m256 ec = _mm256_blendv_ps(f[2], f[1], first);
+    const __m256 ea = _mm256_blendv_ps(e2, e1, in1);
+    const __m256 eb = _mm256_xor_ps(_mm256_blendv_ps(f3, f2, in1), _mm256_set1_ps(-0.0f)); /* -f_{k+1}: exact */
+    const __m256 ec = _mm256_blendv_ps(f2, f1, in1);
     return tri8_hits(rs, lr, m_in, ea, eb, ec, off, slow, t, u, v);
 }
 
@@ -446,7 +489,9 @@ SIMD_INLINE int poly_leaf(const ph_bvh *bvh, const uint32_t *b0, const uint32_t 
     unsigned unsure, slow;
     int wl[8], fan[8];
     float lt[8], lu[8], lv[8];
-    const unsigned hm = simd_polys(b0, b1, d, (1u << n) - 1u, rs, lr, rule, &unsure, &slow, wl, fan, lt, lu, lv);
+    const unsigned valid = (1u << n) - 1u;
+    const unsigned hm = d == 4 ? simd_quads(b0, b1, valid, rs, lr, &unsure, &slow, wl, fan, lt, lu, lv)
+                               : simd_polys(b0, b1, d, valid, rs, lr, rule, &unsure, &slow, wl, fan);
     if (occlusion && hm) {
         *found = true;
         return LEAF_DONE;
