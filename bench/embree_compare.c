@@ -16,12 +16,20 @@
  * (the two libraries' runs of one repeat follow each other, so a repeat's
  * ratio sees the host as it was then): when that span is wider than the gap
  * being read off a cell, the host decided it, not the code. The csv lines
- * end with the spans.
+ * end with the spans (the build's line then with the faults and system
+ * times, below).
  *
  * Watertightness: from a point inside a closed mesh (found by crossing parity
  * along several rays), one ray aimed exactly at every vertex and every edge
  * midpoint, direction = target - origin in float; a ray that reports no hit
  * escaped. Counted for polyhit, Embree's default mode and RTC_SCENE_FLAG_ROBUST.
+ *
+ * Builds: besides each build's time, the page faults it took and the system
+ * time it spent (getrusage, the whole process: every thread), medians over
+ * the repeats. They show how much of a build is the kernel handing out and
+ * zeroing fresh memory, which on a virtual machine depends on the host as
+ * much as on the library: one fault maps a page of 4 KiB or, for a
+ * transparent huge page, of 2 MiB.
  *
  * Memory: polyhit's ph_scene_stats.memory_bytes (what a committed scene
  * holds: its acceleration structure, the mesh copies being freed at commit);
@@ -43,6 +51,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <time.h>
 
 #ifdef _OPENMP
@@ -53,6 +62,15 @@
 #define MAX_THREADS 8     /* thread counts on the command line */
 #define MAX_REPEATS 31
 #define PARITY_RAYS 7     /* rays that must agree that a point is inside */
+
+/* The process's minor page faults and system time (ms) so far. */
+static void usage_now(double *faults, double *sys_ms)
+{
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    *faults = (double)ru.ru_minflt;
+    *sys_ms = (double)ru.ru_stime.tv_sec * 1e3 + (double)ru.ru_stime.tv_usec * 1e-3;
+}
 
 /* The lowest and highest of emb[r] / ph[r] over the repeats: the per-repeat
  * ratios of Embree's time to polyhit's (> 1: polyhit faster). */
@@ -440,6 +458,7 @@ int main(int argc, char **argv)
         RTCDevice dev = rtcNewDevice(cfg);
         rtcSetDeviceMemoryMonitorFunction(dev, memory_monitor, NULL);
         double b_ph[MAX_REPEATS], b_emb[MAX_REPEATS];
+        double f_ph[MAX_REPEATS], f_emb[MAX_REPEATS], s_ph[MAX_REPEATS], s_emb[MAX_REPEATS]; /* faults, sys ms */
         ph_scene *sc = NULL;
         RTCScene emb = NULL;
         long long emb_mem = 0;
@@ -450,18 +469,27 @@ int main(int argc, char **argv)
             opt.thread_count = th;
             ph_scene_destroy(sc);
             sc = NULL;
+            double f0, s0, f1, s1;
+            usage_now(&f0, &s0);
             double t0 = bench_now_ms();
             ph_scene_create(&opt, &sc, NULL);
             ph_scene_add_mesh_shared(sc, &mesh, NULL, NULL); /* as Embree's shared buffers */
             ph_scene_commit(sc, NULL);
             b_ph[r] = bench_now_ms() - t0;
+            usage_now(&f1, &s1);
+            f_ph[r] = f1 - f0;
+            s_ph[r] = s1 - s0;
             if (emb)
                 rtcReleaseScene(emb);
             atomic_store(&emb_bytes, 0);
             atomic_store(&emb_peak, 0);
+            usage_now(&f0, &s0);
             t0 = bench_now_ms();
             emb = emb_build(dev, &soup, false);
             b_emb[r] = bench_now_ms() - t0;
+            usage_now(&f1, &s1);
+            f_emb[r] = f1 - f0;
+            s_emb[r] = s1 - s0;
             emb_mem = atomic_load(&emb_bytes);
         }
         ph_scene_stats st;
@@ -475,8 +503,12 @@ int main(int argc, char **argv)
                th, th > 1 ? "s" : "", bp, be, bp / be, span_b[0], span_b[1], (double)ph_mem / 1e6,
                (double)ph_mem / (double)mesh.face_count, (double)emb_mem / 1e6,
                (double)emb_mem / (double)soup.tri_count, st.kernel);
-        printf("csv,build,%s,%d,%.3f,%.3f,%zu,%lld,%.4f,%.4f\n", name, th, bp, be, ph_mem, emb_mem, span_b[0],
-               span_b[1]);
+        const double fp = bench_median(f_ph, repeats), fe = bench_median(f_emb, repeats);
+        const double sp = bench_median(s_ph, repeats), se = bench_median(s_emb, repeats);
+        printf("a build's page faults: polyhit %.0f, Embree %.0f; its system time: polyhit %.1f ms, Embree %.1f ms\n",
+               fp, fe, sp, se);
+        printf("csv,build,%s,%d,%.3f,%.3f,%zu,%lld,%.4f,%.4f,%.0f,%.0f,%.2f,%.2f\n", name, th, bp, be, ph_mem,
+               emb_mem, span_b[0], span_b[1], fp, fe, sp, se);
         printf("| ray kind | polyhit closest | Embree closest | ratio | polyhit any | Embree any | ratio | hit rate | "
                "disagree closest / any |\n|---|---|---|---|---|---|---|---|---|\n");
         for (int k = 0; k < 3; k++) {
