@@ -8,10 +8,12 @@
  * node's centroid bounds per axis, the SAH cost of the K-1 planes between bins
  * is evaluated from prefix and suffix sweeps over the bins, and the cheapest
  * plane splits the node unless a leaf is cheaper (MacDonald & Booth 1990's cost
- * model). Subtrees are built in parallel with OpenMP tasks. Node slots are
- * assigned deterministically (a subtree of m primitives owns 2m - 2 slots for
- * its descendants), so the tree is the same for any number of threads; the
- * wide tree is collapsed from this sparse tree directly. Each primitive's
+ * model). Subtrees are built in parallel with OpenMP tasks. Each thread takes
+ * its nodes' slots from a chunk of its own (take_pair), so the slots are
+ * written densely from the front; which slot a node gets depends on the
+ * schedule, but nothing reads a slot's number, only the links, so the tree
+ * and the wide tree collapsed from it are the same for any number of
+ * threads. Each primitive's
  * build record (box, index and degree, 32 bytes) is partitioned from one
  * array into a second and back level by level, so a node's binning reads one
  * contiguous run; the bins hold their boxes and the
@@ -105,10 +107,44 @@ typedef struct build_ctx {
                          * leaf order */
     float       *rec2;  /* as many: the partition writes a node's children from one array
                          * into the other, so every pass over a node reads one contiguous run */
-    ph_bvh_node *nodes; /* 2n - 1 slots */
+    ph_bvh_node *nodes; /* 2n - 1 slots, and PH_BVH_SLOT_CHUNK for each thread's last chunk */
+    uint32_t    *slot_next;   /* the first slot no thread has taken */
+    uint32_t   (*slot_chunk)[16]; /* each thread's chunk: its next slot and its end (a cache line each) */
     int          bins;
     bool         all_axes;
 } build_ctx;
+
+/* The calling thread's slot chunk (see take_pair). */
+static uint32_t *thread_chunk(const build_ctx *c)
+{
+    int t = 0;
+#if defined(PH_HAVE_OPENMP)
+    t = omp_get_thread_num();
+#endif
+    return c->slot_chunk[t];
+}
+
+/* Two adjacent free slots for a node's children: from `chunk`, the calling
+ * thread's chunk of PH_BVH_SLOT_CHUNK slots, and a new chunk from
+ * *slot_next when that one is used up. Every chunk but each thread's last is
+ * used in full. (No task scheduling point lies in here, so the thread's
+ * chunk is its own.) */
+static uint32_t take_pair(const build_ctx *c, uint32_t *chunk)
+{
+    if (chunk[0] == chunk[1]) {
+        uint32_t base;
+        PH_OMP(omp atomic capture)
+        {
+            base = *c->slot_next;
+            *c->slot_next += PH_BVH_SLOT_CHUNK;
+        }
+        chunk[0] = base;
+        chunk[1] = base + PH_BVH_SLOT_CHUNK;
+    }
+    const uint32_t left = chunk[0];
+    chunk[0] += 2;
+    return left;
+}
 
 static void box_empty(float lo[3], float hi[3])
 {
@@ -691,15 +727,12 @@ static tree_stats make_leaf(const build_ctx *c, const float *cur, ph_bvh_node *n
 }
 
 /* Builds the subtree of records [begin .. end), whose bounds are *nb, into
- * node `node`; its descendants take slots from [free_base, free_base + 2n - 2).
- * Subtrees built as tasks split that range in fixed shares (a child of m
- * primitives owns 2m - 2 slots), which does not depend on the scheduling. A
- * subtree small enough for one task takes its pairs from the front of its
- * range in depth-first order instead (*bump, NULL above that), so it touches
- * only the memory it uses: most of the 2n - 1 slots stay unused (leaves hold
- * up to 8 primitives), and a spread-out layout would fault in every page. */
+ * node `node`; its descendants' slots come from take_pair. A subtree of
+ * fewer than PH_BVH_TASK_MIN_PRIMS primitives runs on one thread, without a
+ * task scheduling point, and passes that thread's chunk down (`chunk`; NULL
+ * above, where each node looks it up). */
 static tree_stats build_node(const build_ctx *c, float *cur, uint32_t node, uint32_t begin, uint32_t end,
-                             uint32_t free_base, uint32_t *bump, uint32_t depth, bvh_bounds nb)
+                             uint32_t *chunk, uint32_t depth, bvh_bounds nb)
 {
     ph_bvh_node *nd = &c->nodes[node];
     float *other = cur == c->rec ? c->rec2 : c->rec;
@@ -744,32 +777,27 @@ static tree_stats build_node(const build_ctx *c, float *cur, uint32_t node, uint
         lb = bounds_of(cur, begin, mid);
         rb = bounds_of(cur, mid, end);
     }
-    const uint32_t nl = mid - begin;
     nd->count = 0;
     tree_stats ls, rs;
     if (n >= PH_BVH_TASK_MIN_PRIMS) {
-        const uint32_t left = free_base, right = free_base + 1;
+        const uint32_t left = take_pair(c, thread_chunk(c)), right = left + 1;
         nd->first = left;
-        /* The left subtree's descendants take 2 nl - 2 slots after the pair. */
-        const uint32_t left_base = free_base + 2, right_base = free_base + 2 * nl;
         /* Both children are tasks: a taskwait waits for every child task of
          * the current one, so a right child built inline would make the
          * binning's taskwait in sah_split wait for (and often run) the whole
          * left subtree, leaving the other threads idle. */
-        PH_OMP(omp task default(none) firstprivate(c, cur, left, begin, mid, left_base, depth, lb) shared(ls))
-        ls = build_node(c, cur, left, begin, mid, left_base, NULL, depth + 1, lb);
-        PH_OMP(omp task default(none) firstprivate(c, cur, right, mid, end, right_base, depth, rb) shared(rs))
-        rs = build_node(c, cur, right, mid, end, right_base, NULL, depth + 1, rb);
+        PH_OMP(omp task default(none) firstprivate(c, cur, left, begin, mid, depth, lb) shared(ls))
+        ls = build_node(c, cur, left, begin, mid, NULL, depth + 1, lb);
+        PH_OMP(omp task default(none) firstprivate(c, cur, right, mid, end, depth, rb) shared(rs))
+        rs = build_node(c, cur, right, mid, end, NULL, depth + 1, rb);
         PH_OMP(omp taskwait)
     } else {
-        uint32_t next = free_base;
-        if (!bump)
-            bump = &next;
-        const uint32_t left = *bump;
-        *bump += 2;
+        if (!chunk)
+            chunk = thread_chunk(c);
+        const uint32_t left = take_pair(c, chunk);
         nd->first = left;
-        ls = build_node(c, cur, left, begin, mid, 0, bump, depth + 1, lb);
-        rs = build_node(c, cur, left + 1, mid, end, 0, bump, depth + 1, rb);
+        ls = build_node(c, cur, left, begin, mid, chunk, depth + 1, lb);
+        rs = build_node(c, cur, left + 1, mid, end, chunk, depth + 1, rb);
     }
     const tree_stats st = { PH_BVH_TRAVERSAL_COST * area + ls.cost + rs.cost, ls.leaves + rs.leaves,
                             ls.depth > rs.depth ? ls.depth : rs.depth };
@@ -911,24 +939,32 @@ static ph_status build_over(ph_bvh *out, const ph_bvh_source *src, size_t n, con
     /* The build's temporaries are regions: on a large mesh, hundreds of MB
      * written once through, whose faults in small pages cost more than the
      * build's own work on some hosts (docs/performance.md, fourteenth pass).
-     * The binary tree's slots are written sparsely (build_node), so they stay
-     * in small pages, which fault in only where a node is written. */
-    const size_t tmp_nodes = 2 * n - 1;
+     * The binary tree's slots are written from the front (take_pair): a tree
+     * of L leaves uses 2 L - 1 of the 2 n - 1 that one may need (about a
+     * sixth where leaves hold 6 faces on average), and the pages past them
+     * are never touched. */
+    const int team = threads > 1 ? threads : 1;
+    const size_t tmp_nodes = 2 * n - 1 + (size_t)team * PH_BVH_SLOT_CHUNK;
     ph_region rec_r, rec2_r, idx_r, deg_r, tmp_r, piece_r;
     memset(&piece_r, 0, sizeof piece_r);
+    uint32_t (*chunks)[16] = ph__alloc_array(a, (size_t)team, sizeof *chunks);
     float *rec = ph__region_alloc(a, n, PH_BVH_REC * sizeof(float), PH_WIDE_ALIGN, &rec_r);
     float *rec2 = ph__region_alloc(a, n, PH_BVH_REC * sizeof(float), PH_WIDE_ALIGN, &rec2_r);
     uint32_t *idx = ph__region_alloc(a, n, sizeof(uint32_t), PH_WIDE_ALIGN, &idx_r);
     uint32_t *deg = ph__region_alloc(a, n, sizeof(uint32_t), PH_WIDE_ALIGN, &deg_r);
-    ph_bvh_node *tmp = ph__region_alloc_sparse(a, tmp_nodes, sizeof(ph_bvh_node), &tmp_r);
-    if (!rec || !rec2 || !idx || !deg || !tmp)
+    ph_bvh_node *tmp = ph__region_alloc(a, tmp_nodes, sizeof(ph_bvh_node), PH_WIDE_ALIGN, &tmp_r);
+    if (!rec || !rec2 || !idx || !deg || !tmp || !chunks)
         goto oom;
+    memset(chunks, 0, (size_t)team * sizeof *chunks);
+    uint32_t slot_next = 1; /* slot 0 is the root's */
     bvh_bounds root;
 
     build_ctx ctx;
     ctx.rec = rec;
     ctx.rec2 = rec2;
     ctx.nodes = tmp;
+    ctx.slot_next = &slot_next;
+    ctx.slot_chunk = chunks;
     switch (params ? params->quality : PH_BUILD_QUALITY_DEFAULT) {
     case PH_BUILD_QUALITY_FAST: ctx.bins = PH_BVH_BINS_FAST; ctx.all_axes = false; break;
     case PH_BUILD_QUALITY_HIGH: ctx.bins = PH_BVH_BINS_HIGH; ctx.all_axes = true; break;
@@ -963,7 +999,7 @@ static ph_status build_over(ph_bvh *out, const ph_bvh_source *src, size_t n, con
                 bounds_empty(&root);
                 for (int t = 0; t < PH_BVH_INIT_CHUNKS; t++)
                     bounds_merge(&root, &part[t]);
-                st = build_node(cp, cp->rec, 0, 0, (uint32_t)n, 1, NULL, 0, root);
+                st = build_node(cp, cp->rec, 0, 0, (uint32_t)n, NULL, 0, root);
             }
             /* The permutation and the degrees in leaf order, out of the records. */
             PH_OMP(omp for schedule(static))
@@ -975,6 +1011,8 @@ static ph_status build_over(ph_bvh *out, const ph_bvh_source *src, size_t n, con
             }
         }
     }
+    ph__free(a, chunks, (size_t)team * sizeof *chunks);
+    chunks = NULL;
     const double root_area = box4_half_area(root.lo, root.hi);
     out->node_count = 2 * (size_t)st.leaves - 1; /* a full binary tree */
     out->prim_count = n;
@@ -993,7 +1031,7 @@ static ph_status build_over(ph_bvh *out, const ph_bvh_source *src, size_t n, con
         /* The records and the binary tree go to the wide build, which frees
          * them while its other threads work. */
         ph_bvh_release rel = { { rec_r, rec2_r }, tmp_r };
-        const ph_status wst = ph__bvh_build_wide(out, tmp, src, idx, deg, piece, threads, &rel, a, err);
+        const ph_status wst = ph__bvh_build_wide(out, tmp, slot_next, src, idx, deg, piece, threads, &rel, a, err);
         ph__region_free(a, &piece_r);
         ph__region_free(a, &idx_r);
         ph__region_free(a, &deg_r);
@@ -1003,6 +1041,7 @@ static ph_status build_over(ph_bvh *out, const ph_bvh_source *src, size_t n, con
     }
 
 oom:
+    ph__free(a, chunks, (size_t)team * sizeof *chunks);
     ph__region_free(a, &rec_r);
     ph__region_free(a, &rec2_r);
     ph__region_free(a, &idx_r);

@@ -41,6 +41,7 @@
 #define PH_BVH_SAH_DEPTH_LIMIT 64    /* deeper than this, split at the object median */
 #define PH_BVH_STACK_SIZE 128        /* > SAH depth limit + log2(2^32) median levels */
 #define PH_BVH_TASK_MIN_PRIMS 4096   /* smaller subtrees are built by one task */
+#define PH_BVH_SLOT_CHUNK 256        /* binary node slots a build thread takes at a time */
 #define PH_BVH_PAR_BIN_MIN 65536     /* larger nodes bin their primitives in parallel tasks */
 #define PH_BVH_PAR_BIN_TASKS 8       /* ... this many, over equal ranges */
 #define PH_BVH_INIT_CHUNKS 64        /* ranges of the record pass, bounds merged in order */
@@ -312,8 +313,9 @@ void ph__bvh_ray_setup(const ph_ray *ray, ph_bvh_ray *br);
 bool ph__bvh_ray_prepare(const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br);
 bool ph__bvh_ray_prepare_ref(const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br);
 
-/* Collapses the binary tree `nodes` (root at 0, children adjacent; the
- * statistics in *bvh already set) into the wide tree of *bvh, fills the
+/* Collapses the binary tree `nodes` (root at 0, children adjacent, every
+ * slot below node_slots; the statistics in *bvh already set) into the wide
+ * tree of *bvh, fills the
  * triangle blocks and the records and corner copies of the other primitives
  * from the sources (order[i]: the source of leaf-order primitive i, degree[i]
  * its corners) on up to `threads` threads (the same bytes for any number),
@@ -331,7 +333,7 @@ typedef struct ph_bvh_release {
      * calling thread while the others start the fill. */
     ph_region nodes;
 } ph_bvh_release;
-ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh_source *src,
+ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, size_t node_slots, const ph_bvh_source *src,
                              const uint32_t *order, const uint32_t *degree, const uint32_t *piece, int threads,
                              ph_bvh_release *rel, const ph_allocator *a, ph_error *err);
 void ph__bvh_free_wide(ph_bvh *bvh, const ph_allocator *a);

@@ -561,7 +561,7 @@ static void collapse_all(collapse_ctx *cc, const collapse_plan *plan, ph_bvh_rel
     }
 }
 
-ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh_source *src,
+ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, size_t node_slots, const ph_bvh_source *src,
                              const uint32_t *order, const uint32_t *degree, const uint32_t *piece, int threads,
                              ph_bvh_release *rel, const ph_allocator *a, ph_error *err)
 {
@@ -588,14 +588,12 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, const ph_bvh
     bvh->wide = ph__region_alloc(a, cap, sizeof(ph_wide_node), PH_WIDE_ALIGN, &bvh->wide_region);
     cc.wide = bvh->wide;
     /* The collapse's temporaries are regions, as the build's (bvh.c); the
-     * work stack and the plan, indexed by the binary tree's slots, are
-     * written sparsely. */
+     * plan is indexed by the binary tree's slots, which the build writes
+     * densely; the work stack is written only near its bottom. */
     ph_region work_r, leaves_r, plan_r;
     cc.work = ph__region_alloc_sparse(a, cap, sizeof *cc.work, &work_r);
     cc.leaves = ph__region_alloc(a, bvh->leaf_count, sizeof *cc.leaves, PH_WIDE_ALIGN, &leaves_r);
-    /* The build's tree is sparse: its nodes use slots up to 2 n - 1. */
-    const size_t slots = 2 * bvh->prim_count - 1;
-    collapse_plan *plan = ph__region_alloc_sparse(a, slots, sizeof *plan, &plan_r);
+    collapse_plan *plan = ph__region_alloc(a, node_slots, sizeof *plan, PH_WIDE_ALIGN, &plan_r);
     if (!bvh->wide || !cc.work || !cc.leaves || !plan)
         goto oom;
     {

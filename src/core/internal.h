@@ -77,7 +77,7 @@ void *ph__region_shrink(const ph_allocator *a, ph_region *r, void *aligned, size
 
 /* count * size bytes from the allocator as they are, never a mapping of their
  * own nor advised for huge pages, recorded in *r (zeroed first): for a large
- * array that is written sparsely (a build's tree slots, a stack), whose pages
+ * array that is written sparsely (a stack written near its bottom), whose pages
  * a huge page would all fault in where 4 KiB pages fault in only the ones
  * written. NULL on overflow or failure. */
 void *ph__region_alloc_sparse(const ph_allocator *a, size_t count, size_t size, ph_region *r);
