@@ -1031,7 +1031,7 @@ static ph_status build_over(ph_bvh *out, const ph_bvh_source *src, size_t n, con
         /* The records and the binary tree go to the wide build, which frees
          * them while its other threads work. */
         ph_bvh_release rel = { { rec_r, rec2_r }, tmp_r };
-        const ph_status wst = ph__bvh_build_wide(out, tmp, slot_next, src, idx, deg, piece, threads, &rel, a, err);
+        const ph_status wst = ph__bvh_build_wide(out, tmp, tmp_nodes, src, idx, deg, piece, threads, &rel, a, err);
         ph__region_free(a, &piece_r);
         ph__region_free(a, &idx_r);
         ph__region_free(a, &deg_r);

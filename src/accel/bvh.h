@@ -313,9 +313,9 @@ void ph__bvh_ray_setup(const ph_ray *ray, ph_bvh_ray *br);
 bool ph__bvh_ray_prepare(const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br);
 bool ph__bvh_ray_prepare_ref(const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br);
 
-/* Collapses the binary tree `nodes` (root at 0, children adjacent, every
- * slot below node_slots; the statistics in *bvh already set) into the wide
- * tree of *bvh, fills the
+/* Collapses the binary tree `nodes` (root at 0, children adjacent, in an
+ * array of node_slots slots; the statistics in *bvh already set) into the
+ * wide tree of *bvh, fills the
  * triangle blocks and the records and corner copies of the other primitives
  * from the sources (order[i]: the source of leaf-order primitive i, degree[i]
  * its corners) on up to `threads` threads (the same bytes for any number),

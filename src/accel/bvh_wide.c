@@ -588,8 +588,8 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, size_t node_
     bvh->wide = ph__region_alloc(a, cap, sizeof(ph_wide_node), PH_WIDE_ALIGN, &bvh->wide_region);
     cc.wide = bvh->wide;
     /* The collapse's temporaries are regions, as the build's (bvh.c); the
-     * plan is indexed by the binary tree's slots, which the build writes
-     * densely; the work stack is written only near its bottom. */
+     * plan has a slot for each of the tree's, and like the tree it is written
+     * from the front; the work stack is written only near its bottom. */
     ph_region work_r, leaves_r, plan_r;
     cc.work = ph__region_alloc_sparse(a, cap, sizeof *cc.work, &work_r);
     cc.leaves = ph__region_alloc(a, bvh->leaf_count, sizeof *cc.leaves, PH_WIDE_ALIGN, &leaves_r);
