@@ -378,8 +378,10 @@ SIMD_INLINE unsigned simd_quads(const uint32_t *b0, const uint32_t *b1, unsigned
      * sign bit of f_1 or f_2), else +1; its index 0 or 1. */
     const __m256 neg = _mm256_blendv_ps(f2, f1, in1);
     const __m256i ones = _mm256_set1_epi32(1);
-    _mm256_storeu_si256((__m256i *)(void *)w, _mm256_or_si256(_mm256_srai_epi32(_mm256_castps_si256(neg), 31), ones));
-    _mm256_storeu_si256((__m256i *)(void *)fan, _mm256_andnot_si256(_mm256_srai_epi32(_mm256_castps_si256(in1), 31), ones));
+    const __m256i neg_m = _mm256_srai_epi32(_mm256_castps_si256(neg), 31);
+    const __m256i in1_m = _mm256_srai_epi32(_mm256_castps_si256(in1), 31);
+    _mm256_storeu_si256((__m256i *)(void *)w, _mm256_or_si256(neg_m, ones));
+    _mm256_storeu_si256((__m256i *)(void *)fan, _mm256_andnot_si256(in1_m, ones));
     /* The triangle's corners' offsets from the origin on each axis
      * (ph__rs_within's, taken again from the block) and its edge functions,
      * picked by in1's sign bits. */
