@@ -348,7 +348,11 @@ SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, const ui
  * `valid`) that hit within [rs->tmin, rs->tmax], with t, u, v and the
  * windings (w[]) in the arrays; *slow: the inside lanes that tri8_hits leaves
  * to the scalar functions, which compute t on triangle fan[]. w[] and fan[]
- * are written when a lane is inside, t[], u[], v[] when one hits. */
+ * are written when a lane is inside, t[], u[], v[] when one hits. The
+ * projections and edge functions are simd_polys' written out for d = 4: one
+ * helper for both made camera rays on quads 4% slower (the compiler scheduled
+ * the rolling projections worse), or, with all corners projected first,
+ * hexagons 5% slower (docs/performance.md, fifteenth pass). */
 SIMD_INLINE unsigned simd_quads(const uint32_t *b0, const uint32_t *b1, unsigned valid, const ph_rs_ray *rs,
                                 const leaf_ray *lr, unsigned *unsure, unsigned *slow, int w[8], int fan[8],
                                 float t[8], float u[8], float v[8])
