@@ -4,9 +4,8 @@
  * 2 MiB boundary, every byte of it writable, shrunk in place with its data
  * kept; smaller arrays, and every array under allocator hooks, come from the
  * allocator on the requested boundary and go back to it; overflowing sizes
- * are refused; a sparse array is always the allocator's block, unadvised. A
- * scene whose blocks take such a mapping traces as a scene built through
- * hooks does.
+ * are refused. A scene whose blocks take such a mapping traces as a scene
+ * built through hooks does.
  */
 #include "test.h"
 
@@ -166,46 +165,6 @@ static void test_allocator_paths(void)
     CHECK_EQ_INT(c.live, 0);
 }
 
-/* A sparse array, however large, is the allocator's block as it is: never a
- * mapping of its own, never advised for huge pages, the exact size through
- * hooks (one byte for none, as ph__alloc asks); an overflowing size
- * allocates nothing. */
-static void test_sparse(void)
-{
-    ph_region r;
-    const size_t n = 8 * MIB + 7;
-    unsigned char *p = ph__region_alloc_sparse(NULL, n, 1, &r);
-    CHECK(p != NULL && r.mem == p && r.bytes == n && !r.mapped);
-    if (p) {
-        p[0] = 1; /* written at both ends only, as a sparse array is */
-        p[n - 1] = 2;
-        CHECK(p[0] == 1 && p[n - 1] == 2);
-#if defined(__linux__)
-        CHECK(advised_huge(p) != 1);
-#endif
-    }
-    ph__region_free(NULL, &r);
-    CHECK(r.mem == NULL && r.bytes == 0);
-
-    counting c = { 0, 0, 0 };
-    const ph_allocator a = counting_hooks(&c);
-    p = ph__region_alloc_sparse(&a, n / 8, 8, &r);
-    CHECK(p != NULL && !r.mapped);
-    CHECK_EQ_INT(c.allocs, 1);
-    CHECK(c.live == (n / 8) * 8);
-    ph__region_free(&a, &r);
-    CHECK_EQ_INT(c.frees, 1);
-    CHECK_EQ_INT(c.live, 0);
-    /* Nothing asked: the one byte ph__alloc asks for, and freed as such. */
-    CHECK(ph__region_alloc_sparse(&a, 0, 8, &r) != NULL);
-    CHECK(c.live == 1 && r.bytes == 1);
-    ph__region_free(&a, &r);
-    CHECK_EQ_INT(c.live, 0);
-    CHECK(ph__region_alloc_sparse(&a, SIZE_MAX / 2, 3, &r) == NULL);
-    CHECK(r.mem == NULL && r.bytes == 0);
-    CHECK_EQ_INT(c.allocs, 2);
-}
-
 /* count * size overflowing, or too large to add the alignment to: NULL and
  * an empty region, nothing allocated. */
 static void test_overflow(void)
@@ -292,7 +251,6 @@ int main(void)
     RUN(test_large_default);
     RUN(test_allocator_paths);
     RUN(test_overflow);
-    RUN(test_sparse);
     RUN(test_scene_on_mapped_blocks);
     return test_report();
 }

@@ -589,9 +589,13 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, size_t node_
     cc.wide = bvh->wide;
     /* The collapse's temporaries are regions, as the build's (bvh.c); the
      * plan has a slot for each of the tree's, and like the tree it is written
-     * from the front; the work stack is written only near its bottom. */
-    ph_region work_r, leaves_r, plan_r;
-    cc.work = ph__region_alloc_sparse(a, cap, sizeof *cc.work, &work_r);
+     * from the front. The work stack holds, while a node at wide depth d is
+     * collapsed, at most PH_WIDE - 1 siblings for each of its d ancestors and
+     * its own PH_WIDE children; a wide inner node's binary node is at least
+     * as deep and above the deepest leaf, so d < max_depth. */
+    ph_region leaves_r, plan_r;
+    const size_t work_cap = PH_WIDE * (bvh->max_depth + 1);
+    cc.work = ph__alloc_array(a, work_cap, sizeof *cc.work);
     cc.leaves = ph__region_alloc(a, bvh->leaf_count, sizeof *cc.leaves, PH_WIDE_ALIGN, &leaves_r);
     collapse_plan *plan = ph__region_alloc(a, node_slots, sizeof *plan, PH_WIDE_ALIGN, &plan_r);
     if (!bvh->wide || !cc.work || !cc.leaves || !plan)
@@ -616,7 +620,8 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, size_t node_
         collapse_all(&cc, plan, rel, parallel, a);
     }
     ph__region_free(a, &plan_r);
-    ph__region_free(a, &work_r);
+    ph__free(a, cc.work, work_cap * sizeof *cc.work);
+    cc.work = NULL;
     /* The exact number of nodes, on cache-line boundaries. */
     bvh->wide = ph__region_shrink(a, &bvh->wide_region, bvh->wide, cc.next_wide * sizeof(ph_wide_node), PH_WIDE_ALIGN);
     bvh->wide_count = cc.next_wide;
@@ -691,7 +696,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, size_t node_
 oom:
     ph__region_free(a, &plan_r);
     ph__region_free(a, &leaves_r);
-    ph__region_free(a, &work_r);
+    ph__free(a, cc.work, work_cap * sizeof *cc.work);
     release(a, rel, true);
     ph__bvh_free_wide(bvh, a);
     return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory building the wide BVH");

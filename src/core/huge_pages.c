@@ -124,19 +124,6 @@ void *ph__region_alloc(const ph_allocator *a, size_t count, size_t size, size_t 
     return (void *)align_up((uintptr_t)r->mem, align);
 }
 
-void *ph__region_alloc_sparse(const ph_allocator *a, size_t count, size_t size, ph_region *r)
-{
-    size_t n;
-    memset(r, 0, sizeof *r);
-    if (!ph__mul_size(count, size, &n))
-        return NULL;
-    if (n == 0)
-        n = 1; /* what ph__alloc asks the allocator for, so that the free names it */
-    r->mem = ph__alloc(a, n);
-    r->bytes = r->mem ? n : 0;
-    return r->mem;
-}
-
 void *ph__region_shrink(const ph_allocator *a, ph_region *r, void *aligned, size_t used, size_t align)
 {
     const size_t off = (size_t)((char *)aligned - (char *)r->mem);

@@ -75,13 +75,6 @@ void *ph__region_alloc(const ph_allocator *a, size_t count, size_t size, size_t 
  * is: shrinking only gives memory back. */
 void *ph__region_shrink(const ph_allocator *a, ph_region *r, void *aligned, size_t used, size_t align);
 
-/* count * size bytes from the allocator as they are, never a mapping of their
- * own nor advised for huge pages, recorded in *r (zeroed first): for a large
- * array that is written sparsely (a stack written near its bottom), whose pages
- * a huge page would all fault in where 4 KiB pages fault in only the ones
- * written. NULL on overflow or failure. */
-void *ph__region_alloc_sparse(const ph_allocator *a, size_t count, size_t size, ph_region *r);
-
 /* Frees region r (none: nothing) and zeroes it. */
 void ph__region_free(const ph_allocator *a, ph_region *r);
 
