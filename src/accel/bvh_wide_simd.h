@@ -232,13 +232,18 @@ SIMD_INLINE __m256 loadp(const uint32_t *b0, const uint32_t *b1, uint32_t c, int
     return load_rows(ph__poly_row(b0, c, (uint32_t)k), b1 ? ph__poly_row(b1, c, (uint32_t)k) : NULL);
 }
 
-/* Corner c of the 8 lanes projected to ray space (x, y), as ph__rs_project. */
+/* Corner c of the 8 lanes projected to ray space (x, y), as ph__rs_project,
+ * with its offsets from the origin on axes kx, ky, kz in a[0..2] (which the
+ * inside lanes' hits take again, ph__rs_within's). */
 SIMD_INLINE void poly_project(const uint32_t *b0, const uint32_t *b1, uint32_t c, int kx, int ky, int kz,
-                              __m256 ox, __m256 oy, __m256 oz, __m256 sx, __m256 sy, __m256 *x, __m256 *y)
+                              __m256 ox, __m256 oy, __m256 oz, __m256 sx, __m256 sy, __m256 *x, __m256 *y,
+                              __m256 a[3])
 {
-    const __m256 az = _mm256_sub_ps(loadp(b0, b1, c, kz), oz);
-    *x = _mm256_sub_ps(_mm256_sub_ps(loadp(b0, b1, c, kx), ox), _mm256_mul_ps(sx, az));
-    *y = _mm256_sub_ps(_mm256_sub_ps(loadp(b0, b1, c, ky), oy), _mm256_mul_ps(sy, az));
+    a[2] = _mm256_sub_ps(loadp(b0, b1, c, kz), oz);
+    a[0] = _mm256_sub_ps(loadp(b0, b1, c, kx), ox);
+    a[1] = _mm256_sub_ps(loadp(b0, b1, c, ky), oy);
+    *x = _mm256_sub_ps(a[0], _mm256_mul_ps(sx, a[2]));
+    *y = _mm256_sub_ps(a[1], _mm256_mul_ps(sy, a[2]));
 }
 
 /* e(a, b) = ax*by - ay*bx on 8 lanes, as ph__rs_edge. */
@@ -268,27 +273,33 @@ SIMD_INLINE __m256 edge8(__m256 ax, __m256 ay, __m256 bx, __m256 by)
  *
  * An inside lane's hit lies on its first fan triangle wound like the face
  * (one is: the windings are each -1, 0 or +1, and the face's is their sum);
- * fan[] gets its index k - 1, and the scalar functions compute t on it.
- * Quads take simd_quads instead. Returns no hits: the inside lanes (of
- * `valid`) go to *slow, with the windings in w[] and the triangles in
- * fan[], written when a lane is inside. */
+ * fan[] gets its index k - 1. Its edge functions and its corners' offsets
+ * are picked by blends, and tri8_hits computes its hit as simd_quads does.
+ * Quads take simd_quads instead. Returns, as simd_quads, the inside lanes
+ * (of `valid`) that hit within [rs->tmin, rs->tmax], with t, u, v and the
+ * windings (w[]); *slow: the inside lanes that tri8_hits leaves to the
+ * scalar functions, which compute t on triangle fan[]. w[] and fan[] are
+ * written when a lane is inside, t[], u[], v[] when one hits. The blends
+ * replace the scalar functions' t for the lane or two that are inside: about
+ * as many instructions, in less time (the scalar path waits on each of its
+ * steps; docs/performance.md, sixteenth pass). */
 SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, const uint32_t d, unsigned valid,
                                 const ph_rs_ray *rs, const leaf_ray *lr, ph_fill_rule rule, unsigned *unsure,
-                                unsigned *slow, int w[8], int fan[8])
+                                unsigned *slow, int w[8], int fan[8], float t[8], float u[8], float v[8])
 {
     const int kx = rs->kx, ky = rs->ky, kz = rs->kz;
     const __m256 ox = lr->ox, oy = lr->oy, oz = lr->oz, sx = lr->sx, sy = lr->sy;
     const __m256 zero = _mm256_setzero_ps();
     __m256 f[PH_POLY_MAX_DEGREE], e[PH_POLY_MAX_DEGREE], pos[PH_POLY_MAX_DEGREE], neg[PH_POLY_MAX_DEGREE];
-    __m256 x0, y0, xk, yk;
-    poly_project(b0, b1, 0, kx, ky, kz, ox, oy, oz, sx, sy, &x0, &y0);
-    poly_project(b0, b1, 1, kx, ky, kz, ox, oy, oz, sx, sy, &xk, &yk);
+    __m256 x0, y0, xk, yk, a[PH_POLY_MAX_DEGREE][3];
+    poly_project(b0, b1, 0, kx, ky, kz, ox, oy, oz, sx, sy, &x0, &y0, a[0]);
+    poly_project(b0, b1, 1, kx, ky, kz, ox, oy, oz, sx, sy, &xk, &yk, a[1]);
     f[1] = edge8(x0, y0, xk, yk);
     __m256 zer = _mm256_cmp_ps(f[1], zero, _CMP_EQ_UQ);
     __m256i wn = _mm256_setzero_si256();
     for (uint32_t k = 1; k + 1 < d; k++) {
         __m256 xn, yn;
-        poly_project(b0, b1, k + 1, kx, ky, kz, ox, oy, oz, sx, sy, &xn, &yn);
+        poly_project(b0, b1, k + 1, kx, ky, kz, ox, oy, oz, sx, sy, &xn, &yn, a[k + 1]);
         e[k] = edge8(xk, yk, xn, yn); /* b_k */
         f[k + 1] = edge8(x0, y0, xn, yn);
         zer = _mm256_or_ps(zer, _mm256_or_ps(_mm256_cmp_ps(e[k], zero, _CMP_EQ_UQ),
@@ -311,30 +322,43 @@ SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, const ui
     if (!m_in)
         return 0;
     _mm256_storeu_si256((__m256i *)(void *)w, wn);
-    /* Each lane's first triangle wound like the face: the last one, replaced
-     * by each earlier one whose winding has the face's sign (its sign bits),
-     * from the last but one down to the first. */
+    /* Each lane's first triangle wound like the face, with its edge
+     * functions (b_k, -f_{k+1}, f_k, as simd_quads') and its corners'
+     * offsets from the origin on each axis: the last one's, replaced by each
+     * earlier one's whose winding has the face's sign (its sign bits), from
+     * the last but one down to the first. */
     const __m256 face_pos = _mm256_castsi256_ps(_mm256_cmpgt_epi32(wn, _mm256_setzero_si256()));
     __m256i fk = _mm256_set1_epi32((int)d - 3);
+    __m256 ea = e[d - 2], ebn = f[d - 1], ec = f[d - 2];
+    __m256 off[3][3], next[3];
+    for (int i = 0; i < 3; i++) {
+        off[i][0] = a[0][i];
+        off[i][1] = a[d - 2][i];
+        off[i][2] = a[d - 1][i];
+        next[i] = off[i][1];
+    }
     for (uint32_t k = d - 3; k >= 1; k--) {
         const __m256 like = _mm256_blendv_ps(neg[k], pos[k], face_pos);
         fk = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(fk),
                                                   _mm256_castsi256_ps(_mm256_set1_epi32((int)k - 1)), like));
+        ea = _mm256_blendv_ps(ea, e[k], like);
+        ebn = _mm256_blendv_ps(ebn, f[k + 1], like);
+        ec = _mm256_blendv_ps(ec, f[k], like);
+        for (int i = 0; i < 3; i++) {
+            const __m256 ck = a[k][i];
+            off[i][1] = _mm256_blendv_ps(off[i][1], ck, like);
+            off[i][2] = _mm256_blendv_ps(off[i][2], next[i], like);
+            next[i] = ck;
+        }
     }
     _mm256_storeu_si256((__m256i *)(void *)fan, fk);
-    /* Picking each lane's triangle from the d - 2 here for its t costs more
-     * than the scalar functions' t for the lane or two that are inside
-     * (hexagons: by blends, 6-7% more instructions a ray; by gathering its
-     * corners, 3-5% more time; by tri8_hits on copies of the lane, 5% more
-     * instructions). */
-    *slow = m_in;
-    return 0;
+    const __m256 eb = _mm256_xor_ps(ebn, _mm256_set1_ps(-0.0f)); /* -f_{k+1}: exact */
+    return tri8_hits(rs, lr, m_in, ea, eb, ec, off, slow, t, u, v);
 }
 
-/* simd_polys for quads (d = 4), with each hit's t and weights. The edge
- * functions are the same five floats: f_1 = e(0, 1), b_1 = e(1, 2),
- * f_2 = e(0, 2), b_2 = e(2, 3), f_3 = e(0, 3), and with none of them zero or
- * NaN their signs are exact. Triangle (0, 1, 2) contains the origin when f_1,
+/* simd_polys for quads (d = 4). The edge functions are the same five
+ * floats: f_1 = e(0, 1), b_1 = e(1, 2), f_2 = e(0, 2), b_2 = e(2, 3),
+ * f_3 = e(0, 3), and with none of them zero or NaN their signs are exact. Triangle (0, 1, 2) contains the origin when f_1,
  * b_1 and -f_2 have one sign, triangle (0, 2, 3) when f_2, b_2 and -f_3 do,
  * and the two cannot both contain it with one winding (that needs f_2 > 0
  * and f_2 < 0), so a quad's winding number is -1, 0 or +1: it is inside,
@@ -360,9 +384,9 @@ SIMD_INLINE unsigned simd_quads(const uint32_t *b0, const uint32_t *b1, unsigned
     const int kx = rs->kx, ky = rs->ky, kz = rs->kz;
     const __m256 ox = lr->ox, oy = lr->oy, oz = lr->oz, sx = lr->sx, sy = lr->sy;
     const __m256 zero = _mm256_setzero_ps();
-    __m256 x[4], y[4];
+    __m256 x[4], y[4], a[4][3];
     for (uint32_t c = 0; c < 4; c++)
-        poly_project(b0, b1, c, kx, ky, kz, ox, oy, oz, sx, sy, &x[c], &y[c]);
+        poly_project(b0, b1, c, kx, ky, kz, ox, oy, oz, sx, sy, &x[c], &y[c], a[c]);
     const __m256 f1 = edge8(x[0], y[0], x[1], y[1]), e1 = edge8(x[1], y[1], x[2], y[2]);
     const __m256 f2 = edge8(x[0], y[0], x[2], y[2]), e2 = edge8(x[2], y[2], x[3], y[3]);
     const __m256 f3 = edge8(x[0], y[0], x[3], y[3]);
@@ -387,16 +411,13 @@ SIMD_INLINE unsigned simd_quads(const uint32_t *b0, const uint32_t *b1, unsigned
     _mm256_storeu_si256((__m256i *)(void *)w, _mm256_or_si256(neg_m, ones));
     _mm256_storeu_si256((__m256i *)(void *)fan, _mm256_andnot_si256(in1_m, ones));
     /* The triangle's corners' offsets from the origin on each axis
-     * (ph__rs_within's, taken again from the block) and its edge functions,
-     * picked by in1's sign bits. */
-    const int axes[3] = { kx, ky, kz };
-    const __m256 o[3] = { ox, oy, oz };
+     * (ph__rs_within's, the projections') and its edge functions, picked by
+     * in1's sign bits. */
     __m256 off[3][3];
     for (int i = 0; i < 3; i++) {
-        const __m256 p2 = _mm256_sub_ps(loadp(b0, b1, 2, axes[i]), o[i]);
-        off[i][0] = _mm256_sub_ps(loadp(b0, b1, 0, axes[i]), o[i]);
-        off[i][1] = _mm256_blendv_ps(p2, _mm256_sub_ps(loadp(b0, b1, 1, axes[i]), o[i]), in1);
-        off[i][2] = _mm256_blendv_ps(_mm256_sub_ps(loadp(b0, b1, 3, axes[i]), o[i]), p2, in1);
+        off[i][0] = a[0][i];
+        off[i][1] = _mm256_blendv_ps(a[2][i], a[1][i], in1);
+        off[i][2] = _mm256_blendv_ps(a[3][i], a[2][i], in1);
     }
     const __m256 ea = _mm256_blendv_ps(e2, e1, in1);
     const __m256 eb = _mm256_xor_ps(_mm256_blendv_ps(f3, f2, in1), _mm256_set1_ps(-0.0f)); /* -f_{k+1}: exact */
@@ -483,7 +504,7 @@ SIMD_INLINE void poly_hit(ph_bvh_hit *h, const uint32_t *blk, uint32_t d, uint32
 }
 
 /* simd_poly_leaf for the leaf's degree d, 4 <= d <= 8 (its blocks at b0):
- * the lanes that simd_polys decides take its t and weights, the lanes it
+ * the lanes that simd_quads or simd_polys decides take its t and weights, the lanes it
  * leaves slow the scalar functions' on the same fan triangle, the lanes it is
  * unsure of the scalar kernel. */
 SIMD_INLINE int poly_leaf(const ph_bvh *bvh, const uint32_t *b0, const uint32_t d, uint32_t index, uint32_t n,
@@ -497,7 +518,7 @@ SIMD_INLINE int poly_leaf(const ph_bvh *bvh, const uint32_t *b0, const uint32_t 
     float lt[8], lu[8], lv[8];
     const unsigned valid = (1u << n) - 1u;
     const unsigned hm = d == 4 ? simd_quads(b0, b1, valid, rs, lr, &unsure, &slow, wl, fan, lt, lu, lv)
-                               : simd_polys(b0, b1, d, valid, rs, lr, rule, &unsure, &slow, wl, fan);
+                               : simd_polys(b0, b1, d, valid, rs, lr, rule, &unsure, &slow, wl, fan, lt, lu, lv);
     if (occlusion && hm) {
         *found = true;
         return LEAF_DONE;
