@@ -57,9 +57,8 @@
  * triangles', each decided by the signs of its edge functions as above (a
  * lane with an edge function of zero or NaN goes to the scalar kernel), and
  * a lane inside gets its t and weights from the first fan triangle wound
- * like the face: a quad's in the same pass, from that triangle's edge
- * functions, as the triangle lanes get theirs, a larger face's from the
- * scalar kernel's own functions (ph__rs_fan_tri) on that triangle. That leaf
+ * like the face, in the same pass, from that triangle's edge functions and
+ * corners picked by blends, as the triangle lanes get theirs. That leaf
  * code is out of line, so that the triangle path keeps its registers, except
  * in the quads form of the single-ray query (PH_WIDE_SIMD_QUERY1_QUADS),
  * where the quad leaf is inlined and the triangle leaf is the call.
