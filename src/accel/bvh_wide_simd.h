@@ -251,6 +251,22 @@ SIMD_INLINE __m256 edge8(__m256 ax, __m256 ay, __m256 bx, __m256 by)
     return _mm256_sub_ps(_mm256_mul_ps(ax, by), _mm256_mul_ps(ay, bx));
 }
 
+/* The winding numbers of the 8 lanes about the ray from their d - 2 fan
+ * triangles (simd_polys): triangle k holds the origin where in[k]'s sign bit
+ * is set, and it is wound -1 where f_k's sign bit is set (all three of its
+ * edge functions negative), else +1. */
+SIMD_INLINE __m256i fan_winding(const __m256 *in, const __m256 *f, uint32_t d)
+{
+    const __m256i one = _mm256_set1_epi32(1);
+    __m256i wn = _mm256_setzero_si256();
+    for (uint32_t k = 1; k + 1 < d; k++) {
+        const __m256i held = _mm256_srai_epi32(_mm256_castps_si256(in[k]), 31);
+        const __m256i sign = _mm256_or_si256(_mm256_srai_epi32(_mm256_castps_si256(f[k]), 31), one);
+        wn = _mm256_add_epi32(wn, _mm256_and_si256(held, sign));
+    }
+    return wn;
+}
+
 /* The lanes of up to two polygon blocks of degree d, 5 <= d <= 8, whose
  * faces the ray passes through, with their winding numbers about it as the
  * crossing rule of ph__rs_polygon counts them, from the face's fan triangles
@@ -289,13 +305,12 @@ SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, const ui
     const int kx = rs->kx, ky = rs->ky, kz = rs->kz;
     const __m256 ox = lr->ox, oy = lr->oy, oz = lr->oz, sx = lr->sx, sy = lr->sy;
     const __m256 zero = _mm256_setzero_ps();
-    __m256 f[PH_POLY_MAX_DEGREE], e[PH_POLY_MAX_DEGREE], pos[PH_POLY_MAX_DEGREE], neg[PH_POLY_MAX_DEGREE];
+    __m256 f[PH_POLY_MAX_DEGREE], e[PH_POLY_MAX_DEGREE], in[PH_POLY_MAX_DEGREE];
     __m256 x0, y0, xk, yk, a[PH_POLY_MAX_DEGREE][3];
     poly_project(b0, b1, 0, kx, ky, kz, ox, oy, oz, sx, sy, &x0, &y0, a[0]);
     poly_project(b0, b1, 1, kx, ky, kz, ox, oy, oz, sx, sy, &xk, &yk, a[1]);
     f[1] = edge8(x0, y0, xk, yk);
-    __m256 zer = _mm256_cmp_ps(f[1], zero, _CMP_EQ_UQ);
-    __m256i wn = _mm256_setzero_si256();
+    __m256 zer = _mm256_cmp_ps(f[1], zero, _CMP_EQ_UQ), odd = zero;
     for (uint32_t k = 1; k + 1 < d; k++) {
         __m256 xn, yn;
         poly_project(b0, b1, k + 1, kx, ky, kz, ox, oy, oz, sx, sy, &xn, &yn, a[k + 1]);
@@ -303,30 +318,40 @@ SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, const ui
         f[k + 1] = edge8(x0, y0, xn, yn);
         zer = _mm256_or_ps(zer, _mm256_or_ps(_mm256_cmp_ps(e[k], zero, _CMP_EQ_UQ),
                                              _mm256_cmp_ps(f[k + 1], zero, _CMP_EQ_UQ)));
-        /* Sign bits: +1 when f_k, b_k >= 0 and f_{k+1} < 0; -1 the reverse. */
-        pos[k] = _mm256_andnot_ps(_mm256_or_ps(f[k], e[k]), f[k + 1]);
-        neg[k] = _mm256_andnot_ps(f[k + 1], _mm256_and_ps(f[k], e[k]));
-        wn = _mm256_add_epi32(wn, _mm256_srli_epi32(_mm256_castps_si256(pos[k]), 31));
-        wn = _mm256_sub_epi32(wn, _mm256_srli_epi32(_mm256_castps_si256(neg[k]), 31));
+        /* Sign bit: triangle k holds the origin, sign(f_k) = sign(b_k) !=
+         * sign(f_{k+1}) (as simd_quads'). */
+        in[k] = _mm256_andnot_ps(_mm256_xor_ps(f[k], e[k]), _mm256_xor_ps(f[k], f[k + 1]));
+        odd = _mm256_xor_ps(odd, in[k]);
         xk = xn;
         yk = yn;
     }
-    const __m256i out = rule == PH_RULE_NONZERO
-                            ? _mm256_cmpeq_epi32(wn, _mm256_setzero_si256())
-                            : _mm256_cmpeq_epi32(_mm256_and_si256(wn, _mm256_set1_epi32(1)), _mm256_setzero_si256());
+    /* Even-odd: a lane is inside when an odd number of its triangles hold
+     * the origin (each one's winding is odd), so the winding sum waits until
+     * a lane is. Nonzero needs the sum. */
+    __m256i wn = _mm256_setzero_si256();
+    unsigned m_in;
+    if (rule == PH_RULE_NONZERO) {
+        wn = fan_winding(in, f, d);
+        m_in = ~(unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(wn, _mm256_setzero_si256())));
+    } else {
+        m_in = (unsigned)_mm256_movemask_ps(odd);
+    }
     const unsigned m_zer = (unsigned)_mm256_movemask_ps(zer) & valid;
-    const unsigned m_in = ~(unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(out)) & valid & ~m_zer;
+    m_in &= valid & ~m_zer;
     *unsure = m_zer;
     *slow = 0;
     if (!m_in)
         return 0;
+    if (rule != PH_RULE_NONZERO)
+        wn = fan_winding(in, f, d);
     _mm256_storeu_si256((__m256i *)(void *)w, wn);
     /* Each lane's first triangle wound like the face, with its edge
      * functions (b_k, -f_{k+1}, f_k, as simd_quads') and its corners'
      * offsets from the origin on each axis: the last one's, replaced by each
-     * earlier one's whose winding has the face's sign (its sign bits), from
-     * the last but one down to the first. */
-    const __m256 face_pos = _mm256_castsi256_ps(_mm256_cmpgt_epi32(wn, _mm256_setzero_si256()));
+     * earlier one's that holds the origin with the face's sign (f_k's sign
+     * bit that of the face's winding), from the last but one down to the
+     * first. */
+    const __m256 face_neg = _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_setzero_si256(), wn));
     __m256i fk = _mm256_set1_epi32((int)d - 3);
     __m256 ea = e[d - 2], ebn = f[d - 1], ec = f[d - 2];
     __m256 off[3][3], next[3];
@@ -337,7 +362,7 @@ SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, const ui
         next[i] = off[i][1];
     }
     for (uint32_t k = d - 3; k >= 1; k--) {
-        const __m256 like = _mm256_blendv_ps(neg[k], pos[k], face_pos);
+        const __m256 like = _mm256_andnot_ps(_mm256_xor_ps(f[k], face_neg), in[k]);
         fk = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(fk),
                                                   _mm256_castsi256_ps(_mm256_set1_epi32((int)k - 1)), like));
         ea = _mm256_blendv_ps(ea, e[k], like);
@@ -364,8 +389,9 @@ SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, const ui
  * under either fill rule, when exactly one of its triangles contains the
  * origin, and that triangle is the one wound like the face. With sign bits,
  * triangle (0, 1, 2) contains it when sign(f_1) = sign(b_1) != sign(f_2):
- * two xors and an andnot, where the winding sum takes integer adds and a
- * compare. That triangle's edge functions in ph__rs_fan_tri's order (e(b, c),
+ * two xors and an andnot, as in simd_polys, and the quad needs no winding
+ * sum under either rule (simd_polys does under the nonzero rule). That
+ * triangle's edge functions in ph__rs_fan_tri's order (e(b, c),
  * e(c, a), e(a, b)) are b_k, -f_{k+1} and f_k, and tri8_hits computes its
  * hit as simd_blocks does a triangle's. Returns the inside lanes (of
  * `valid`) that hit within [rs->tmin, rs->tmax], with t, u, v and the
