@@ -382,18 +382,19 @@ SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, const ui
 
 /* simd_polys for quads (d = 4). The edge functions are the same five
  * floats: f_1 = e(0, 1), b_1 = e(1, 2), f_2 = e(0, 2), b_2 = e(2, 3),
- * f_3 = e(0, 3), and with none of them zero or NaN their signs are exact. Triangle (0, 1, 2) contains the origin when f_1,
- * b_1 and -f_2 have one sign, triangle (0, 2, 3) when f_2, b_2 and -f_3 do,
- * and the two cannot both contain it with one winding (that needs f_2 > 0
- * and f_2 < 0), so a quad's winding number is -1, 0 or +1: it is inside,
- * under either fill rule, when exactly one of its triangles contains the
- * origin, and that triangle is the one wound like the face. With sign bits,
- * triangle (0, 1, 2) contains it when sign(f_1) = sign(b_1) != sign(f_2):
- * two xors and an andnot, as in simd_polys, and the quad needs no winding
- * sum under either rule (simd_polys does under the nonzero rule). That
- * triangle's edge functions in ph__rs_fan_tri's order (e(b, c),
- * e(c, a), e(a, b)) are b_k, -f_{k+1} and f_k, and tri8_hits computes its
- * hit as simd_blocks does a triangle's. Returns the inside lanes (of
+ * f_3 = e(0, 3), and with none of them zero or NaN their signs are exact.
+ * Triangle (0, 1, 2) contains the origin when f_1, b_1 and -f_2 have one
+ * sign, triangle (0, 2, 3) when f_2, b_2 and -f_3 do, and the two cannot
+ * both contain it with one winding (that needs f_2 > 0 and f_2 < 0), so a
+ * quad's winding number is -1, 0 or +1: it is inside, under either fill
+ * rule, when exactly one of its triangles contains the origin, and that
+ * triangle is the one wound like the face. With sign bits, triangle
+ * (0, 1, 2) contains it when sign(f_1) = sign(b_1) != sign(f_2): two xors
+ * and an andnot, as in simd_polys, and the quad needs no winding sum under
+ * either rule (simd_polys does under the nonzero rule). That triangle's edge
+ * functions in ph__rs_fan_tri's order (e(b, c), e(c, a), e(a, b)) are b_k,
+ * -f_{k+1} and f_k, and tri8_hits computes its hit as simd_blocks does a
+ * triangle's. Returns the inside lanes (of
  * `valid`) that hit within [rs->tmin, rs->tmax], with t, u, v and the
  * windings (w[]) in the arrays; *slow: the inside lanes that tri8_hits leaves
  * to the scalar functions, which compute t on triangle fan[]. w[] and fan[]
@@ -529,9 +530,9 @@ SIMD_INLINE void poly_hit(ph_bvh_hit *h, const uint32_t *blk, uint32_t d, uint32
 }
 
 /* simd_poly_leaf for the leaf's degree d, 4 <= d <= 8 (its blocks at b0):
- * the lanes that simd_quads or simd_polys decides take its t and weights, the lanes it
- * leaves slow the scalar functions' on the same fan triangle, the lanes it is
- * unsure of the scalar kernel. */
+ * the lanes that simd_quads or simd_polys decides take its t and weights,
+ * the lanes it leaves slow the scalar functions' on the same fan triangle,
+ * the lanes it is unsure of the scalar kernel. */
 SIMD_INLINE int poly_leaf(const ph_bvh *bvh, const uint32_t *b0, const uint32_t d, uint32_t index, uint32_t n,
                           ph_rs_ray *rs, const leaf_ray *lr, ph_fill_rule rule, int any, int occlusion,
                           ph_bvh_hit *best, bool *found)
