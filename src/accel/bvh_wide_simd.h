@@ -251,6 +251,15 @@ SIMD_INLINE __m256 edge8(__m256 ax, __m256 ay, __m256 bx, __m256 by)
     return _mm256_sub_ps(_mm256_mul_ps(ax, by), _mm256_mul_ps(ay, bx));
 }
 
+/* Fan triangle (0, k, k+1) of the 8 lanes, with edge functions f_k = e(0, k),
+ * b_k = e(k, k+1) and -f_{k+1}, none of them zero or NaN: its sign bit is set
+ * where the triangle holds the origin, that is where sign(f_k) = sign(b_k) !=
+ * sign(f_{k+1}) (all three of one sign). */
+SIMD_INLINE __m256 fan_holds(__m256 fk, __m256 bk, __m256 fk1)
+{
+    return _mm256_andnot_ps(_mm256_xor_ps(fk, bk), _mm256_xor_ps(fk, fk1));
+}
+
 /* The winding numbers of the 8 lanes about the ray from their d - 2 fan
  * triangles (simd_polys): triangle k holds the origin where in[k]'s sign bit
  * is set, and it is wound -1 where f_k's sign bit is set (all three of its
@@ -318,9 +327,7 @@ SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, const ui
         f[k + 1] = edge8(x0, y0, xn, yn);
         zer = _mm256_or_ps(zer, _mm256_or_ps(_mm256_cmp_ps(e[k], zero, _CMP_EQ_UQ),
                                              _mm256_cmp_ps(f[k + 1], zero, _CMP_EQ_UQ)));
-        /* Sign bit: triangle k holds the origin, sign(f_k) = sign(b_k) !=
-         * sign(f_{k+1}) (as simd_quads'). */
-        in[k] = _mm256_andnot_ps(_mm256_xor_ps(f[k], e[k]), _mm256_xor_ps(f[k], f[k + 1]));
+        in[k] = fan_holds(f[k], e[k], f[k + 1]);
         odd = _mm256_xor_ps(odd, in[k]);
         xk = xn;
         yk = yn;
@@ -389,14 +396,14 @@ SIMD_INLINE unsigned simd_polys(const uint32_t *b0, const uint32_t *b1, const ui
  * quad's winding number is -1, 0 or +1: it is inside, under either fill
  * rule, when exactly one of its triangles contains the origin, and that
  * triangle is the one wound like the face. With sign bits, triangle
- * (0, 1, 2) contains it when sign(f_1) = sign(b_1) != sign(f_2): two xors
- * and an andnot, as in simd_polys, and the quad needs no winding sum under
- * either rule (simd_polys does under the nonzero rule). That triangle's edge
- * functions in ph__rs_fan_tri's order (e(b, c), e(c, a), e(a, b)) are b_k,
- * -f_{k+1} and f_k, and tri8_hits computes its hit as simd_blocks does a
- * triangle's. Returns the inside lanes (of
- * `valid`) that hit within [rs->tmin, rs->tmax], with t, u, v and the
- * windings (w[]) in the arrays; *slow: the inside lanes that tri8_hits leaves
+ * (0, 1, 2) contains it when sign(f_1) = sign(b_1) != sign(f_2) (fan_holds:
+ * two xors and an andnot, as in simd_polys), and the quad needs no winding
+ * sum under either rule (simd_polys does under the nonzero rule). That
+ * triangle's edge functions in ph__rs_fan_tri's order (e(b, c), e(c, a),
+ * e(a, b)) are b_k, -f_{k+1} and f_k, and tri8_hits computes its hit as
+ * simd_blocks does a triangle's. Returns the inside lanes (of `valid`) that
+ * hit within [rs->tmin, rs->tmax], with t, u, v and the windings (w[]) in
+ * the arrays; *slow: the inside lanes that tri8_hits leaves
  * to the scalar functions, which compute t on triangle fan[]. w[] and fan[]
  * are written when a lane is inside, t[], u[], v[] when one hits. The
  * projections and edge functions are simd_polys' written out for d = 4: one
@@ -420,8 +427,7 @@ SIMD_INLINE unsigned simd_quads(const uint32_t *b0, const uint32_t *b1, unsigned
         _mm256_or_ps(_mm256_or_ps(_mm256_cmp_ps(f1, zero, _CMP_EQ_UQ), _mm256_cmp_ps(e1, zero, _CMP_EQ_UQ)),
                      _mm256_or_ps(_mm256_cmp_ps(f2, zero, _CMP_EQ_UQ), _mm256_cmp_ps(e2, zero, _CMP_EQ_UQ))),
         _mm256_cmp_ps(f3, zero, _CMP_EQ_UQ));
-    const __m256 in1 = _mm256_andnot_ps(_mm256_xor_ps(f1, e1), _mm256_xor_ps(f1, f2));
-    const __m256 in2 = _mm256_andnot_ps(_mm256_xor_ps(f2, e2), _mm256_xor_ps(f2, f3));
+    const __m256 in1 = fan_holds(f1, e1, f2), in2 = fan_holds(f2, e2, f3);
     const unsigned m_zer = (unsigned)_mm256_movemask_ps(zer) & valid;
     const unsigned m_in = (unsigned)_mm256_movemask_ps(_mm256_xor_ps(in1, in2)) & valid & ~m_zer;
     *unsure = m_zer;
