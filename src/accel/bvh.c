@@ -304,6 +304,49 @@ typedef struct bvh_bin_set {
     bvh_bin_count count[3][PH_BVH_BINS_MAX];
 } bvh_bin_set;
 
+static void bins_empty(bvh_bin_set *bins, int k)
+{
+    for (int a = 0; a < 3; a++)
+        for (int b = 0; b < k; b++) {
+            bbox_empty(&bins->box[a][b]);
+            bins->count[a][b].n = 0;
+        }
+}
+
+#if defined(__SSE2__)
+/* The operations of bin_of on a record's three centroid coordinates at once
+ * (a NaN or negative f truncates to a value that max clamps to 0, as bin_of's
+ * f > 0 test does), and the record's box added to its bin on each axis. */
+typedef struct bin_consts {
+    __m128  lo, scale, max, zero, half;
+    __m128i axis_base;
+} bin_consts;
+
+static PH_ALWAYS_INLINE void bin_record(const bin_consts *k, const float *pb, bvh_bin_set *bins)
+{
+    const __m128 lo = _mm_load_ps(pb), hi = _mm_load_ps(pb + 4);
+    const __m128 f = _mm_mul_ps(_mm_sub_ps(_mm_add_ps(_mm_mul_ps(lo, k->half), _mm_mul_ps(hi, k->half)), k->lo),
+                                k->scale);
+    /* bin_of's clamp in float: max(f, 0) is 0 for f <= 0 and for NaN (maxps
+     * returns its second operand then), and min(., k - 1) truncates to
+     * k - 1 exactly when f >= k - 1. Flat bin number a * PH_BVH_BINS_MAX + b
+     * per lane, shifted once into each axis's byte offset into the boxes and
+     * the counts. */
+    const __m128i bi =
+        _mm_slli_epi32(_mm_add_epi32(_mm_cvttps_epi32(_mm_min_ps(_mm_max_ps(f, k->zero), k->max)), k->axis_base), 5);
+    _Static_assert(sizeof(bvh_box) == 32 && sizeof(bvh_bin_count) == 32, "the shift by 5 is the stride");
+    const size_t off[3] = { (uint32_t)_mm_cvtsi128_si32(bi), (uint32_t)_mm_cvtsi128_si32(_mm_shuffle_epi32(bi, 0x55)),
+                            (uint32_t)_mm_cvtsi128_si32(_mm_shuffle_epi32(bi, 0xAA)) };
+    char *boxes = (char *)bins->box, *counts = (char *)bins->count;
+    for (int a = 0; a < 3; a++) {
+        float *bx = (float *)(void *)(boxes + off[a]);
+        _mm_store_ps(bx, _mm_min_ps(lo, _mm_load_ps(bx)));
+        _mm_store_ps(bx + 4, _mm_max_ps(hi, _mm_load_ps(bx + 4)));
+        ((bvh_bin_count *)(void *)(counts + off[a]))->n++;
+    }
+}
+#endif
+
 /* Bins primitives [begin, end) into `bins` (already emptied). */
 static void bin_range(const build_ctx *c, const float *rec, uint32_t begin, uint32_t end, const bvh_bounds *nb,
                       const float scale[3], const bool use[3], bvh_bin_set *bins)
@@ -311,36 +354,29 @@ static void bin_range(const build_ctx *c, const float *rec, uint32_t begin, uint
     const int k = c->bins;
 #if defined(__SSE2__)
     if (use[0] && use[1] && use[2]) {
-        /* The three bin indices at once: the operations of bin_of, lane by
-         * lane (a NaN or negative f truncates to a value that max clamps to
-         * 0, as bin_of's f > 0 test does). */
-        const __m128 vlo = _mm_loadu_ps(nb->clo);
-        const __m128 vscale = _mm_setr_ps(scale[0], scale[1], scale[2], 0.0f);
-        const __m128 vmax = _mm_set1_ps((float)(k - 1)), vzero = _mm_setzero_ps(), half = _mm_set1_ps(0.5f);
-        /* Flat bin number a * PH_BVH_BINS_MAX + b per lane, shifted once
-         * into each axis's byte offset into the boxes and the counts. */
-        const __m128i axis_base = _mm_setr_epi32(0, PH_BVH_BINS_MAX, 2 * PH_BVH_BINS_MAX, 0);
-        char *boxes = (char *)bins->box, *counts = (char *)bins->count;
-        for (uint32_t i = begin; i < end; i++) {
-            const float *pb = rec + PH_BVH_REC * (size_t)i;
-            const __m128 lo = _mm_loadu_ps(pb), hi = _mm_loadu_ps(pb + 4);
-            const __m128 f = _mm_mul_ps(_mm_sub_ps(_mm_add_ps(_mm_mul_ps(lo, half), _mm_mul_ps(hi, half)), vlo), vscale);
-            /* bin_of's clamp in float: max(f, 0) is 0 for f <= 0 and for NaN
-             * (maxps returns its second operand then), and min(., k - 1)
-             * truncates to k - 1 exactly when f >= k - 1. */
-            const __m128i bi = _mm_slli_epi32(
-                _mm_add_epi32(_mm_cvttps_epi32(_mm_min_ps(_mm_max_ps(f, vzero), vmax)), axis_base), 5);
-            _Static_assert(sizeof(bvh_box) == 32 && sizeof(bvh_bin_count) == 32, "the shift by 5 is the stride");
-            const size_t off[3] = { (uint32_t)_mm_cvtsi128_si32(bi),
-                                    (uint32_t)_mm_cvtsi128_si32(_mm_shuffle_epi32(bi, 0x55)),
-                                    (uint32_t)_mm_cvtsi128_si32(_mm_shuffle_epi32(bi, 0xAA)) };
-            for (int a = 0; a < 3; a++) {
-                float *bx = (float *)(void *)(boxes + off[a]);
-                _mm_store_ps(bx, _mm_min_ps(lo, _mm_load_ps(bx)));
-                _mm_store_ps(bx + 4, _mm_max_ps(hi, _mm_load_ps(bx + 4)));
-                ((bvh_bin_count *)(void *)(counts + off[a]))->n++;
+        const bin_consts kc = { _mm_loadu_ps(nb->clo), _mm_setr_ps(scale[0], scale[1], scale[2], 0.0f),
+                                _mm_set1_ps((float)(k - 1)), _mm_setzero_ps(), _mm_set1_ps(0.5f),
+                                _mm_setr_epi32(0, PH_BVH_BINS_MAX, 2 * PH_BVH_BINS_MAX, 0) };
+        uint32_t i = begin;
+        if (end - begin >= PH_BVH_BIN_PAIR_MIN) {
+            /* Neighbouring records often fall in the same bins, and each
+             * one's update would wait for the last one's stores: even and
+             * odd records go to two sets of bins, merged after (unions and
+             * sums, in a fixed order). */
+            bvh_bin_set odd;
+            bins_empty(&odd, k);
+            for (; i + 1 < end; i += 2) {
+                bin_record(&kc, rec + PH_BVH_REC * (size_t)i, bins);
+                bin_record(&kc, rec + PH_BVH_REC * (size_t)i + PH_BVH_REC, &odd);
             }
+            for (int a = 0; a < 3; a++)
+                for (int b = 0; b < k; b++) {
+                    box_add(&bins->box[a][b], odd.box[a][b].lo);
+                    bins->count[a][b].n += odd.count[a][b].n;
+                }
         }
+        for (; i < end; i++)
+            bin_record(&kc, rec + PH_BVH_REC * (size_t)i, bins);
         return;
     }
 #endif
@@ -354,15 +390,6 @@ static void bin_range(const build_ctx *c, const float *rec, uint32_t begin, uint
             bins->count[a][b].n++;
         }
     }
-}
-
-static void bins_empty(bvh_bin_set *bins, int k)
-{
-    for (int a = 0; a < 3; a++)
-        for (int b = 0; b < k; b++) {
-            bbox_empty(&bins->box[a][b]);
-            bins->count[a][b].n = 0;
-        }
 }
 
 /* The cheapest binned SAH plane: axis and last bin of the left side, and the

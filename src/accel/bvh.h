@@ -44,6 +44,7 @@
 #define PH_BVH_SLOT_CHUNK 256        /* binary node slots a build thread takes at a time */
 #define PH_BVH_PAR_BIN_MIN 65536     /* larger nodes bin their primitives in parallel tasks */
 #define PH_BVH_PAR_BIN_TASKS 8       /* ... this many, over equal ranges */
+#define PH_BVH_BIN_PAIR_MIN 256      /* larger nodes bin even and odd records apart, merged after */
 #define PH_BVH_INIT_CHUNKS 64        /* ranges of the record pass, bounds merged in order */
 #define PH_BVH_BOX_PAD_REL 0x1p-20f  /* node boxes grow by this times their largest |coordinate| */
 #define PH_BVH_PROJ_SLACK 0x1p-20f   /* leaf projection error bound, relative to |p - org| */
