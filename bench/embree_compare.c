@@ -29,7 +29,14 @@
  * the repeats. They show how much of a build is the kernel handing out and
  * zeroing fresh memory, which on a virtual machine depends on the host as
  * much as on the library: one fault maps a page of 4 KiB or, for a
- * transparent huge page, of 2 MiB.
+ * transparent huge page, of 2 MiB. polyhit keeps the mappings of a
+ * destroyed scene's arrays, up to 32 MiB, for the next commit; Embree's
+ * smaller arrays come from glibc's heap, which keeps or trims freed memory by
+ * thresholds that move with the whole process's allocations, so that
+ * Embree's build of a small mesh took 0 faults or about 1,000 depending on
+ * what polyhit had allocated before it. The program therefore fixes glibc's
+ * thresholds at their largest (mallopt: blocks up to 32 MiB from the heap,
+ * which is never trimmed), so that Embree's builds always reuse warm memory.
  *
  * Memory: polyhit's ph_scene_stats.memory_bytes (what a committed scene
  * holds: its acceleration structure, the mesh copies being freed at commit);
@@ -46,6 +53,7 @@
 
 #include <embree3/rtcore.h>
 
+#include <malloc.h>
 #include <math.h>
 #include <stdatomic.h>
 #include <stdio.h>
@@ -384,6 +392,10 @@ int main(int argc, char **argv)
     size_t nrays = 1000000;
     int repeats = 5, threads[MAX_THREADS] = { 1, 2 }, nthreads = 2;
     size_t tight_max = 1000000; /* faces above which the watertightness pass is skipped */
+    /* glibc's thresholds fixed (see the top of this file): a failure only
+     * leaves them moving. */
+    (void)mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    (void)mallopt(M_TRIM_THRESHOLD, 1 << 30);
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--rays") && i + 1 < argc) {
             nrays = (size_t)strtoull(argv[++i], NULL, 10);

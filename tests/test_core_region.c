@@ -2,10 +2,13 @@
  * test_core_region.c - the large arrays of huge_pages.c: with the default
  * allocator on Linux an array of 4 MiB or more is a mapping of its own on a
  * 2 MiB boundary, every byte of it writable, shrunk in place with its data
- * kept; smaller arrays, and every array under allocator hooks, come from the
- * allocator on the requested boundary and go back to it; overflowing sizes
- * are refused. A scene whose blocks take such a mapping traces as a scene
- * built through hooks does.
+ * kept; one of 256 KiB or more is a mapping too; a freed mapping is kept and
+ * given to the next array of its size, up to 32 MiB in all, until
+ * ph_release_cached_memory; smaller arrays, and every array under allocator
+ * hooks, come from the allocator on the requested boundary and go back to
+ * it; overflowing sizes are refused. A scene whose blocks take such a
+ * mapping traces as a scene built through hooks does, and so does a scene
+ * committed again into the kept mappings of a destroyed one.
  */
 #include "test.h"
 
@@ -165,6 +168,57 @@ static void test_allocator_paths(void)
     CHECK_EQ_INT(c.live, 0);
 }
 
+/* Freed mappings are kept and reused for arrays of their size (up to an
+ * eighth smaller), never beyond 32 MiB in all; release empties the cache. */
+static void test_cache(void)
+{
+#if defined(__linux__)
+    ph_release_cached_memory();
+    CHECK(ph__region_cache_bytes() == 0);
+    ph_region r, s;
+    unsigned char *p = ph__region_alloc(NULL, MIB, 1, 64, &r);
+    CHECK(p != NULL && r.mapped);
+    if (!p)
+        return;
+    CHECK(pattern_holds(p, MIB, 1));
+    void *const first = r.mem;
+    ph__region_free(NULL, &r);
+    CHECK(ph__region_cache_bytes() == MIB);
+    /* A much smaller array does not take it; one of about its size does. */
+    p = ph__region_alloc(NULL, MIB / 2, 1, 64, &s);
+    CHECK(p != NULL && s.mem != first);
+    CHECK(ph__region_cache_bytes() == MIB);
+    p = ph__region_alloc(NULL, MIB - 4096, 1, 64, &r);
+    CHECK(p != NULL && r.mem == first && r.bytes == MIB);
+    CHECK(ph__region_cache_bytes() == 0);
+    if (p)
+        CHECK(pattern_holds(p, MIB - 4096, 1));
+    ph__region_free(NULL, &r);
+    ph__region_free(NULL, &s);
+    CHECK(ph__region_cache_bytes() == MIB + MIB / 2);
+    /* 40 mappings of 1 MiB freed: at most 32 MiB of them kept, in 16 slots. */
+    ph_release_cached_memory();
+    ph_region many[40];
+    for (int i = 0; i < 40; i++)
+        CHECK(ph__region_alloc(NULL, MIB, 1, 64, &many[i]) != NULL);
+    for (int i = 0; i < 40; i++)
+        ph__region_free(NULL, &many[i]);
+    CHECK(ph__region_cache_bytes() <= 32 * MIB);
+    CHECK(ph__region_cache_bytes() == 16 * MIB);
+    ph_release_cached_memory();
+    CHECK(ph__region_cache_bytes() == 0);
+    p = ph__region_alloc(NULL, 5 * MIB, 1, 64, &r); /* a huge-page mapping, kept too */
+    CHECK(p != NULL && (uintptr_t)p % (2 * MIB) == 0);
+    ph__region_free(NULL, &r);
+    CHECK(ph__region_cache_bytes() >= 5 * MIB);
+    p = ph__region_alloc(NULL, 5 * MIB, 1, 64, &r);
+    CHECK(p != NULL && (uintptr_t)p % (2 * MIB) == 0 && ph__region_cache_bytes() == 0);
+    ph__region_free(NULL, &r);
+#endif
+    ph_release_cached_memory();
+    CHECK(ph__region_cache_bytes() == 0);
+}
+
 /* count * size overflowing, or too large to add the alignment to: NULL and
  * an empty region, nothing allocated. */
 static void test_overflow(void)
@@ -240,6 +294,29 @@ static void test_scene_on_mapped_blocks(void)
     }
     CHECK(hits > 15000);
     CHECK_EQ_INT(same, 20000);
+    /* The same scene committed again, into the mappings the first one kept
+     * (dirty memory), and once more after the cache is emptied: the same
+     * hits, field by field, as the scene built through hooks. */
+    for (int k = 0; k < 2; k++) {
+        ph_scene_destroy(sc[0]);
+        sc[0] = NULL;
+        if (k)
+            ph_release_cached_memory();
+        CHECK(k || ph__region_cache_bytes() > 0);
+        CHECK(ph_scene_create(NULL, &sc[0], NULL) == PH_OK);
+        CHECK(ph_scene_add_mesh(sc[0], &m, NULL, NULL) == PH_OK);
+        CHECK(ph_scene_commit(sc[0], NULL) == PH_OK);
+        same = 0;
+        for (int i = 0; i < 20000; i++) {
+            const float x = 0.5f + (float)(i % 299) + 0.37f * (float)(i % 7);
+            const float y = 0.5f + (float)(i * 7 % 299) + 0.11f * (float)(i % 5);
+            const ph_ray ray = { { x, y, 5.0f }, 0.0f, { 0.01f * (float)(i % 11 - 5), 0.02f, -1.0f }, INFINITY };
+            ph_hit h[2];
+            const bool hit0 = ph_scene_intersect(sc[0], &ray, &h[0]), hit1 = ph_scene_intersect(sc[1], &ray, &h[1]);
+            same += hit0 == hit1 && memcmp(&h[0], &h[1], sizeof h[0]) == 0;
+        }
+        CHECK_EQ_INT(same, 20000);
+    }
     ph_scene_destroy(sc[0]);
     ph_scene_destroy(sc[1]);
     CHECK_EQ_INT(c.live, 0);
@@ -250,6 +327,7 @@ int main(void)
 {
     RUN(test_large_default);
     RUN(test_allocator_paths);
+    RUN(test_cache);
     RUN(test_overflow);
     RUN(test_scene_on_mapped_blocks);
     return test_report();

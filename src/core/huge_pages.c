@@ -17,10 +17,23 @@
  * PH_HUGE_PAGE_MIN_BYTES or more gets a mapping of its own, starting on a
  * 2 MiB boundary and advised before its first write. With allocator hooks, or
  * elsewhere, the array comes from the allocator and the advice is a hint.
+ *
+ * Fresh memory costs a fault per page whatever its size, and on some hosts
+ * the fault costs more than the build's work on the page. A scene that is
+ * committed, destroyed and committed again (a benchmark, an editor, an
+ * animation) would take fresh pages every time from glibc, whose heap keeps
+ * freed memory or trims it by thresholds that move with the program's
+ * allocations (docs/performance.md, seventeenth pass). So with the default
+ * allocator every array of PH_REGION_MAP_MIN bytes or more is a mapping of
+ * its own, and a freed mapping of at most PH_REGION_CACHE_BYTES is kept, up
+ * to that many bytes in all, for the next array it can hold: memory that
+ * has been written costs no faults. ph_release_cached_memory() returns the
+ * kept mappings to the system.
  */
 #define _DEFAULT_SOURCE 1
 #include "core/internal.h"
 
+#include <stdatomic.h>
 #include <stdint.h>
 #include <string.h>
 #if defined(__linux__)
@@ -29,9 +42,16 @@
 #endif
 
 /* Below this size a block from the allocator cannot hold an aligned 2 MiB
- * page; an array of it or more gets a mapping of its own. */
+ * page; a mapping of it or more is advised for huge pages. */
 #define PH_HUGE_PAGE_MIN_BYTES ((size_t)4 << 20)
 #define PH_HUGE_PAGE_BYTES ((size_t)2 << 20)
+/* Arrays of this size or more get a mapping of their own (glibc's own
+ * default threshold for mapping a block is 128 KiB). */
+#define PH_REGION_MAP_MIN ((size_t)256 << 10)
+/* The freed mappings kept for reuse: at most this many bytes in all, in at
+ * most PH_REGION_CACHE_SLOTS mappings. */
+#define PH_REGION_CACHE_BYTES ((size_t)32 << 20)
+#define PH_REGION_CACHE_SLOTS 16
 
 /* p rounded up to a multiple of `to` (a power of two). */
 static uintptr_t align_up(uintptr_t p, size_t to)
@@ -71,13 +91,93 @@ static void advise_huge_pages(void *p, size_t bytes)
         (void)madvise((void *)lo, hi - lo, MADV_HUGEPAGE); /* a hint: failure changes nothing */
 }
 
-/* n bytes (n >= PH_HUGE_PAGE_MIN_BYTES) in a mapping of their own that starts
- * on a 2 MiB boundary: a larger mapping is made and its ends returned. NULL
- * when the system has no such mapping to give (out of memory). */
+/* The kept mappings (see the top of this file), behind a spin lock that is
+ * held for a scan of the slots only. */
+static struct {
+    atomic_flag lock;
+    size_t      bytes; /* in all */
+    void       *mem[PH_REGION_CACHE_SLOTS];
+    size_t      len[PH_REGION_CACHE_SLOTS]; /* 0: a free slot */
+} cache = { ATOMIC_FLAG_INIT, 0, { NULL }, { 0 } };
+
+static void cache_lock(void)
+{
+    while (atomic_flag_test_and_set_explicit(&cache.lock, memory_order_acquire))
+        ;
+}
+
+static void cache_unlock(void)
+{
+    atomic_flag_clear_explicit(&cache.lock, memory_order_release);
+}
+
+/* A kept mapping of len bytes or at most an eighth more (the smallest), on a
+ * 2 MiB boundary when `huge`: taken out of the cache, its size in *bytes.
+ * NULL when none fits. The tolerance is small so that an array does not take
+ * the mapping that a later one of a recommit needs: the wide nodes are
+ * allocated for a bound and shrunk, and would otherwise take the blocks'. */
+static void *cache_take(size_t len, bool huge, size_t *bytes)
+{
+    cache_lock();
+    int best = -1;
+    for (int i = 0; i < PH_REGION_CACHE_SLOTS; i++) {
+        const size_t l = cache.len[i];
+        if (l >= len && l - len <= len / 8 && (!huge || ((uintptr_t)cache.mem[i] & (PH_HUGE_PAGE_BYTES - 1)) == 0) &&
+            (best < 0 || l < cache.len[best]))
+            best = i;
+    }
+    void *p = NULL;
+    if (best >= 0) {
+        p = cache.mem[best];
+        *bytes = cache.len[best];
+        cache.bytes -= cache.len[best];
+        cache.len[best] = 0;
+        cache.mem[best] = NULL;
+    }
+    cache_unlock();
+    return p;
+}
+
+/* Keeps the mapping of `bytes` at p if it fits in the cache; else unmaps it. */
+static void cache_put(void *p, size_t bytes)
+{
+    bool kept = false;
+    cache_lock();
+    if (bytes <= PH_REGION_CACHE_BYTES - cache.bytes)
+        for (int i = 0; i < PH_REGION_CACHE_SLOTS; i++)
+            if (!cache.len[i]) {
+                cache.mem[i] = p;
+                cache.len[i] = bytes;
+                cache.bytes += bytes;
+                kept = true;
+                break;
+            }
+    cache_unlock();
+    if (!kept)
+        (void)munmap(p, bytes);
+}
+
+/* n bytes (n >= PH_REGION_MAP_MIN) in a mapping of their own, a kept one if
+ * one fits; from PH_HUGE_PAGE_MIN_BYTES on it starts on a 2 MiB boundary (a
+ * larger mapping is made and its ends returned) and is advised for huge
+ * pages. NULL when the system has no such mapping to give (out of memory). */
 static void *map_region(size_t n, size_t *bytes)
 {
     size_t len, span;
-    if (!round_up(n, page_bytes(), &len) || !ph__add_size(len, PH_HUGE_PAGE_BYTES, &span))
+    const bool huge = n >= PH_HUGE_PAGE_MIN_BYTES;
+    if (!round_up(n, page_bytes(), &len))
+        return NULL;
+    void *kept = cache_take(len, huge, bytes);
+    if (kept)
+        return kept;
+    if (!huge) {
+        void *m = mmap(NULL, len, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        if (m == MAP_FAILED)
+            return NULL;
+        *bytes = len;
+        return m;
+    }
+    if (!ph__add_size(len, PH_HUGE_PAGE_BYTES, &span))
         return NULL;
     char *m = mmap(NULL, span, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
     if (m == MAP_FAILED)
@@ -100,13 +200,14 @@ void *ph__region_alloc(const ph_allocator *a, size_t count, size_t size, size_t 
     if (!ph__mul_size(count, size, &n))
         return NULL;
 #if defined(PH_HAVE_REGION_MAP)
-    if ((!a || !a->alloc_fn) && n >= PH_HUGE_PAGE_MIN_BYTES) {
+    if ((!a || !a->alloc_fn) && n >= PH_REGION_MAP_MIN &&
+        (n >= PH_HUGE_PAGE_MIN_BYTES || align <= page_bytes())) {
         /* No fallback to malloc: it would map arrays this large too. */
         size_t bytes;
         void *p = map_region(n, &bytes);
         if (!p)
             return NULL;
-        r->mem = p; /* 2 MiB-aligned, so on any smaller power-of-two boundary too */
+        r->mem = p; /* on a page boundary, so on any smaller power-of-two boundary too */
         r->bytes = bytes;
         r->mapped = true;
         return p;
@@ -157,10 +258,42 @@ void ph__region_free(const ph_allocator *a, ph_region *r)
     if (r->mem) {
 #if defined(PH_HAVE_REGION_MAP)
         if (r->mapped)
-            (void)munmap(r->mem, r->bytes);
+            cache_put(r->mem, r->bytes);
         else
 #endif
             ph__free(a, r->mem, r->bytes);
     }
     memset(r, 0, sizeof *r);
+}
+
+size_t ph__region_cache_bytes(void)
+{
+#if defined(PH_HAVE_REGION_MAP)
+    cache_lock();
+    const size_t n = cache.bytes;
+    cache_unlock();
+    return n;
+#else
+    return 0;
+#endif
+}
+
+void ph_release_cached_memory(void)
+{
+#if defined(PH_HAVE_REGION_MAP)
+    void *mem[PH_REGION_CACHE_SLOTS];
+    size_t len[PH_REGION_CACHE_SLOTS];
+    cache_lock();
+    for (int i = 0; i < PH_REGION_CACHE_SLOTS; i++) {
+        mem[i] = cache.mem[i];
+        len[i] = cache.len[i];
+        cache.mem[i] = NULL;
+        cache.len[i] = 0;
+    }
+    cache.bytes = 0;
+    cache_unlock();
+    for (int i = 0; i < PH_REGION_CACHE_SLOTS; i++)
+        if (len[i])
+            (void)munmap(mem[i], len[i]);
+#endif
 }

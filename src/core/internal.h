@@ -57,8 +57,9 @@ void  ph__free(const ph_allocator *a, void *ptr, size_t size);
 
 /* A large array that rays read at random or that a build writes once through
  * (huge_pages.c): from the allocator (advised for huge pages, a hint), or,
- * with the default one on Linux and 4 MiB or more, a mapping of its own on a
- * 2 MiB boundary that is advised for huge pages before its first write. */
+ * with the default one on Linux and 256 KiB or more, a mapping of its own,
+ * a kept one when one fits; from 4 MiB on on a 2 MiB boundary and advised for
+ * huge pages before its first write. */
 typedef struct ph_region {
     void  *mem;    /* the allocation or mapping; NULL: none */
     size_t bytes;  /* its size */
@@ -75,7 +76,11 @@ void *ph__region_alloc(const ph_allocator *a, size_t count, size_t size, size_t 
  * is: shrinking only gives memory back. */
 void *ph__region_shrink(const ph_allocator *a, ph_region *r, void *aligned, size_t used, size_t align);
 
-/* Frees region r (none: nothing) and zeroes it. */
+/* Frees region r (none: nothing) and zeroes it; a mapping is kept for reuse
+ * while the cache has room. */
 void ph__region_free(const ph_allocator *a, ph_region *r);
+
+/* The bytes of the mappings kept for reuse (for the tests). */
+size_t ph__region_cache_bytes(void);
 
 #endif /* PH_CORE_INTERNAL_H */
