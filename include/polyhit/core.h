@@ -46,10 +46,10 @@ extern "C" {
 PH_API const char *ph_version_string(void);
 
 /* Returns to the system the memory the library keeps for reuse. With the
- * default allocator (no hooks) on Linux, the large arrays of a scene and of
- * its commit are mappings of their own, and freed ones are kept, up to 32 MiB
- * in all, for the next commit (memory that has been written costs no page
- * faults; docs/scene.md). Safe to call at any time from any thread; the
+ * default allocator (no hooks) on Linux, the arrays of 256 KiB or more of a
+ * scene and of its commit are mappings of their own, and freed ones of up to
+ * 8 MiB are kept, up to 32 MiB in all, for the next commit (memory that has
+ * been written costs no page faults; docs/scene.md). Safe to call at any time from any thread; the
  * library works the same after it. */
 PH_API void ph_release_cached_memory(void);
 

@@ -25,10 +25,10 @@
  * freed memory or trims it by thresholds that move with the program's
  * allocations (docs/performance.md, seventeenth pass). So with the default
  * allocator every array of PH_REGION_MAP_MIN bytes or more is a mapping of
- * its own, and a freed mapping of at most PH_REGION_CACHE_BYTES is kept, up
- * to that many bytes in all, for the next array it can hold: memory that
- * has been written costs no faults. ph_release_cached_memory() returns the
- * kept mappings to the system.
+ * its own, and a freed mapping of at most PH_REGION_CACHE_ENTRY bytes is
+ * kept, up to PH_REGION_CACHE_BYTES in all, for the next array of its size:
+ * memory that has been written costs no faults. ph_release_cached_memory()
+ * returns the kept mappings to the system.
  */
 #define _DEFAULT_SOURCE 1
 #include "core/internal.h"
@@ -49,8 +49,12 @@
  * default threshold for mapping a block is 128 KiB). */
 #define PH_REGION_MAP_MIN ((size_t)256 << 10)
 /* The freed mappings kept for reuse: at most this many bytes in all, in at
- * most PH_REGION_CACHE_SLOTS mappings. */
+ * most PH_REGION_CACHE_SLOTS mappings of at most PH_REGION_CACHE_ENTRY
+ * bytes (a large commit's largest arrays would fill the cache and leave its
+ * smaller ones fresh pages in 4 KiB; those are the ones whose faults cost most
+ * a byte). */
 #define PH_REGION_CACHE_BYTES ((size_t)32 << 20)
+#define PH_REGION_CACHE_ENTRY ((size_t)8 << 20)
 #define PH_REGION_CACHE_SLOTS 16
 
 /* p rounded up to a multiple of `to` (a power of two). */
@@ -143,7 +147,7 @@ static void cache_put(void *p, size_t bytes)
 {
     bool kept = false;
     cache_lock();
-    if (bytes <= PH_REGION_CACHE_BYTES - cache.bytes)
+    if (bytes <= PH_REGION_CACHE_ENTRY && bytes <= PH_REGION_CACHE_BYTES - cache.bytes)
         for (int i = 0; i < PH_REGION_CACHE_SLOTS; i++)
             if (!cache.len[i]) {
                 cache.mem[i] = p;
