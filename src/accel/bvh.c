@@ -13,12 +13,11 @@
  * written densely from the front; which slot a node gets depends on the
  * schedule, but nothing reads a slot's number, only the links, so the tree
  * and the wide tree collapsed from it are the same for any number of
- * threads. Each primitive's
- * build record (box, index and degree, 32 bytes) is partitioned from one
- * array into a second and back level by level, so a node's binning reads one
- * contiguous run; the bins hold their boxes and the
- * partition gathers the children's centroid bounds, so no node needs a pass
- * of its own over its primitives to find its bounds. The SAH sweep visits the
+ * threads. Each primitive's build record (box, index and degree, 32 bytes)
+ * is partitioned in place level by level, so a node's binning reads one
+ * contiguous run; the bins hold their boxes and the partition gathers the
+ * children's centroid bounds, so no node needs a pass of its own over its
+ * primitives to find its bounds. The SAH sweep visits the
  * non-empty bins only, and nodes of at most 8 primitives (one 8-lane leaf
  * test, see build_node) become leaves without binning. Nodes of at least
  * PH_BVH_PAR_BIN_MIN primitives bin and partition over fixed ranges as
@@ -103,10 +102,8 @@ typedef struct bvh_box {
 #define PH_BVH_REC 8
 
 typedef struct build_ctx {
-    float       *rec;   /* PH_BVH_REC floats per primitive; the leaves' records end here, in
-                         * leaf order */
-    float       *rec2;  /* as many: the partition writes a node's children from one array
-                         * into the other, so every pass over a node reads one contiguous run */
+    float       *rec;   /* PH_BVH_REC floats per primitive, partitioned in place: a node's
+                         * records are one contiguous run, and the leaves' end in leaf order */
     ph_bvh_node *nodes; /* 2n - 1 slots, and PH_BVH_SLOT_CHUNK for each thread's last chunk */
     uint32_t    *slot_next;   /* the first slot no thread has taken */
     uint32_t   (*slot_chunk)[16]; /* each thread's chunk: its next slot and its end (a cache line each) */
@@ -401,7 +398,7 @@ static void bin_range(const build_ctx *c, const float *rec, uint32_t begin, uint
  * not depend on the order, so the bins are the same). */
 static bool sah_split(const build_ctx *c, const float *rec, uint32_t begin, uint32_t end, const bvh_bounds *nb,
                       int *axis_out, int *bin_out, double *cost_out, bvh_bounds *left, bvh_bounds *right,
-                      uint32_t range_left[PH_BVH_PAR_BIN_TASKS], bool *ranged)
+                      bool *ranged)
 {
     const int k = c->bins;
     bvh_bin_set bins;
@@ -510,13 +507,6 @@ static bool sah_split(const build_ctx *c, const float *rec, uint32_t begin, uint
         }
     }
     *cost_out = best;
-    /* Each range's lefts, for the partition (see there). */
-    if (found && *ranged)
-        for (int t = 0; t < PH_BVH_PAR_BIN_TASKS; t++) {
-            range_left[t] = 0;
-            for (int b = 0; b <= *bin_out; b++)
-                range_left[t] += part[t].count[*axis_out][b].n;
-        }
     return found;
 }
 
@@ -555,23 +545,36 @@ static inline bool rec_right(const float *p, int axis, float thr, float lo, floa
     return (cen[axis] - lo) * scale >= thr;
 }
 
-#if defined(__SSE2__)
-/* partition_span's loop over records [i0, i1) with cursors *l, *r and the
- * sides' centroid bounds acc (left lo, hi, right lo, hi): each record at both
- * ends, or with `once` at its own end only. */
-static PH_ALWAYS_INLINE void span_sse(const float *from, float *to, uint32_t i0, uint32_t i1,
-                                     uint32_t *lp, uint32_t *rp, int axis, float thr, float lo, float scale,
-                                     const bool once, __m128 acc[4])
+/* Partitions records [i0, i1) of rec in place, by the branch-free form of
+ * Lomuto's scheme (Bentley, "Programming Pearls", 2nd ed., column 11): the
+ * record at i is swapped with the first right one, at l, and l moves on when
+ * the record is a left, so that [i0, l) holds the lefts, [l, i) the rights
+ * (when l == i both stores write the record back). Every record is loaded and
+ * stored whatever its side, which is unpredictable. Grows the sides' centroid
+ * bounds lb, rb (their clo, chi) and returns l. */
+static uint32_t partition_span(float *rec, uint32_t i0, uint32_t i1, int axis, float thr, float lo, float scale,
+                               bvh_bounds *lb, bvh_bounds *rb)
 {
+    uint32_t l = i0;
+#if defined(__SSE2__)
+    /* The side test takes f from the centroid it already has (the same
+     * operations as bin_of's caller: lane `axis` of (0.5 lo + 0.5 hi - clo)
+     * scale), and each side's bounds grow by one max or min against a side
+     * constant: with M = -inf on the left, +inf on the right and N = -M,
+     * max(c, M) is c on the left and +inf on the right, min(c, N) is c or
+     * -inf, max(c, N) and min(c, M) the other way round, so each bound grows
+     * by c or by the identity of its min or max (centroids are finite: the
+     * commit rejects other corners). */
     static const _Alignas(16) float side[2][4] = { { -INFINITY, -INFINITY, -INFINITY, -INFINITY },
                                                    { INFINITY, INFINITY, INFINITY, INFINITY } };
     const __m128 half = _mm_set1_ps(0.5f);
     const __m128 vlo = _mm_set1_ps(lo), vscale = _mm_set1_ps(scale), vthr = _mm_set1_ps(thr);
-    __m128 lmin = acc[0], lmax = acc[1], rmin = acc[2], rmax = acc[3];
-    uint32_t l = *lp, r = *rp;
+    __m128 lmin = _mm_load_ps(lb->clo), lmax = _mm_load_ps(lb->chi), rmin = _mm_load_ps(rb->clo),
+           rmax = _mm_load_ps(rb->chi);
     for (uint32_t i = i0; i < i1; i++) {
-        const float *p = from + PH_BVH_REC * (size_t)i;
-        const __m128 r0 = _mm_loadu_ps(p), r1 = _mm_loadu_ps(p + 4);
+        float *p = rec + PH_BVH_REC * (size_t)i, *q = rec + PH_BVH_REC * (size_t)l;
+        const __m128 r0 = _mm_load_ps(p), r1 = _mm_load_ps(p + 4);
+        const __m128 q0 = _mm_load_ps(q), q1 = _mm_load_ps(q + 4);
         const __m128 cen = _mm_add_ps(_mm_mul_ps(r0, half), _mm_mul_ps(r1, half));
         const __m128 f = _mm_mul_ps(_mm_sub_ps(cen, vlo), vscale);
         const uint32_t right = (uint32_t)_mm_movemask_ps(_mm_cmpge_ps(f, vthr)) >> axis & 1u;
@@ -580,58 +583,16 @@ static PH_ALWAYS_INLINE void span_sse(const float *from, float *to, uint32_t i0,
         lmax = _mm_max_ps(lmax, _mm_min_ps(cen, nm));
         rmin = _mm_min_ps(rmin, _mm_max_ps(cen, nm));
         rmax = _mm_max_ps(rmax, _mm_min_ps(cen, m));
-        float *dl = to + PH_BVH_REC * (size_t)l, *dr = to + PH_BVH_REC * (size_t)(r - 1);
-        if (once) {
-            float *d = right ? dr : dl;
-            _mm_storeu_ps(d, r0);
-            _mm_storeu_ps(d + 4, r1);
-        } else {
-            _mm_storeu_ps(dr, r0);
-            _mm_storeu_ps(dr + 4, r1);
-            _mm_storeu_ps(dl, r0);
-            _mm_storeu_ps(dl + 4, r1);
-        }
+        _mm_store_ps(p, q0);
+        _mm_store_ps(p + 4, q1);
+        _mm_store_ps(q, r0);
+        _mm_store_ps(q + 4, r1);
         l += 1u - right;
-        r -= right;
     }
-    acc[0] = lmin;
-    acc[1] = lmax;
-    acc[2] = rmin;
-    acc[3] = rmax;
-    *lp = l;
-    *rp = r;
-}
-#endif
-
-/* Records [i0, i1) of `from` into `to`, lefts from slot l upward, rights from
- * slot r - 1 downward, growing the sides' centroid bounds lb, rb (their clo,
- * chi). The loop stores every record at both ends (see partition), which
- * writes one slot past a side's last record once that side is done: within
- * the whole node such a slot is always rewritten later, but a range of a
- * node (`exclusive`) must write only its own slots, so its records after the
- * last one of either side, which all go to the other side, are stored once. */
-static uint32_t partition_span(const float *from, float *to, uint32_t i0, uint32_t i1, uint32_t l, uint32_t r,
-                               int axis, float thr, float lo, float scale, bool exclusive, bvh_bounds *lb,
-                               bvh_bounds *rb)
-{
-    uint32_t both = i1; /* records [i0, both) are stored at both ends */
-    if (exclusive && i0 < i1) {
-        bool seen[2] = { false, false };
-        uint32_t i = i1;
-        while (i > i0 && !(seen[0] && seen[1])) {
-            i--;
-            seen[rec_right(from + PH_BVH_REC * (size_t)i, axis, thr, lo, scale)] = true;
-        }
-        both = seen[0] && seen[1] ? i + 1 : i0; /* i: the last record of the side that ends first */
-    }
-#if defined(__SSE2__)
-    __m128 acc[4] = { _mm_load_ps(lb->clo), _mm_load_ps(lb->chi), _mm_load_ps(rb->clo), _mm_load_ps(rb->chi) };
-    span_sse(from, to, i0, both, &l, &r, axis, thr, lo, scale, false, acc);
-    span_sse(from, to, both, i1, &l, &r, axis, thr, lo, scale, true, acc);
-    _mm_store_ps(lb->clo, acc[0]);
-    _mm_store_ps(lb->chi, acc[1]);
-    _mm_store_ps(rb->clo, acc[2]);
-    _mm_store_ps(rb->chi, acc[3]);
+    _mm_store_ps(lb->clo, lmin);
+    _mm_store_ps(lb->chi, lmax);
+    _mm_store_ps(rb->clo, rmin);
+    _mm_store_ps(rb->chi, rmax);
 #else
     bvh_bounds lc, rc; /* the sides' centroid bounds (their lo, hi rows) */
     memcpy(lc.lo, lb->clo, sizeof lc.lo);
@@ -639,17 +600,16 @@ static uint32_t partition_span(const float *from, float *to, uint32_t i0, uint32
     memcpy(rc.lo, rb->clo, sizeof rc.lo);
     memcpy(rc.hi, rb->chi, sizeof rc.hi);
     for (uint32_t i = i0; i < i1; i++) {
-        const float *p = from + PH_BVH_REC * (size_t)i;
+        float *p = rec + PH_BVH_REC * (size_t)i, *q = rec + PH_BVH_REC * (size_t)l;
         _Alignas(16) float cen[4];
         rec_centroid_to(p, cen);
         const uint32_t left = !((cen[axis] - lo) * scale >= thr);
         point_add(left ? &lc : &rc, cen);
-        if (i < both || !left)
-            memcpy(to + PH_BVH_REC * (size_t)(r - 1), p, PH_BVH_REC * sizeof(float));
-        if (i < both || left)
-            memcpy(to + PH_BVH_REC * (size_t)l, p, PH_BVH_REC * sizeof(float));
+        float x[PH_BVH_REC];
+        memcpy(x, p, sizeof x);
+        memmove(p, q, sizeof x);
+        memcpy(q, x, sizeof x);
         l += left;
-        r -= 1u - left;
     }
     memcpy(lb->clo, lc.lo, sizeof lb->clo);
     memcpy(lb->chi, lc.hi, sizeof lb->chi);
@@ -659,62 +619,119 @@ static uint32_t partition_span(const float *from, float *to, uint32_t i0, uint32
     return l;
 }
 
-/* Partitions records [begin, end) of `from` into the same range of `to`:
- * first those whose centroid falls in a bin below `thr` of the axis, in
- * order, then the others, in reverse order; returns the first of the others
- * and sets both sides' centroid bounds (clo, chi). A bin index is below thr =
- * bin + 1 exactly when f = (c - lo) scale is not >= thr (bin_of truncates f
- * clamped to [0, k - 1], and bin < k - 1), NaN included. Every record is
- * stored at both ends and the end that is not kept is overwritten later, so
- * the loop has no branch on the side, which is unpredictable. The SSE2 loop
- * takes f from the centroid it already has (the same operations as bin_of's
- * caller: lane `axis` of (0.5 lo + 0.5 hi - clo) scale) and picks each side's
- * bounds inputs with one max or min against a side constant: with M = -inf
- * on the left, +inf on the right and N = -M, max(c, M) is c on the left and
- * +inf on the right, min(c, N) is c or -inf, max(c, N) and min(c, M) the
- * other way round, so each bound grows by c or by the identity of its min or
- * max (centroids are finite: the commit rejects other corners).
+/* The position of the k-th record of the runs r[0 .. n) (each [first, end),
+ * none empty, in order), and in *at the run that holds it. */
+static uint32_t run_seek(const uint32_t (*r)[2], int n, uint32_t k, int *at)
+{
+    int i = 0;
+    while (i < n && k >= r[i][1] - r[i][0]) {
+        k -= r[i][1] - r[i][0];
+        i++;
+    }
+    *at = i;
+    return i < n ? r[i][0] + k : 0;
+}
+
+/* Swaps the k-th record of the runs `a` with the k-th of the runs `b`, for k
+ * in [k0, k1) (both lists hold at least k1 records). */
+static void swap_runs(float *rec, const uint32_t (*a)[2], int na, const uint32_t (*b)[2], int nb, uint32_t k0,
+                      uint32_t k1)
+{
+    int ia, ib;
+    uint32_t pa = run_seek(a, na, k0, &ia), pb = run_seek(b, nb, k0, &ib);
+    for (uint32_t k = k0; k < k1; k++) {
+        if (pa == a[ia][1])
+            pa = a[++ia][0];
+        if (pb == b[ib][1])
+            pb = b[++ib][0];
+        float x[PH_BVH_REC];
+        float *p = rec + PH_BVH_REC * (size_t)pa++, *q = rec + PH_BVH_REC * (size_t)pb++;
+        memcpy(x, p, sizeof x);
+        memcpy(p, q, sizeof x);
+        memcpy(q, x, sizeof x);
+    }
+}
+
+/* Partitions records [begin, end) of rec in place: first those whose
+ * centroid falls in a bin below `thr` of the axis, then the others; returns
+ * the first of the others and sets both sides' centroid bounds (clo, chi). A
+ * bin index is below thr = bin + 1 exactly when f = (c - lo) scale is not >=
+ * thr (bin_of truncates f clamped to [0, k - 1], and bin < k - 1), NaN
+ * included.
  *
- * A node of at least PH_BVH_PAR_BIN_MIN records was binned over
- * PH_BVH_PAR_BIN_TASKS fixed ranges, whose bins give each range's number of
- * lefts (range_left): each range is then partitioned as a task of its own,
- * its lefts after the earlier ranges' lefts and its rights below theirs,
- * which are exactly the slots the single loop gives them, so the records
- * land where they would and the bounds are merged in range order. */
-static uint32_t partition(const float *from, float *to, uint32_t begin, uint32_t end, int axis, float thr,
-                          float lo, float scale, const uint32_t *range_left, bvh_bounds *lb, bvh_bounds *rb)
+ * A node of at least PH_BVH_PAR_BIN_MIN records (`ranged`) was binned over
+ * PH_BVH_PAR_BIN_TASKS fixed ranges; each range is then partitioned on its
+ * own, as a task, and the rights that lie below the node's split are swapped
+ * with the lefts above it, the k-th of one with the k-th of the other, in
+ * tasks over fixed shares of them (the parallel partition of Frias & Petit,
+ * "Parallel Partition Revisited", WEA 2008, with its blocks the ranges). The
+ * ranges, the shares and the merge of the bounds in range order do not depend
+ * on the number of threads, so neither do the records' order and the bounds'
+ * floats. */
+static uint32_t partition(float *rec, uint32_t begin, uint32_t end, int axis, float thr, float lo, float scale,
+                          bool ranged, bvh_bounds *lb, bvh_bounds *rb)
 {
     for (int a = 0; a < 4; a++) {
         lb->clo[a] = rb->clo[a] = INFINITY;
         lb->chi[a] = rb->chi[a] = -INFINITY;
     }
-    if (!range_left)
-        return partition_span(from, to, begin, end, begin, end, axis, thr, lo, scale, false, lb, rb);
-    bvh_bounds lc[PH_BVH_PAR_BIN_TASKS], rc[PH_BVH_PAR_BIN_TASKS];
-    const uint32_t n = end - begin, step = (n + PH_BVH_PAR_BIN_TASKS - 1) / PH_BVH_PAR_BIN_TASKS;
+    if (!ranged)
+        return partition_span(rec, begin, end, axis, thr, lo, scale, lb, rb);
+    enum { T = PH_BVH_PAR_BIN_TASKS };
+    bvh_bounds lc[T], rc[T];
+    uint32_t range[T][2], split[T];
+    const uint32_t n = end - begin, step = (n + T - 1) / T;
 #if defined(PH_HAVE_OPENMP)
     const bool tasks = omp_in_parallel() && omp_get_num_threads() > 1;
 #endif
-    uint32_t l = begin, r = end;
-    for (int t = 0; t < PH_BVH_PAR_BIN_TASKS; t++) {
+    for (int t = 0; t < T; t++) {
         /* The ranges of sah_split's binning tasks. */
         const uint32_t b0 = begin + (uint32_t)t * step < end ? begin + (uint32_t)t * step : end;
         const uint32_t b1 = b0 + step < end ? b0 + step : end;
-        const uint32_t l0 = l, r0 = r;
+        range[t][0] = b0;
+        range[t][1] = b1;
         bvh_bounds *pl = &lc[t], *pr = &rc[t];
+        uint32_t *ps = &split[t];
         bounds_empty(pl);
         bounds_empty(pr);
-        PH_OMP(omp task default(none) firstprivate(from, to, b0, b1, l0, r0, axis, thr, lo, scale, pl, pr) if(tasks))
-        (void)partition_span(from, to, b0, b1, l0, r0, axis, thr, lo, scale, true, pl, pr);
-        l += range_left[t];
-        r -= (b1 - b0) - range_left[t];
+        PH_OMP(omp task default(none) firstprivate(rec, b0, b1, axis, thr, lo, scale, pl, pr, ps) if(tasks))
+        *ps = partition_span(rec, b0, b1, axis, thr, lo, scale, pl, pr);
     }
     PH_OMP(omp taskwait)
-    for (int t = 0; t < PH_BVH_PAR_BIN_TASKS; t++) { /* the ranges' boxes are empty: lb's, rb's stay */
+    uint32_t mid = begin;
+    for (int t = 0; t < T; t++) { /* the ranges' boxes are empty: lb's, rb's stay */
         bounds_merge(lb, &lc[t]);
         bounds_merge(rb, &rc[t]);
+        mid += split[t] - range[t][0];
     }
-    return l;
+    /* The rights below mid and the lefts from mid on, as runs in order. */
+    uint32_t low[T][2], high[T][2];
+    int nl = 0, nh = 0;
+    uint32_t moves = 0;
+    for (int t = 0; t < T; t++) {
+        const uint32_t e = range[t][1] < mid ? range[t][1] : mid;
+        if (split[t] < e) {
+            low[nl][0] = split[t];
+            low[nl][1] = e;
+            moves += e - split[t];
+            nl++;
+        }
+        const uint32_t s = range[t][0] > mid ? range[t][0] : mid;
+        if (s < split[t]) {
+            high[nh][0] = s;
+            high[nh][1] = split[t];
+            nh++;
+        }
+    }
+    const uint32_t share = (moves + T - 1) / T;
+    for (uint32_t k0 = 0; k0 < moves; k0 += share) {
+        const uint32_t k1 = moves - k0 > share ? k0 + share : moves;
+        const uint32_t (*pl)[2] = low, (*ph)[2] = high;
+        PH_OMP(omp task default(none) firstprivate(rec, pl, nl, ph, nh, k0, k1) if(tasks))
+        swap_runs(rec, pl, nl, ph, nh, k0, k1);
+    }
+    PH_OMP(omp taskwait)
+    return mid;
 }
 
 /* A subtree's share of the statistics: its SAH cost (unnormalised, on the
@@ -739,14 +756,9 @@ static void node_store_box(ph_bvh_node *nd, const bvh_bounds *nb)
     }
 }
 
-/* A leaf of records [begin, end) of array cur; they go back to the first
- * array, where the leaves' records are read after the build. */
-static tree_stats make_leaf(const build_ctx *c, const float *cur, ph_bvh_node *nd, uint32_t begin, uint32_t end,
-                            double area, uint32_t depth)
+/* A leaf of records [begin, end). */
+static tree_stats make_leaf(ph_bvh_node *nd, uint32_t begin, uint32_t end, double area, uint32_t depth)
 {
-    if (cur != c->rec)
-        memcpy(c->rec + PH_BVH_REC * (size_t)begin, cur + PH_BVH_REC * (size_t)begin,
-               (size_t)(end - begin) * PH_BVH_REC * sizeof(float));
     nd->first = begin;
     nd->count = end - begin;
     const tree_stats st = { PH_BVH_INTERSECT_COST * leaf_blocks(end - begin) * area, 1, depth };
@@ -758,11 +770,10 @@ static tree_stats make_leaf(const build_ctx *c, const float *cur, ph_bvh_node *n
  * fewer than PH_BVH_TASK_MIN_PRIMS primitives runs on one thread, without a
  * task scheduling point, and passes that thread's chunk down (`chunk`; NULL
  * above, where each node looks it up). */
-static tree_stats build_node(const build_ctx *c, float *cur, uint32_t node, uint32_t begin, uint32_t end,
-                             uint32_t *chunk, uint32_t depth, bvh_bounds nb)
+static tree_stats build_node(const build_ctx *c, uint32_t node, uint32_t begin, uint32_t end, uint32_t *chunk,
+                             uint32_t depth, bvh_bounds nb)
 {
     ph_bvh_node *nd = &c->nodes[node];
-    float *other = cur == c->rec ? c->rec2 : c->rec;
     node_store_box(nd, &nb);
     const uint32_t n = end - begin;
     const double area = box4_half_area(nb.lo, nb.hi);
@@ -775,34 +786,30 @@ static tree_stats build_node(const build_ctx *c, float *cur, uint32_t node, uint
      * 1.5-3% more instructions a ray: docs/performance.md, eighth pass.) */
     if (n <= PH_BVH_MIN_LEAF_SIZE ||
         (n <= PH_BVH_MAX_LEAF_SIZE && PH_BVH_TRAVERSAL_COST >= PH_BVH_INTERSECT_COST)) {
-        return make_leaf(c, cur, nd, begin, end, area, depth);
+        return make_leaf(nd, begin, end, area, depth);
     }
     uint32_t mid;
     int axis = 0, bin = 0;
     double cost = 0.0;
     bvh_bounds lb, rb;
-    uint32_t range_left[PH_BVH_PAR_BIN_TASKS];
     bool ranged = false;
-    if (depth < PH_BVH_SAH_DEPTH_LIMIT &&
-        sah_split(c, cur, begin, end, &nb, &axis, &bin, &cost, &lb, &rb, range_left, &ranged)) {
+    if (depth < PH_BVH_SAH_DEPTH_LIMIT && sah_split(c, c->rec, begin, end, &nb, &axis, &bin, &cost, &lb, &rb, &ranged)) {
         /* Larger nodes are always split while a split exists: which
          * subtrees of at most PH_BVH_MAX_LEAF_SIZE primitives become one leaf
          * (two small leaves together) the collapse decides by the SAH over the
          * finished tree (bvh_wide.c). */
         const float ext = nb.chi[axis] - nb.clo[axis];
         const float scale = (float)c->bins / ext;
-        mid = partition(cur, other, begin, end, axis, (float)(bin + 1), nb.clo[axis], scale,
-                        ranged ? range_left : NULL, &lb, &rb);
-        cur = other;
+        mid = partition(c->rec, begin, end, axis, (float)(bin + 1), nb.clo[axis], scale, ranged, &lb, &rb);
     } else {
         /* All centroids coincide (or the tree is pathologically deep): a leaf
          * if small enough, else halve the range, which bounds the depth. */
         if (n <= PH_BVH_MAX_LEAF_SIZE) {
-            return make_leaf(c, cur, nd, begin, end, area, depth);
+            return make_leaf(nd, begin, end, area, depth);
         }
         mid = begin + n / 2;
-        lb = bounds_of(cur, begin, mid);
-        rb = bounds_of(cur, mid, end);
+        lb = bounds_of(c->rec, begin, mid);
+        rb = bounds_of(c->rec, mid, end);
     }
     nd->count = 0;
     tree_stats ls, rs;
@@ -813,18 +820,18 @@ static tree_stats build_node(const build_ctx *c, float *cur, uint32_t node, uint
          * the current one, so a right child built inline would make the
          * binning's taskwait in sah_split wait for (and often run) the whole
          * left subtree, leaving the other threads idle. */
-        PH_OMP(omp task default(none) firstprivate(c, cur, left, begin, mid, depth, lb) shared(ls))
-        ls = build_node(c, cur, left, begin, mid, NULL, depth + 1, lb);
-        PH_OMP(omp task default(none) firstprivate(c, cur, right, mid, end, depth, rb) shared(rs))
-        rs = build_node(c, cur, right, mid, end, NULL, depth + 1, rb);
+        PH_OMP(omp task default(none) firstprivate(c, left, begin, mid, depth, lb) shared(ls))
+        ls = build_node(c, left, begin, mid, NULL, depth + 1, lb);
+        PH_OMP(omp task default(none) firstprivate(c, right, mid, end, depth, rb) shared(rs))
+        rs = build_node(c, right, mid, end, NULL, depth + 1, rb);
         PH_OMP(omp taskwait)
     } else {
         if (!chunk)
             chunk = thread_chunk(c);
         const uint32_t left = take_pair(c, chunk);
         nd->first = left;
-        ls = build_node(c, cur, left, begin, mid, chunk, depth + 1, lb);
-        rs = build_node(c, cur, left + 1, mid, end, chunk, depth + 1, rb);
+        ls = build_node(c, left, begin, mid, chunk, depth + 1, lb);
+        rs = build_node(c, left + 1, mid, end, chunk, depth + 1, rb);
     }
     const tree_stats st = { PH_BVH_TRAVERSAL_COST * area + ls.cost + rs.cost, ls.leaves + rs.leaves,
                             ls.depth > rs.depth ? ls.depth : rs.depth };
@@ -972,15 +979,14 @@ static ph_status build_over(ph_bvh *out, const ph_bvh_source *src, size_t n, con
      * are never touched. */
     const int team = threads > 1 ? threads : 1;
     const size_t tmp_nodes = 2 * n - 1 + (size_t)team * PH_BVH_SLOT_CHUNK;
-    ph_region rec_r, rec2_r, idx_r, deg_r, tmp_r, piece_r;
+    ph_region rec_r, idx_r, deg_r, tmp_r, piece_r;
     memset(&piece_r, 0, sizeof piece_r);
     uint32_t (*chunks)[16] = ph__alloc_array(a, (size_t)team, sizeof *chunks);
     float *rec = ph__region_alloc(a, n, PH_BVH_REC * sizeof(float), PH_WIDE_ALIGN, &rec_r);
-    float *rec2 = ph__region_alloc(a, n, PH_BVH_REC * sizeof(float), PH_WIDE_ALIGN, &rec2_r);
     uint32_t *idx = ph__region_alloc(a, n, sizeof(uint32_t), PH_WIDE_ALIGN, &idx_r);
     uint32_t *deg = ph__region_alloc(a, n, sizeof(uint32_t), PH_WIDE_ALIGN, &deg_r);
     ph_bvh_node *tmp = ph__region_alloc(a, tmp_nodes, sizeof(ph_bvh_node), PH_WIDE_ALIGN, &tmp_r);
-    if (!rec || !rec2 || !idx || !deg || !tmp || !chunks)
+    if (!rec || !idx || !deg || !tmp || !chunks)
         goto oom;
     memset(chunks, 0, (size_t)team * sizeof *chunks);
     uint32_t slot_next = 1; /* slot 0 is the root's */
@@ -988,7 +994,6 @@ static ph_status build_over(ph_bvh *out, const ph_bvh_source *src, size_t n, con
 
     build_ctx ctx;
     ctx.rec = rec;
-    ctx.rec2 = rec2;
     ctx.nodes = tmp;
     ctx.slot_next = &slot_next;
     ctx.slot_chunk = chunks;
@@ -1026,7 +1031,7 @@ static ph_status build_over(ph_bvh *out, const ph_bvh_source *src, size_t n, con
                 bounds_empty(&root);
                 for (int t = 0; t < PH_BVH_INIT_CHUNKS; t++)
                     bounds_merge(&root, &part[t]);
-                st = build_node(cp, cp->rec, 0, 0, (uint32_t)n, NULL, 0, root);
+                st = build_node(cp, 0, 0, (uint32_t)n, NULL, 0, root);
             }
             /* The permutation and the degrees in leaf order, out of the records. */
             PH_OMP(omp for schedule(static))
@@ -1057,7 +1062,7 @@ static ph_status build_over(ph_bvh *out, const ph_bvh_source *src, size_t n, con
     {
         /* The records and the binary tree go to the wide build, which frees
          * them while its other threads work. */
-        ph_bvh_release rel = { { rec_r, rec2_r }, tmp_r };
+        ph_bvh_release rel = { { rec_r }, tmp_r };
         const ph_status wst = ph__bvh_build_wide(out, tmp, tmp_nodes, src, idx, deg, piece, threads, &rel, a, err);
         ph__region_free(a, &piece_r);
         ph__region_free(a, &idx_r);
@@ -1070,7 +1075,6 @@ static ph_status build_over(ph_bvh *out, const ph_bvh_source *src, size_t n, con
 oom:
     ph__free(a, chunks, (size_t)team * sizeof *chunks);
     ph__region_free(a, &rec_r);
-    ph__region_free(a, &rec2_r);
     ph__region_free(a, &idx_r);
     ph__region_free(a, &deg_r);
     ph__region_free(a, &tmp_r);

@@ -325,7 +325,7 @@ bool ph__bvh_ray_prepare_ref(const ph_ray *ray, ph_rs_ray *rs, ph_bvh_ray *br);
  * piece[s], the piece of source s or PH_BVH_NO_PIECE) it also records each
  * lane's piece (bvh->lane_piece). Called by ph__bvh_build, which hands over
  * its temporaries in *rel: build_wide frees them, whatever it returns. */
-#define PH_BVH_RELEASE_MAX 2
+#define PH_BVH_RELEASE_MAX 1
 typedef struct ph_bvh_release {
     /* Freed on the calling thread (the allocator hooks' promise) while a
      * second thread runs the collapse, which reads none of them. */
