@@ -49,8 +49,8 @@ PH_API const char *ph_version_string(void);
  * default allocator (no hooks) on Linux, the arrays of 256 KiB or more of a
  * scene and of its commit are mappings of their own, and freed ones of up to
  * 8 MiB are kept, up to 32 MiB in all, for the next commit (memory that has
- * been written costs no page faults; docs/scene.md). Safe to call at any time from any thread; the
- * library works the same after it. */
+ * been written costs no page faults; docs/scene.md). Safe to call at any time
+ * from any thread; the library works the same after it. */
 PH_API void ph_release_cached_memory(void);
 
 /* ---------------------------------------------------------------- vectors */

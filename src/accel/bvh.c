@@ -536,15 +536,6 @@ static inline void point_add(bvh_bounds *b, const float *p)
 #endif
 }
 
-/* The side of record p under partition's test: true on the right. The SSE2
- * loop below decides every record by these operations too. */
-static inline bool rec_right(const float *p, int axis, float thr, float lo, float scale)
-{
-    _Alignas(16) float cen[4];
-    rec_centroid_to(p, cen);
-    return (cen[axis] - lo) * scale >= thr;
-}
-
 /* Partitions records [i0, i1) of rec in place, by the branch-free form of
  * Lomuto's scheme (Bentley, "Programming Pearls", 2nd ed., column 11): the
  * record at i is swapped with the first right one, at l, and l moves on when
@@ -793,7 +784,8 @@ static tree_stats build_node(const build_ctx *c, uint32_t node, uint32_t begin, 
     double cost = 0.0;
     bvh_bounds lb, rb;
     bool ranged = false;
-    if (depth < PH_BVH_SAH_DEPTH_LIMIT && sah_split(c, c->rec, begin, end, &nb, &axis, &bin, &cost, &lb, &rb, &ranged)) {
+    if (depth < PH_BVH_SAH_DEPTH_LIMIT &&
+        sah_split(c, c->rec, begin, end, &nb, &axis, &bin, &cost, &lb, &rb, &ranged)) {
         /* Larger nodes are always split while a split exists: which
          * subtrees of at most PH_BVH_MAX_LEAF_SIZE primitives become one leaf
          * (two small leaves together) the collapse decides by the SAH over the
