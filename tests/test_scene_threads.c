@@ -2,7 +2,10 @@
  * test_scene_threads.c - one committed scene queried from many threads at
  * once: every closest hit, occlusion answer and all-hits list equals the one
  * computed single-threaded before the threads started, and so do batch
- * queries issued from several threads at the same time.
+ * queries issued from several threads at the same time. Scenes built on
+ * several threads at once are independent, and so are scenes committed and
+ * destroyed over and over on several threads, which share the kept mappings
+ * of huge_pages.c.
  *
  * The threads are POSIX threads, not OpenMP, so that the thread sanitizer
  * (`make tsan`) sees every synchronisation: libgomp is not built with TSan
@@ -205,9 +208,103 @@ static void test_concurrent_builds(void)
     }
 }
 
+/* A grid of 2 * 140 * 140 triangles: its records, blocks and binary nodes
+ * are arrays of 256 KiB or more, so with the default allocator its commits
+ * take mappings, and the destroyed scenes' mappings are kept for the next
+ * commit (huge_pages.c), in one cache for all threads. */
+#define GRID 140
+
+static void grid_mesh(tm_mesh *g)
+{
+    tm_init(g);
+    for (int j = 0; j <= GRID; j++)
+        for (int i = 0; i <= GRID; i++)
+            tm_vertex(g, (float)i, (float)j, 0.2f * sinf(0.3f * (float)i) * cosf(0.2f * (float)j));
+    for (uint32_t j = 0; j < GRID; j++)
+        for (uint32_t i = 0; i < GRID; i++) {
+            const uint32_t v = j * (GRID + 1) + i;
+            tm_tri(g, v, v + 1, v + GRID + 2);
+            tm_tri(g, v, v + GRID + 2, v + GRID + 1);
+        }
+}
+
+static ph_ray grid_ray(int i)
+{
+    const float x = 0.3f + (float)(i % (GRID - 1)) + 0.41f * (float)(i % 3);
+    const float y = 0.7f + (float)(i * 13 % (GRID - 1));
+    const ph_ray r = { { x, y, 4.0f }, 0.0f, { 0.02f * (float)(i % 7 - 3), -0.01f, -1.0f }, INFINITY };
+    return r;
+}
+
+typedef struct grid_arg {
+    const tm_mesh *grid;
+    const ph_hit  *want;
+    int            bad;
+} grid_arg;
+
+static void *grid_rebuilds(void *arg)
+{
+    grid_arg *g = arg;
+    const ph_mesh m = tm_view(g->grid);
+    for (int round = 0; round < 4; round++) {
+        ph_scene *s = NULL;
+        if (ph_scene_create(NULL, &s, NULL) != PH_OK || ph_scene_add_mesh(s, &m, NULL, NULL) != PH_OK ||
+            ph_scene_commit(s, NULL) != PH_OK) {
+            g->bad++;
+            ph_scene_destroy(s);
+            continue;
+        }
+        for (int i = 0; i < 500; i++) {
+            const ph_ray r = grid_ray(i);
+            ph_hit h;
+            const bool hit = ph_scene_intersect(s, &r, &h);
+            g->bad += hit != (g->want[i].face_id != PH_INDEX_NONE) || !same_hit(&h, &g->want[i]);
+        }
+        ph_scene_destroy(s);
+    }
+    return NULL;
+}
+
+/* Scenes committed and destroyed on 4 threads at once, each commit taking
+ * the mappings that another thread's scene may just have left: every scene
+ * answers as the one built before the threads started. */
+static void test_concurrent_rebuilds(void)
+{
+    tm_mesh grid;
+    grid_mesh(&grid);
+    const ph_mesh m = tm_view(&grid);
+    ph_scene *s = NULL;
+    CHECK(ph_scene_create(NULL, &s, NULL) == PH_OK);
+    CHECK(ph_scene_add_mesh(s, &m, NULL, NULL) == PH_OK);
+    CHECK(ph_scene_commit(s, NULL) == PH_OK);
+    ph_hit want[500];
+    int hits = 0;
+    for (int i = 0; i < 500; i++) {
+        const ph_ray r = grid_ray(i);
+        hits += ph_scene_intersect(s, &r, &want[i]);
+    }
+    CHECK(hits > 400);
+    ph_scene_destroy(s);
+    pthread_t th[4];
+    grid_arg ga[4];
+    for (int t = 0; t < 4; t++) {
+        ga[t].grid = &grid;
+        ga[t].want = want;
+        ga[t].bad = 0;
+        CHECK(pthread_create(&th[t], NULL, grid_rebuilds, &ga[t]) == 0);
+    }
+    for (int t = 0; t < 4; t++) {
+        pthread_join(th[t], NULL);
+        CHECK_EQ_INT(ga[t].bad, 0);
+    }
+    ph_release_cached_memory();
+    tm_free(&grid);
+}
+
 int main(void)
 {
     RUN(test_concurrent_queries);
     RUN(test_concurrent_builds);
+    RUN(test_concurrent_rebuilds);
     return test_report();
 }
