@@ -4,7 +4,7 @@
  * 2 MiB boundary, every byte of it writable, shrunk in place with its data
  * kept; one of 256 KiB or more is a mapping too; a freed mapping is kept and
  * given to the next array of its size, up to 32 MiB in all, until
- * ph_release_cached_memory; smaller arrays, and every array under allocator
+ * ph_release_cached_memory, in a forked child too; smaller arrays, and every array under allocator
  * hooks, come from the allocator on the requested boundary and go back to
  * it; overflowing sizes are refused. A scene whose blocks take such a
  * mapping traces as a scene built through hooks does, and so does a scene
@@ -15,6 +15,10 @@
 #include <polyhit/polyhit.h>
 
 #include <stdint.h>
+#if defined(__linux__)
+#  include <sys/wait.h>
+#  include <unistd.h>
+#endif
 
 #include "core/internal.h"
 #include "scene/scene_internal.h"
@@ -219,6 +223,30 @@ static void test_cache(void)
     CHECK(ph__region_cache_bytes() == 0);
 }
 
+/* A child forked while the cache holds a mapping takes it and frees it as
+ * the parent would (fork's handlers leave the cache's lock free in both). */
+static void test_fork(void)
+{
+#if defined(__linux__)
+    ph_region r;
+    CHECK(ph__region_alloc(NULL, MIB, 1, 64, &r) != NULL);
+    ph__region_free(NULL, &r);
+    CHECK(ph__region_cache_bytes() >= MIB);
+    const pid_t pid = fork();
+    if (pid == 0) {
+        ph_region q;
+        unsigned char *p = ph__region_alloc(NULL, MIB, 1, 64, &q);
+        const int ok = p != NULL && pattern_holds(p, MIB, 1);
+        ph__region_free(NULL, &q);
+        _exit(ok && ph__region_cache_bytes() >= MIB ? 0 : 1);
+    }
+    int status = 0;
+    CHECK(pid > 0 && waitpid(pid, &status, 0) == pid);
+    CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+    ph_release_cached_memory();
+#endif
+}
+
 /* count * size overflowing, or too large to add the alignment to: NULL and
  * an empty region, nothing allocated. */
 static void test_overflow(void)
@@ -333,6 +361,7 @@ int main(void)
     RUN(test_large_default);
     RUN(test_allocator_paths);
     RUN(test_cache);
+    RUN(test_fork);
     RUN(test_overflow);
     RUN(test_scene_on_mapped_blocks);
     return test_report();

@@ -37,6 +37,7 @@
 #include <stdint.h>
 #include <string.h>
 #if defined(__linux__)
+#  include <pthread.h>
 #  include <sys/mman.h>
 #  include <unistd.h>
 #endif
@@ -142,10 +143,21 @@ static void *cache_take(size_t len, bool huge, size_t *bytes)
     return p;
 }
 
+/* A fork while another thread holds the lock would leave the child's lock
+ * held for good: fork takes the lock first and both processes release it
+ * (registered when the first mapping enters the cache). */
+static pthread_once_t cache_fork_once = PTHREAD_ONCE_INIT;
+
+static void cache_at_fork(void)
+{
+    (void)pthread_atfork(cache_lock, cache_unlock, cache_unlock); /* failure: no handlers, as before */
+}
+
 /* Keeps the mapping of `bytes` at p if it fits in the cache; else unmaps it. */
 static void cache_put(void *p, size_t bytes)
 {
     bool kept = false;
+    (void)pthread_once(&cache_fork_once, cache_at_fork);
     cache_lock();
     if (bytes <= PH_REGION_CACHE_ENTRY && bytes <= PH_REGION_CACHE_BYTES - cache.bytes)
         for (int i = 0; i < PH_REGION_CACHE_SLOTS; i++)
