@@ -654,8 +654,9 @@ static void swap_runs(float *rec, const uint32_t (*a)[2], int na, const uint32_t
  * PH_BVH_PAR_BIN_TASKS fixed ranges; each range is then partitioned on its
  * own, as a task, and the rights that lie below the node's split are swapped
  * with the lefts above it, the k-th of one with the k-th of the other, in
- * tasks over fixed shares of them (the parallel partition of Frias & Petit,
- * "Parallel Partition Revisited", WEA 2008, with its blocks the ranges). The
+ * tasks over fixed shares of them (a simple form of the parallel partitions
+ * that Frias & Petit compare in "Parallel Partition Revisited", WEA 2008:
+ * the parts partitioned on their own, then the misplaced records exchanged). The
  * ranges, the shares and the merge of the bounds in range order do not depend
  * on the number of threads, so neither do the records' order and the bounds'
  * floats. */
