@@ -310,6 +310,17 @@ static void bins_empty(bvh_bin_set *bins, int k)
         }
 }
 
+/* Adds the k bins of each axis of `from` to those of `to` (unions and sums:
+ * the same bins whatever the order of the records). */
+static void bins_merge(bvh_bin_set *to, const bvh_bin_set *from, int k)
+{
+    for (int a = 0; a < 3; a++)
+        for (int b = 0; b < k; b++) {
+            box_add(&to->box[a][b], from->box[a][b].lo);
+            to->count[a][b].n += from->count[a][b].n;
+        }
+}
+
 #if defined(__SSE2__)
 /* The operations of bin_of on a record's three centroid coordinates at once
  * (a NaN or negative f truncates to a value that max clamps to 0, as bin_of's
@@ -366,11 +377,7 @@ static void bin_range(const build_ctx *c, const float *rec, uint32_t begin, uint
                 bin_record(&kc, rec + PH_BVH_REC * (size_t)i, bins);
                 bin_record(&kc, rec + PH_BVH_REC * (size_t)i + PH_BVH_REC, &odd);
             }
-            for (int a = 0; a < 3; a++)
-                for (int b = 0; b < k; b++) {
-                    box_add(&bins->box[a][b], odd.box[a][b].lo);
-                    bins->count[a][b].n += odd.count[a][b].n;
-                }
+            bins_merge(bins, &odd, k);
         }
         for (; i < end; i++)
             bin_record(&kc, rec + PH_BVH_REC * (size_t)i, bins);
@@ -397,13 +404,11 @@ static void bin_range(const build_ctx *c, const float *rec, uint32_t begin, uint
  * PH_BVH_PAR_BIN_TASKS tasks whose bins are merged after (unions and sums do
  * not depend on the order, so the bins are the same). */
 static bool sah_split(const build_ctx *c, const float *rec, uint32_t begin, uint32_t end, const bvh_bounds *nb,
-                      int *axis_out, int *bin_out, double *cost_out, bvh_bounds *left, bvh_bounds *right,
-                      bool *ranged)
+                      int *axis_out, int *bin_out, double *cost_out, bvh_bounds *left, bvh_bounds *right)
 {
     const int k = c->bins;
     bvh_bin_set bins;
     bvh_bin_set part[PH_BVH_PAR_BIN_TASKS];
-    *ranged = end - begin >= PH_BVH_PAR_BIN_MIN;
     float scale[3];
     bool use[3];
     int widest = 0;
@@ -418,7 +423,7 @@ static bool sah_split(const build_ctx *c, const float *rec, uint32_t begin, uint
         for (int a = 0; a < 3; a++)
             use[a] = use[a] && a == widest;
     bins_empty(&bins, k);
-    if (*ranged) {
+    if (end - begin >= PH_BVH_PAR_BIN_MIN) {
         /* Always the same ranges, merged in the same order, whether or not
          * they run as tasks: the bins are the same floats (signed zeros
          * included) for any number of threads. */
@@ -439,11 +444,7 @@ static bool sah_split(const build_ctx *c, const float *rec, uint32_t begin, uint
         }
         PH_OMP(omp taskwait)
         for (int t = 0; t < PH_BVH_PAR_BIN_TASKS; t++)
-            for (int a = 0; a < 3; a++)
-                for (int b = 0; b < k; b++) {
-                    box_add(&bins.box[a][b], part[t].box[a][b].lo);
-                    bins.count[a][b].n += part[t].count[a][b].n;
-                }
+            bins_merge(&bins, &part[t], k);
     } else {
         bin_range(c, rec, begin, end, nb, scale, use, &bins);
     }
@@ -536,6 +537,15 @@ static inline void point_add(bvh_bounds *b, const float *p)
 #endif
 }
 
+/* Swaps records p and q (which may be the same record). */
+static inline void rec_swap(float *p, float *q)
+{
+    float x[PH_BVH_REC];
+    memcpy(x, p, sizeof x);
+    memmove(p, q, sizeof x);
+    memcpy(q, x, sizeof x);
+}
+
 /* Partitions records [i0, i1) of rec in place, by the branch-free form of
  * Lomuto's scheme (Bentley, "Programming Pearls", 2nd ed., column 11): the
  * record at i is swapped with the first right one, at l, and l moves on when
@@ -596,10 +606,7 @@ static uint32_t partition_span(float *rec, uint32_t i0, uint32_t i1, int axis, f
         rec_centroid_to(p, cen);
         const uint32_t left = !((cen[axis] - lo) * scale >= thr);
         point_add(left ? &lc : &rc, cen);
-        float x[PH_BVH_REC];
-        memcpy(x, p, sizeof x);
-        memmove(p, q, sizeof x);
-        memcpy(q, x, sizeof x);
+        rec_swap(p, q);
         l += left;
     }
     memcpy(lb->clo, lc.lo, sizeof lb->clo);
@@ -635,11 +642,7 @@ static void swap_runs(float *rec, const uint32_t (*a)[2], int na, const uint32_t
             pa = a[++ia][0];
         if (pb == b[ib][1])
             pb = b[++ib][0];
-        float x[PH_BVH_REC];
-        float *p = rec + PH_BVH_REC * (size_t)pa++, *q = rec + PH_BVH_REC * (size_t)pb++;
-        memcpy(x, p, sizeof x);
-        memcpy(p, q, sizeof x);
-        memcpy(q, x, sizeof x);
+        rec_swap(rec + PH_BVH_REC * (size_t)pa++, rec + PH_BVH_REC * (size_t)pb++);
     }
 }
 
@@ -650,7 +653,7 @@ static void swap_runs(float *rec, const uint32_t (*a)[2], int na, const uint32_t
  * thr (bin_of truncates f clamped to [0, k - 1], and bin < k - 1), NaN
  * included.
  *
- * A node of at least PH_BVH_PAR_BIN_MIN records (`ranged`) was binned over
+ * A node of at least PH_BVH_PAR_BIN_MIN records was binned over
  * PH_BVH_PAR_BIN_TASKS fixed ranges; each range is then partitioned on its
  * own, as a task, and the rights that lie below the node's split are swapped
  * with the lefts above it, the k-th of one with the k-th of the other, in
@@ -661,13 +664,13 @@ static void swap_runs(float *rec, const uint32_t (*a)[2], int na, const uint32_t
  * on the number of threads, so neither do the records' order and the bounds'
  * floats. */
 static uint32_t partition(float *rec, uint32_t begin, uint32_t end, int axis, float thr, float lo, float scale,
-                          bool ranged, bvh_bounds *lb, bvh_bounds *rb)
+                          bvh_bounds *lb, bvh_bounds *rb)
 {
     for (int a = 0; a < 4; a++) {
         lb->clo[a] = rb->clo[a] = INFINITY;
         lb->chi[a] = rb->chi[a] = -INFINITY;
     }
-    if (!ranged)
+    if (end - begin < PH_BVH_PAR_BIN_MIN)
         return partition_span(rec, begin, end, axis, thr, lo, scale, lb, rb);
     enum { T = PH_BVH_PAR_BIN_TASKS };
     bvh_bounds lc[T], rc[T];
@@ -784,16 +787,15 @@ static tree_stats build_node(const build_ctx *c, uint32_t node, uint32_t begin, 
     int axis = 0, bin = 0;
     double cost = 0.0;
     bvh_bounds lb, rb;
-    bool ranged = false;
     if (depth < PH_BVH_SAH_DEPTH_LIMIT &&
-        sah_split(c, c->rec, begin, end, &nb, &axis, &bin, &cost, &lb, &rb, &ranged)) {
+        sah_split(c, c->rec, begin, end, &nb, &axis, &bin, &cost, &lb, &rb)) {
         /* Larger nodes are always split while a split exists: which
          * subtrees of at most PH_BVH_MAX_LEAF_SIZE primitives become one leaf
          * (two small leaves together) the collapse decides by the SAH over the
          * finished tree (bvh_wide.c). */
         const float ext = nb.chi[axis] - nb.clo[axis];
         const float scale = (float)c->bins / ext;
-        mid = partition(c->rec, begin, end, axis, (float)(bin + 1), nb.clo[axis], scale, ranged, &lb, &rb);
+        mid = partition(c->rec, begin, end, axis, (float)(bin + 1), nb.clo[axis], scale, &lb, &rb);
     } else {
         /* All centroids coincide (or the tree is pathologically deep): a leaf
          * if small enough, else halve the range, which bounds the depth. */
