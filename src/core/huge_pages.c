@@ -18,12 +18,12 @@
  * 2 MiB boundary and advised before its first write. With allocator hooks, or
  * elsewhere, the array comes from the allocator and the advice is a hint.
  *
- * Fresh memory costs a fault per page whatever its size, and on some hosts
- * the fault costs more than the build's work on the page. A scene that is
+ * Fresh memory costs a fault per page and the kernel's zeroing of it, which
+ * on some hosts cost more than the build's work on the page. A scene that is
  * committed, destroyed and committed again (a benchmark, an editor, an
- * animation) would take fresh pages every time from glibc, whose heap keeps
- * freed memory or trims it by thresholds that move with the program's
- * allocations (docs/performance.md, seventeenth pass). So with the default
+ * animation) took fresh pages or warm ones from glibc depending on whether
+ * its heap had kept the freed memory or trimmed it, by thresholds that move
+ * with the program's allocations (docs/performance.md, seventeenth pass). So with the default
  * allocator every array of PH_REGION_MAP_MIN bytes or more is a mapping of
  * its own, and a freed mapping of at most PH_REGION_CACHE_ENTRY bytes is
  * kept, up to PH_REGION_CACHE_BYTES in all, for the next array of its size:
@@ -218,7 +218,7 @@ void *ph__region_alloc(const ph_allocator *a, size_t count, size_t size, size_t 
 #if defined(PH_HAVE_REGION_MAP)
     if ((!a || !a->alloc_fn) && n >= PH_REGION_MAP_MIN &&
         (n >= PH_HUGE_PAGE_MIN_BYTES || align <= page_bytes())) {
-        /* No fallback to malloc: it would map arrays this large too. */
+        /* No fallback to malloc: out of mappings, it would be out of memory too. */
         size_t bytes;
         void *p = map_region(n, &bytes);
         if (!p)
