@@ -409,6 +409,32 @@ static inline void tm_hexgrid(tm_mesh *m, int n)
     free(map);
 }
 
+/* A height field of 2 g g triangles over [0, g]^2: vertex (i, j) at height
+ * 0.25 sin(0.1 i) cos(0.13 j), each cell cut along its diagonal. */
+static inline void tm_height_grid(tm_mesh *m, int g)
+{
+    tm_init(m);
+    for (int j = 0; j <= g; j++)
+        for (int i = 0; i <= g; i++)
+            tm_vertex(m, (float)i, (float)j, 0.25f * sinf(0.1f * (float)i) * cosf(0.13f * (float)j));
+    const uint32_t n = (uint32_t)g;
+    for (uint32_t j = 0; j < n; j++)
+        for (uint32_t i = 0; i < n; i++) {
+            const uint32_t v = j * (n + 1) + i;
+            tm_tri(m, v, v + 1, v + n + 2);
+            tm_tri(m, v, v + n + 2, v + n + 1);
+        }
+}
+
+/* Ray i onto tm_height_grid(g): from above, slightly tilted; most hit. */
+static inline ph_ray tm_height_grid_ray(int i, int g)
+{
+    const float x = 0.5f + (float)(i % (g - 1)) + 0.37f * (float)(i % 7);
+    const float y = 0.5f + (float)(i * 7 % (g - 1)) + 0.11f * (float)(i % 5);
+    const ph_ray ray = { { x, y, 5.0f }, 0.0f, { 0.01f * (float)(i % 11 - 5), 0.02f, -1.0f }, INFINITY };
+    return ray;
+}
+
 /* n random triangles with vertices in [-1, 1]^3. */
 static inline void tm_soup(tm_mesh *m, int n, unsigned long long seed)
 {

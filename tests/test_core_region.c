@@ -271,15 +271,6 @@ static void test_overflow(void)
     CHECK_EQ_INT(c.frees, 0);
 }
 
-/* Ray i of the grid test below: down onto the grid, slightly tilted. */
-static ph_ray grid_ray(int i)
-{
-    const float x = 0.5f + (float)(i % 299) + 0.37f * (float)(i % 7);
-    const float y = 0.5f + (float)(i * 7 % 299) + 0.11f * (float)(i % 5);
-    const ph_ray ray = { { x, y, 5.0f }, 0.0f, { 0.01f * (float)(i % 11 - 5), 0.02f, -1.0f }, INFINITY };
-    return ray;
-}
-
 /* A grid of 2 * 300 * 300 triangles (180,000): its blocks take about 7.9 MB
  * and its commit's sources, records and binary nodes 5.8-11.5 MB each, so
  * the default allocator maps them all. Hits of a scene built that way equal,
@@ -288,16 +279,7 @@ static void test_scene_on_mapped_blocks(void)
 {
     enum { G = 300 };
     tm_mesh grid;
-    tm_init(&grid);
-    for (int j = 0; j <= G; j++)
-        for (int i = 0; i <= G; i++)
-            tm_vertex(&grid, (float)i, (float)j, 0.25f * sinf(0.1f * (float)i) * cosf(0.13f * (float)j));
-    for (uint32_t j = 0; j < G; j++)
-        for (uint32_t i = 0; i < G; i++) {
-            const uint32_t v = j * (G + 1) + i;
-            tm_tri(&grid, v, v + 1, v + G + 2);
-            tm_tri(&grid, v, v + G + 2, v + G + 1);
-        }
+    tm_height_grid(&grid, G);
     const ph_mesh m = tm_view(&grid);
     counting c = { 0, 0, 0 };
     ph_scene *sc[2] = { NULL, NULL };
@@ -321,7 +303,7 @@ static void test_scene_on_mapped_blocks(void)
               sc[k]->bvh.wide_region.bytes < sc[k]->bvh.wide_count * sizeof(ph_wide_node) + 4096 + 64);
     size_t hits = 0, same = 0;
     for (int i = 0; i < 20000; i++) {
-        const ph_ray ray = grid_ray(i);
+        const ph_ray ray = tm_height_grid_ray(i, G);
         ph_hit h[2];
         const bool hit0 = ph_scene_intersect(sc[0], &ray, &h[0]), hit1 = ph_scene_intersect(sc[1], &ray, &h[1]);
         hits += hit0;
@@ -343,7 +325,7 @@ static void test_scene_on_mapped_blocks(void)
         CHECK(ph_scene_commit(sc[0], NULL) == PH_OK);
         same = 0;
         for (int i = 0; i < 20000; i++) {
-            const ph_ray ray = grid_ray(i);
+            const ph_ray ray = tm_height_grid_ray(i, G);
             ph_hit h[2];
             const bool hit0 = ph_scene_intersect(sc[0], &ray, &h[0]), hit1 = ph_scene_intersect(sc[1], &ray, &h[1]);
             same += hit0 == hit1 && memcmp(&h[0], &h[1], sizeof h[0]) == 0;

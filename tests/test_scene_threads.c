@@ -214,28 +214,6 @@ static void test_concurrent_builds(void)
  * commit (huge_pages.c), in one cache for all threads. */
 #define GRID 140
 
-static void grid_mesh(tm_mesh *g)
-{
-    tm_init(g);
-    for (int j = 0; j <= GRID; j++)
-        for (int i = 0; i <= GRID; i++)
-            tm_vertex(g, (float)i, (float)j, 0.2f * sinf(0.3f * (float)i) * cosf(0.2f * (float)j));
-    for (uint32_t j = 0; j < GRID; j++)
-        for (uint32_t i = 0; i < GRID; i++) {
-            const uint32_t v = j * (GRID + 1) + i;
-            tm_tri(g, v, v + 1, v + GRID + 2);
-            tm_tri(g, v, v + GRID + 2, v + GRID + 1);
-        }
-}
-
-static ph_ray grid_ray(int i)
-{
-    const float x = 0.3f + (float)(i % (GRID - 1)) + 0.41f * (float)(i % 3);
-    const float y = 0.7f + (float)(i * 13 % (GRID - 1));
-    const ph_ray r = { { x, y, 4.0f }, 0.0f, { 0.02f * (float)(i % 7 - 3), -0.01f, -1.0f }, INFINITY };
-    return r;
-}
-
 typedef struct grid_arg {
     const tm_mesh *grid;
     const ph_hit  *want;
@@ -255,7 +233,7 @@ static void *grid_rebuilds(void *arg)
             continue;
         }
         for (int i = 0; i < 500; i++) {
-            const ph_ray r = grid_ray(i);
+            const ph_ray r = tm_height_grid_ray(i, GRID);
             ph_hit h;
             const bool hit = ph_scene_intersect(s, &r, &h);
             g->bad += hit != (g->want[i].face_id != PH_INDEX_NONE) || !same_hit(&h, &g->want[i]);
@@ -271,7 +249,7 @@ static void *grid_rebuilds(void *arg)
 static void test_concurrent_rebuilds(void)
 {
     tm_mesh grid;
-    grid_mesh(&grid);
+    tm_height_grid(&grid, GRID);
     const ph_mesh m = tm_view(&grid);
     ph_scene *s = NULL;
     CHECK(ph_scene_create(NULL, &s, NULL) == PH_OK);
@@ -280,7 +258,7 @@ static void test_concurrent_rebuilds(void)
     ph_hit want[500];
     int hits = 0;
     for (int i = 0; i < 500; i++) {
-        const ph_ray r = grid_ray(i);
+        const ph_ray r = tm_height_grid_ray(i, GRID);
         hits += ph_scene_intersect(s, &r, &want[i]);
     }
     CHECK(hits > 400);
