@@ -4,11 +4,11 @@
  * 2 MiB boundary, every byte of it writable, shrunk in place with its data
  * kept; one of 256 KiB or more is a mapping too; a freed mapping is kept and
  * given to the next array of its size, up to 32 MiB in all, until
- * ph_release_cached_memory, in a forked child too; smaller arrays, and every array under allocator
- * hooks, come from the allocator on the requested boundary and go back to
- * it; overflowing sizes are refused. A scene whose blocks take such a
- * mapping traces as a scene built through hooks does, and so does a scene
- * committed again into the kept mappings of a destroyed one.
+ * ph_release_cached_memory, in a forked child too; smaller arrays, and every
+ * array under allocator hooks, come from the allocator on the requested
+ * boundary and go back to it; overflowing sizes are refused. A scene whose
+ * blocks take such a mapping traces as a scene built through hooks does, and
+ * so does a scene committed again into the kept mappings of a destroyed one.
  */
 #include "test.h"
 
@@ -207,7 +207,6 @@ static void test_cache(void)
         CHECK(ph__region_alloc(NULL, MIB, 1, 64, &many[i]) != NULL);
     for (int i = 0; i < 40; i++)
         ph__region_free(NULL, &many[i]);
-    CHECK(ph__region_cache_bytes() <= 32 * MIB);
     CHECK(ph__region_cache_bytes() == 16 * MIB);
     ph_release_cached_memory();
     CHECK(ph__region_cache_bytes() == 0);
@@ -271,6 +270,22 @@ static void test_overflow(void)
     CHECK_EQ_INT(c.frees, 0);
 }
 
+/* Of 20,000 rays onto tm_height_grid(g), how many get the same answer, field
+ * by field, from scenes a and b; *hits: how many hit a. */
+static size_t same_hits(const ph_scene *a, const ph_scene *b, int g, size_t *hits)
+{
+    size_t same = 0;
+    *hits = 0;
+    for (int i = 0; i < 20000; i++) {
+        const ph_ray ray = tm_height_grid_ray(i, g);
+        ph_hit h[2];
+        const bool hit0 = ph_scene_intersect(a, &ray, &h[0]), hit1 = ph_scene_intersect(b, &ray, &h[1]);
+        *hits += hit0;
+        same += hit0 == hit1 && memcmp(&h[0], &h[1], sizeof h[0]) == 0;
+    }
+    return same;
+}
+
 /* A grid of 2 * 300 * 300 triangles (180,000): its blocks take about 7.9 MB
  * and its commit's sources, records and binary nodes 5.8-11.5 MB each, so
  * the default allocator maps them all. Hits of a scene built that way equal,
@@ -301,16 +316,9 @@ static void test_scene_on_mapped_blocks(void)
     for (int k = 0; k < 2; k++) /* the nodes, shrunk to the count made, still on cache lines */
         CHECK((uintptr_t)sc[k]->bvh.wide % 64 == 0 && (uintptr_t)sc[k]->bvh.blocks % 64 == 0 &&
               sc[k]->bvh.wide_region.bytes < sc[k]->bvh.wide_count * sizeof(ph_wide_node) + 4096 + 64);
-    size_t hits = 0, same = 0;
-    for (int i = 0; i < 20000; i++) {
-        const ph_ray ray = tm_height_grid_ray(i, G);
-        ph_hit h[2];
-        const bool hit0 = ph_scene_intersect(sc[0], &ray, &h[0]), hit1 = ph_scene_intersect(sc[1], &ray, &h[1]);
-        hits += hit0;
-        same += hit0 == hit1 && memcmp(&h[0], &h[1], sizeof h[0]) == 0;
-    }
+    size_t hits = 0;
+    CHECK_EQ_INT(same_hits(sc[0], sc[1], G, &hits), 20000);
     CHECK(hits > 15000);
-    CHECK_EQ_INT(same, 20000);
     /* The same scene committed again, into the mappings the first one kept
      * (dirty memory), and once more after the cache is emptied: the same
      * hits, field by field, as the scene built through hooks. */
@@ -323,14 +331,7 @@ static void test_scene_on_mapped_blocks(void)
         CHECK(ph_scene_create(NULL, &sc[0], NULL) == PH_OK);
         CHECK(ph_scene_add_mesh(sc[0], &m, NULL, NULL) == PH_OK);
         CHECK(ph_scene_commit(sc[0], NULL) == PH_OK);
-        same = 0;
-        for (int i = 0; i < 20000; i++) {
-            const ph_ray ray = tm_height_grid_ray(i, G);
-            ph_hit h[2];
-            const bool hit0 = ph_scene_intersect(sc[0], &ray, &h[0]), hit1 = ph_scene_intersect(sc[1], &ray, &h[1]);
-            same += hit0 == hit1 && memcmp(&h[0], &h[1], sizeof h[0]) == 0;
-        }
-        CHECK_EQ_INT(same, 20000);
+        CHECK_EQ_INT(same_hits(sc[0], sc[1], G, &hits), 20000);
     }
     ph_scene_destroy(sc[0]);
     ph_scene_destroy(sc[1]);
