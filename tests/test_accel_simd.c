@@ -324,14 +324,16 @@ static bool node_orders_ok(const ph_wide_node *wn)
 /* The tree's structure, for a mesh of triangles (all in blocks): every face
  * lies in exactly one leaf, and each of its corners inside the box of every
  * child slot on its path from the root; unused slots and lanes are empty;
- * each node's child orders are right (node_orders_ok). */
+ * each node's inner children fill its first `inner` slots, on consecutive
+ * nodes (ph__wide_inner_ref), and its leaves the slots after them; each
+ * node's child orders are right (node_orders_ok). */
 static void check_tree(const ph_bvh *b, size_t faces)
 {
     uint32_t *seen = calloc(faces, sizeof *seen);
     typedef struct item { uint32_t node; float lo[3], hi[3]; } item;
     item *stack = malloc((b->wide_count + 1) * sizeof *stack);
     size_t sp = 0;
-    int bad_box = 0, bad_ref = 0, bad_order = 0;
+    int bad_box = 0, bad_ref = 0, bad_order = 0, bad_inner = 0;
     stack[sp++] = (item){ 0, { -INFINITY, -INFINITY, -INFINITY }, { INFINITY, INFINITY, INFINITY } };
     while (sp) {
         const item it = stack[--sp];
@@ -343,6 +345,8 @@ static void check_tree(const ph_bvh *b, size_t faces)
                 bad_ref += ref != PH_WIDE_EMPTY;
                 continue;
             }
+            bad_inner += k < wn->inner ? ref != ph__wide_inner_ref(wn, k) || (ref & PH_WIDE_LEAF)
+                                       : !(ref & PH_WIDE_LEAF);
             item child;
             for (int a = 0; a < 3; a++) { /* the path's boxes, intersected */
                 child.lo[a] = fmaxf(it.lo[a], wn->b[2 * a][k]);
@@ -383,6 +387,7 @@ static void check_tree(const ph_bvh *b, size_t faces)
     CHECK_EQ_INT(bad_ref, 0);
     CHECK_EQ_INT(bad_box, 0);
     CHECK_EQ_INT(bad_order, 0);
+    CHECK_EQ_INT(bad_inner, 0);
     CHECK_EQ_INT(not_once, 0);
     free(stack);
     free(seen);

@@ -149,7 +149,12 @@ typedef struct ph_wide_node {
      * slots hold lo = +inf, hi = -inf, which no ray meets. */
     float    b[6][PH_WIDE];
     uint32_t ref[PH_WIDE];  /* see PH_WIDE_LEAF */
-    uint32_t n;             /* children in use, packed at the front */
+    uint16_t n;             /* children in use, packed at the front */
+    /* Of them, the inner children: slots 0 .. inner - 1, whose nodes are
+     * consecutive in ph_bvh.wide (ref[c] = ref[0] + c * PH_WIDE_REF_STEP),
+     * before the leaves, so that a kernel can reach an inner child from its
+     * slot and ref[0] without loading its reference (ph__wide_inner_ref). */
+    uint16_t inner;
     /* The order in which a ray of octant o (ph__wide_octant) takes the hit
      * children: the slots by their boxes' centres along the octant's
      * diagonal, nearest first, then the unused ones; the slot of rank j in
@@ -170,6 +175,13 @@ _Static_assert(sizeof(ph_wide_node) == 256, "a wide node is four cache lines");
 static inline uint32_t ph__wide_ref_of(uint32_t index)
 {
     return index * PH_WIDE_REF_STEP;
+}
+
+/* The reference of inner child `slot` (< wn->inner) of wn: ref[0] is read
+ * with the node, where ref[slot] would wait for the slot. */
+static inline uint32_t ph__wide_inner_ref(const ph_wide_node *wn, uint32_t slot)
+{
+    return wn->ref[0] + slot * PH_WIDE_REF_STEP;
 }
 
 static inline const ph_wide_node *ph__wide_node_at(const ph_wide_node *wide, uint32_t ref)

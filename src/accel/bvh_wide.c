@@ -417,7 +417,9 @@ static void subtree_range(const ph_bvh_node *nodes, uint32_t b, uint32_t *first,
 }
 
 /* Fills wide node w from binary inner node b as planned; pushes its inner
- * children on the work stack with the wide slots they will fill. */
+ * children on the work stack with the wide slots they will fill. The inner
+ * children take the node's first slots and consecutive nodes, the leaves the
+ * slots after them, each in the plan's order (ph_wide_node.inner). */
 static void collapse_node(collapse_ctx *cc, const collapse_plan *plan, uint32_t b, uint32_t w)
 {
     const ph_bvh_node *nodes = cc->nodes;
@@ -429,20 +431,27 @@ static void collapse_node(collapse_ctx *cc, const collapse_plan *plan, uint32_t 
     plan_gather(nodes, plan, nodes[b].first + 1, PH_WIDE - k, kids, leaf, &n);
     ph_wide_node *wn = &cc->wide[w];
     node_clear(wn);
-    wn->n = n;
-    for (uint32_t c = 0; c < n; c++) {
-        const ph_bvh_node *kid = &nodes[kids[c]];
-        node_set_box(wn, c, kid);
-        if (leaf[c]) {
-            ph_bvh_node range = *kid;
-            subtree_range(nodes, kids[c], &range.first, &range.count);
-            wn->ref[c] = leaf_ref(cc, &range);
-        } else {
-            const uint32_t slot = cc->next_wide++;
-            wn->ref[c] = ph__wide_ref_of(slot);
-            cc->work[cc->wp][0] = kids[c];
-            cc->work[cc->wp][1] = slot;
-            cc->wp++;
+    wn->n = (uint16_t)n;
+    uint32_t used = 0;
+    for (int pass = 0; pass < 2; pass++) { /* the inner children, then the leaves */
+        for (uint32_t c = 0; c < n; c++) {
+            if (leaf[c] != (pass == 1))
+                continue;
+            const ph_bvh_node *kid = &nodes[kids[c]];
+            node_set_box(wn, used, kid);
+            if (leaf[c]) {
+                ph_bvh_node range = *kid;
+                subtree_range(nodes, kids[c], &range.first, &range.count);
+                wn->ref[used] = leaf_ref(cc, &range);
+            } else {
+                const uint32_t slot = cc->next_wide++;
+                wn->ref[used] = ph__wide_ref_of(slot);
+                wn->inner++;
+                cc->work[cc->wp][0] = kids[c];
+                cc->work[cc->wp][1] = slot;
+                cc->wp++;
+            }
+            used++;
         }
     }
 }

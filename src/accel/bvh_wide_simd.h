@@ -31,8 +31,9 @@
  * one hit child takes the same path as one with several, without a branch
  * between them (twelfth pass). Occlusion
  * queries (any hit, no hit record) take the children in their lanes' order
- * instead and keep only references: no hit can narrow their interval, and
- * the orders cost more than they saved. Packets sort their children by the
+ * instead (a node's inner children first, then its leaves) and keep only
+ * references: no hit can narrow their interval, and the orders cost more
+ * than they saved. Packets sort their children by the
  * packet's entry bounds with a bitonic network on (distance, lane) keys,
  * without a branch on the distances.
  *
@@ -888,13 +889,19 @@ SIMD_INLINE bool simd_trace_core(const ph_bvh *bvh, ph_rs_ray *rs, const trav_ra
                     goto pop;
                 if (occl) {
                     /* The lowest lane at once, the others popped in their
-                     * lanes' order (one or several alike, as below). */
+                     * lanes' order (one or several alike, as below). An
+                     * inner child's reference is computed from ref[0],
+                     * which loads with the node, so the next node's address
+                     * waits for one shift and add after the mask's lowest
+                     * bit instead of a load (docs/performance.md,
+                     * eighteenth pass). */
                     _mm256_storeu_si256((__m256i *)(void *)&sref[sp],
                                         _mm256_permutevar8x32_epi32(
                                             _mm256_load_si256((const __m256i *)(const void *)wn->ref),
                                             rest_desc_of(m)));
                     sp += (size_t)__builtin_popcount(m) - 1u;
-                    cur = wn->ref[(uint32_t)__builtin_ctz(m)];
+                    const uint32_t c = (uint32_t)__builtin_ctz(m);
+                    cur = c < wn->inner ? ph__wide_inner_ref(wn, c) : wn->ref[c];
                     continue;
                 }
                 /* Taken in the node's order for the ray's octant
