@@ -61,17 +61,12 @@ static ph_allocator counting_hooks(counting *c)
     return a;
 }
 
-/* Writes a pattern over bytes [0, n) (write), or checks that they hold it. */
-static int pattern_holds(unsigned char *p, size_t n, int write)
+/* Writes every byte of [0, n): a region's bytes must all be writable, and
+ * one that is not faults and fails the test. */
+static void write_all(unsigned char *p, size_t n)
 {
-    for (size_t i = 0; i < n; i++) {
-        const unsigned char v = (unsigned char)(i * 131u >> 3);
-        if (write)
-            p[i] = v;
-        else if (p[i] != v)
-            return 0;
-    }
-    return 1;
+    for (size_t i = 0; i < n; i++)
+        p[i] = (unsigned char)(i * 131u >> 3);
 }
 
 #if defined(__linux__)
@@ -108,7 +103,7 @@ static int advised_huge(const void *p)
 #endif
 
 /* The default allocator: a large array's own mapping, 2 MiB-aligned, every
- * byte writable; shrinking keeps the data in place and gives pages back. */
+ * byte writable. */
 static void test_large_default(void)
 {
     ph_region r;
@@ -119,22 +114,13 @@ static void test_large_default(void)
         return;
     CHECK(r.mem != NULL);
     CHECK(r.bytes >= n);
-    CHECK(pattern_holds(p, n, 1));
+    write_all(p, n);
 #if defined(__linux__)
     CHECK(r.mapped);
     CHECK((uintptr_t)p % (2 * MIB) == 0);
     CHECK(r.bytes < n + 2 * MIB); /* the alignment's slack is given back */
     CHECK(advised_huge(p) != 0);  /* advised (-1: not to be seen here) */
 #endif
-    const size_t used = MIB + 5;
-    unsigned char *q = ph__region_shrink(NULL, &r, p, used, 64);
-    CHECK(q != NULL && (uintptr_t)q % 64 == 0);
-    CHECK(r.bytes >= used && r.bytes <= n + 64);
-#if defined(__linux__)
-    CHECK(q == p);              /* in place */
-    CHECK(r.bytes < 2 * MIB);   /* the pages past the used ones are gone */
-#endif
-    CHECK(pattern_holds(q, used, 0));
     ph__region_free(NULL, &r);
     CHECK(r.mem == NULL && r.bytes == 0 && !r.mapped);
     ph__region_free(NULL, &r); /* none: nothing */
@@ -148,7 +134,7 @@ static void test_allocator_paths(void)
     unsigned char *p = ph__region_alloc(NULL, 1000, 3, 64, &r);
     CHECK(p != NULL && !r.mapped && (uintptr_t)p % 64 == 0);
     if (p)
-        CHECK(pattern_holds(p, 3000, 1));
+        write_all(p, 3000);
     ph__region_free(NULL, &r);
 
     counting c = { 0, 0, 0 };
@@ -158,17 +144,9 @@ static void test_allocator_paths(void)
     CHECK(p != NULL && !r.mapped && (uintptr_t)p % 64 == 0);
     CHECK_EQ_INT(c.allocs, 1);
     if (p)
-        CHECK(pattern_holds(p, n, 1));
-    /* Shrinking under hooks without realloc_fn: a new block, the data moved
-     * to its aligned start. */
-    unsigned char *q = ph__region_shrink(&a, &r, p, 4096, 64);
-    CHECK(q != NULL && (uintptr_t)q % 64 == 0);
-    if (q)
-        CHECK(pattern_holds(q, 4096, 0));
-    CHECK_EQ_INT(c.allocs, 2);
-    CHECK_EQ_INT(c.frees, 1);
+        write_all(p, n);
     ph__region_free(&a, &r);
-    CHECK_EQ_INT(c.frees, 2);
+    CHECK_EQ_INT(c.frees, 1);
     CHECK_EQ_INT(c.live, 0);
 }
 
@@ -184,7 +162,7 @@ static void test_cache(void)
     CHECK(p != NULL && r.mapped);
     if (!p)
         return;
-    CHECK(pattern_holds(p, MIB, 1));
+    write_all(p, MIB);
     void *const first = r.mem;
     ph__region_free(NULL, &r);
     CHECK(ph__region_cache_bytes() == MIB);
@@ -196,7 +174,7 @@ static void test_cache(void)
     CHECK(p != NULL && r.mem == first && r.bytes == MIB);
     CHECK(ph__region_cache_bytes() == 0);
     if (p)
-        CHECK(pattern_holds(p, MIB - 4096, 1));
+        write_all(p, MIB - 4096);
     ph__region_free(NULL, &r);
     ph__region_free(NULL, &s);
     CHECK(ph__region_cache_bytes() == MIB + MIB / 2);
@@ -235,7 +213,9 @@ static void test_fork(void)
     if (pid == 0) {
         ph_region q;
         unsigned char *p = ph__region_alloc(NULL, MIB, 1, 64, &q);
-        const int ok = p != NULL && pattern_holds(p, MIB, 1);
+        const int ok = p != NULL;
+        if (p)
+            write_all(p, MIB);
         ph__region_free(NULL, &q);
         _exit(ok && ph__region_cache_bytes() >= MIB ? 0 : 1);
     }

@@ -327,33 +327,36 @@ static double plan_leaf_cost(double area, uint32_t n)
 }
 
 /* Plans the subtree at binary node b: its choices into plan[b] (and its
- * descendants'), its costs into cost[i - 1] for i slots, its primitive count
- * into *count. Above depth PH_WIDE_PLAN_TASK_DEPTH the left subtree is a task
- * (each subtree writes only its own nodes' plans, so the plan is the same for
- * any number of threads). */
+ * descendants'), its costs into cost[i - 1] for i slots, the number of wide
+ * nodes that the collapse makes of it then into wide[i - 1], its primitive
+ * count into *count. Above depth PH_WIDE_PLAN_TASK_DEPTH the left subtree is
+ * a task (each subtree writes only its own nodes' plans, so the plan is the
+ * same for any number of threads). */
 static void plan_node(const ph_bvh_node *nodes, collapse_plan *plan, uint32_t b, double cost[PH_WIDE],
-                      uint32_t *count, uint32_t depth)
+                      uint32_t wide[PH_WIDE], uint32_t *count, uint32_t depth)
 {
     const ph_bvh_node *nd = &nodes[b];
     const double area = node_area(nd);
     if (nd->count) {
         *count = nd->count;
         plan[b][PLAN_LEAF] = 1;
-        for (uint32_t i = 0; i < PH_WIDE; i++)
+        for (uint32_t i = 0; i < PH_WIDE; i++) {
             cost[i] = plan_leaf_cost(area, nd->count);
+            wide[i] = 0;
+        }
         return;
     }
     double cl[PH_WIDE], cr[PH_WIDE];
-    uint32_t nl, nr;
+    uint32_t wl[PH_WIDE], wr[PH_WIDE], nl, nr;
     const uint32_t left = nd->first, next = depth + 1;
     if (depth < PH_WIDE_PLAN_TASK_DEPTH) {
-        PH_OMP(omp task default(none) firstprivate(nodes, plan, left, next) shared(cl, nl))
-        plan_node(nodes, plan, left, cl, &nl, next);
-        plan_node(nodes, plan, left + 1, cr, &nr, next);
+        PH_OMP(omp task default(none) firstprivate(nodes, plan, left, next) shared(cl, wl, nl))
+        plan_node(nodes, plan, left, cl, wl, &nl, next);
+        plan_node(nodes, plan, left + 1, cr, wr, &nr, next);
         PH_OMP(omp taskwait)
     } else {
-        plan_node(nodes, plan, left, cl, &nl, next);
-        plan_node(nodes, plan, left + 1, cr, &nr, next);
+        plan_node(nodes, plan, left, cl, wl, &nl, next);
+        plan_node(nodes, plan, left + 1, cr, wr, &nr, next);
     }
     *count = nl + nr;
     double dist[PH_WIDE + 1];
@@ -375,13 +378,17 @@ static void plan_node(const ph_bvh_node *nodes, collapse_plan *plan, uint32_t b,
     p[PLAN_LEAF] = c_leaf <= c_inner;
     p[PLAN_INNER] = arg[PH_WIDE];
     cost[0] = c_leaf <= c_inner ? c_leaf : c_inner;
+    /* In one slot: a leaf, or a wide node over its children's slots. */
+    wide[0] = c_leaf <= c_inner ? 0u : 1u + wl[arg[PH_WIDE] - 1] + wr[PH_WIDE - arg[PH_WIDE] - 1];
     p[1] = 0;
     for (uint32_t i = 2; i <= PH_WIDE; i++) {
         if (dist[i] < cost[i - 2]) {
             cost[i - 1] = dist[i];
+            wide[i - 1] = wl[arg[i] - 1] + wr[i - arg[i] - 1];
             p[i] = arg[i];
         } else {
             cost[i - 1] = cost[i - 2];
+            wide[i - 1] = wide[i - 2];
             p[i] = p[i - 1];
         }
     }
@@ -578,24 +585,12 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, size_t node_
         release(a, rel, true);
         return PH_OK;
     }
-    /* Each wide node consumes a binary inner node: a bound on their number. */
-    const size_t inner = bvh->node_count - bvh->leaf_count;
-    const size_t cap = inner > 0 ? inner : 1;
-    /* An inner child's reference (ph__wide_ref_of) keeps its top bit clear. */
-    if (cap >= PH_WIDE_LEAF / PH_WIDE_REF_STEP) {
-        release(a, rel, true);
-        return ph__error_set(err, PH_ERROR_LIMIT, "%zu BVH nodes exceed the wide BVH limit", cap);
-    }
     const bool parallel = threads > 1 && bvh->prim_count >= PH_WIDE_FILL_PARALLEL_MIN;
     collapse_ctx cc;
     memset(&cc, 0, sizeof cc);
     cc.nodes = nodes;
     cc.degree = degree;
     cc.next_wide = 1;
-    /* The wide nodes are made in place, in an array of the bound's size
-     * that is shrunk to the nodes made. */
-    bvh->wide = ph__region_alloc(a, cap, sizeof(ph_wide_node), PH_WIDE_ALIGN, &bvh->wide_region);
-    cc.wide = bvh->wide;
     /* The collapse's temporaries are regions, as the build's (bvh.c); the
      * plan has a slot for each of the tree's, and like the tree it is written
      * from the front. The work stack holds, while a node at wide depth d is
@@ -607,16 +602,35 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, size_t node_
     cc.work = ph__alloc_array(a, work_cap, sizeof *cc.work);
     cc.leaves = ph__region_alloc(a, bvh->leaf_count, sizeof *cc.leaves, PH_WIDE_ALIGN, &leaves_r);
     collapse_plan *plan = ph__region_alloc(a, node_slots, sizeof *plan, PH_WIDE_ALIGN, &plan_r);
-    if (!bvh->wide || !cc.work || !cc.leaves || !plan)
+    if (!cc.work || !cc.leaves || !plan)
         goto oom;
+    uint32_t wide_count;
     {
         double cost[PH_WIDE];
-        uint32_t count;
+        uint32_t wide[PH_WIDE], count;
         (void)threads;
-        PH_OMP(omp parallel num_threads(threads) if(parallel) default(none) shared(nodes, plan, cost, count))
+        PH_OMP(omp parallel num_threads(threads) if(parallel) default(none) shared(nodes, plan, cost, wide, count))
         PH_OMP(omp single)
-        plan_node(nodes, plan, 0, cost, &count, 0);
+        plan_node(nodes, plan, 0, cost, wide, &count, 0);
+        /* The root is a wide node, over one leaf when the plan makes it one. */
+        wide_count = plan[0][PLAN_LEAF] ? 1u : wide[0];
     }
+    /* An inner child's reference (ph__wide_ref_of) keeps its top bit clear. */
+    if (wide_count >= PH_WIDE_LEAF / PH_WIDE_REF_STEP) {
+        ph__region_free(a, &plan_r);
+        ph__region_free(a, &leaves_r);
+        ph__free(a, cc.work, work_cap * sizeof *cc.work);
+        release(a, rel, true);
+        return ph__error_set(err, PH_ERROR_LIMIT, "%u wide BVH nodes exceed the limit of %u", (unsigned)wide_count,
+                             (unsigned)(PH_WIDE_LEAF / PH_WIDE_REF_STEP - 1));
+    }
+    /* The wide nodes are made in place, in an array of their exact number, so
+     * that a commit of the same tree gets the mapping that the last one freed
+     * (ph__region_alloc). */
+    bvh->wide = ph__region_alloc(a, wide_count, sizeof(ph_wide_node), PH_WIDE_ALIGN, &bvh->wide_region);
+    cc.wide = bvh->wide;
+    if (!bvh->wide)
+        goto oom;
     if (plan[0][PLAN_LEAF]) {
         /* A root leaf: one wide node with one leaf child. */
         ph_bvh_node range = nodes[0];
@@ -631,9 +645,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, size_t node_
     ph__region_free(a, &plan_r);
     ph__free(a, cc.work, work_cap * sizeof *cc.work);
     cc.work = NULL;
-    /* The exact number of nodes, on cache-line boundaries. */
-    bvh->wide = ph__region_shrink(a, &bvh->wide_region, bvh->wide, cc.next_wide * sizeof(ph_wide_node), PH_WIDE_ALIGN);
-    bvh->wide_count = cc.next_wide;
+    bvh->wide_count = cc.next_wide; /* == wide_count */
     /* The collapse has counted the blocks, records and corners. */
     const size_t blocks = cc.next_block, punits = cc.next_punit, records = cc.next_prim, corners = cc.next_vert;
     if (blocks > PH_WIDE_INDEX_MASK || punits > PH_WIDE_INDEX_MASK || records > PH_WIDE_INDEX_MASK) {

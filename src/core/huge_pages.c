@@ -119,8 +119,9 @@ static void cache_unlock(void)
 /* A kept mapping of len bytes or at most an eighth more (the smallest), on a
  * 2 MiB boundary when `huge`: taken out of the cache, its size in *bytes.
  * NULL when none fits. The tolerance is small so that an array does not take
- * the mapping that a later one of a recommit needs: the wide nodes are
- * allocated for a bound and shrunk, and would otherwise take the blocks'. */
+ * the mapping that a later one of a recommit needs (with a twofold one, an
+ * array of the wide nodes' bound took the blocks' mapping, when the wide
+ * nodes were allocated for a bound). */
 static void *cache_take(size_t len, bool huge, size_t *bytes)
 {
     cache_lock();
@@ -239,34 +240,6 @@ void *ph__region_alloc(const ph_allocator *a, size_t count, size_t size, size_t 
 #endif
     r->bytes = n;
     return (void *)align_up((uintptr_t)r->mem, align);
-}
-
-void *ph__region_shrink(const ph_allocator *a, ph_region *r, void *aligned, size_t used, size_t align)
-{
-    const size_t off = (size_t)((char *)aligned - (char *)r->mem);
-#if defined(PH_HAVE_REGION_MAP)
-    if (r->mapped) {
-        /* In place: the pages past the used ones go back to the system. */
-        size_t keep;
-        if (round_up(off + used, page_bytes(), &keep) && keep > 0 && keep < r->bytes &&
-            munmap((char *)r->mem + keep, r->bytes - keep) == 0)
-            r->bytes = keep;
-        return aligned;
-    }
-#endif
-    size_t n;
-    if (!ph__add_size(used, align, &n) || n >= r->bytes)
-        return aligned;
-    char *p = ph__realloc(a, r->mem, r->bytes, n);
-    if (!p)
-        return aligned; /* the block stays as it is: shrinking only gives memory back */
-    const uintptr_t at = align_up((uintptr_t)p, align);
-    const size_t noff = (size_t)(at - (uintptr_t)p);
-    if (noff != off) /* off, noff < align: both copies lie in the n bytes */
-        memmove(p + noff, p + off, used);
-    r->mem = p;
-    r->bytes = n;
-    return (void *)at;
 }
 
 void ph__region_free(const ph_allocator *a, ph_region *r)

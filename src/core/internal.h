@@ -70,12 +70,6 @@ typedef struct ph_region {
  * 2 MiB), recorded in *r (zeroed first). NULL on overflow or failure. */
 void *ph__region_alloc(const ph_allocator *a, size_t count, size_t size, size_t align, ph_region *r);
 
-/* Shrinks region r, whose data start at `aligned`, to its first `used` bytes
- * from there, and returns where they now start (the allocator may move a
- * block; a mapping shrinks in place). When it cannot shrink, r stays as it
- * is: shrinking only gives memory back. */
-void *ph__region_shrink(const ph_allocator *a, ph_region *r, void *aligned, size_t used, size_t align);
-
 /* Frees region r (none: nothing) and zeroes it; a mapping is kept for reuse
  * while the cache has room. */
 void ph__region_free(const ph_allocator *a, ph_region *r);
