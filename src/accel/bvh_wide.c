@@ -586,6 +586,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, size_t node_
         return PH_OK;
     }
     const bool parallel = threads > 1 && bvh->prim_count >= PH_WIDE_FILL_PARALLEL_MIN;
+    ph_status st;
     collapse_ctx cc;
     memset(&cc, 0, sizeof cc);
     cc.nodes = nodes;
@@ -617,12 +618,9 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, size_t node_
     }
     /* An inner child's reference (ph__wide_ref_of) keeps its top bit clear. */
     if (wide_count >= PH_WIDE_LEAF / PH_WIDE_REF_STEP) {
-        ph__region_free(a, &plan_r);
-        ph__region_free(a, &leaves_r);
-        ph__free(a, cc.work, work_cap * sizeof *cc.work);
-        release(a, rel, true);
-        return ph__error_set(err, PH_ERROR_LIMIT, "%u wide BVH nodes exceed the limit of %u", (unsigned)wide_count,
-                             (unsigned)(PH_WIDE_LEAF / PH_WIDE_REF_STEP - 1));
+        st = ph__error_set(err, PH_ERROR_LIMIT, "%u wide BVH nodes exceed the limit of %u", (unsigned)wide_count,
+                           (unsigned)(PH_WIDE_LEAF / PH_WIDE_REF_STEP - 1));
+        goto fail;
     }
     /* The wide nodes are made in place, in an array of their exact number, so
      * that a commit of the same tree gets the mapping that the last one freed
@@ -649,12 +647,11 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, size_t node_
     /* The collapse has counted the blocks, records and corners. */
     const size_t blocks = cc.next_block, punits = cc.next_punit, records = cc.next_prim, corners = cc.next_vert;
     if (blocks > PH_WIDE_INDEX_MASK || punits > PH_WIDE_INDEX_MASK || records > PH_WIDE_INDEX_MASK) {
-        release(a, rel, true);
-        ph__region_free(a, &leaves_r);
-        return ph__error_set(err, PH_ERROR_LIMIT,
-                             "%zu triangle blocks, %zu polygon block units or %zu records exceed the wide BVH "
-                             "limit of %u",
-                             blocks, punits, records, (unsigned)PH_WIDE_INDEX_MASK);
+        st = ph__error_set(err, PH_ERROR_LIMIT,
+                           "%zu triangle blocks, %zu polygon block units or %zu records exceed the wide BVH "
+                           "limit of %u",
+                           blocks, punits, records, (unsigned)PH_WIDE_INDEX_MASK);
+        goto fail;
     }
     bvh->blocks = blocks ? ph__region_alloc(a, blocks, sizeof *bvh->blocks, PH_WIDE_ALIGN, &bvh->blocks_region)
                          : NULL;
@@ -715,12 +712,16 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, size_t node_
     }
     return PH_OK;
 oom:
+    st = ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory building the wide BVH");
+fail:
+    /* What is left of the temporaries (the freed ones are zeroed) and what
+     * was made of the wide tree. */
     ph__region_free(a, &plan_r);
     ph__region_free(a, &leaves_r);
     ph__free(a, cc.work, work_cap * sizeof *cc.work);
     release(a, rel, true);
     ph__bvh_free_wide(bvh, a);
-    return ph__error_set(err, PH_ERROR_OUT_OF_MEMORY, "out of memory building the wide BVH");
+    return st;
 }
 
 /* ------------------------------------------------------------ scalar reference */

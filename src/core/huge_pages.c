@@ -13,8 +13,8 @@
  * The advice acts only on pages not yet touched, and only on whole 2 MiB
  * ranges. malloc often returns memory that earlier allocations have already
  * faulted in as 4 KiB pages (a mesh's arrays, freed at commit; a previous
- * scene's), so with the default allocator, on Linux, an array of
- * PH_HUGE_PAGE_MIN_BYTES or more gets a mapping of its own, starting on a
+ * scene's), so with the default allocator, on Linux, a large array gets a
+ * mapping of its own (below), from PH_HUGE_PAGE_MIN_BYTES on starting on a
  * 2 MiB boundary and advised before its first write. With allocator hooks, or
  * elsewhere, the array comes from the allocator and the advice is a hint.
  *
@@ -23,12 +23,12 @@
  * committed, destroyed and committed again (a benchmark, an editor, an
  * animation) took fresh pages or warm ones from glibc depending on whether
  * its heap had kept the freed memory or trimmed it, by thresholds that move
- * with the program's allocations (docs/performance.md, seventeenth pass). So with the default
- * allocator every array of PH_REGION_MAP_MIN bytes or more is a mapping of
- * its own, and a freed mapping of at most PH_REGION_CACHE_ENTRY bytes is
- * kept, up to PH_REGION_CACHE_BYTES in all, for the next array of its size:
- * memory that has been written costs no faults. ph_release_cached_memory()
- * returns the kept mappings to the system.
+ * with the program's allocations (docs/performance.md, seventeenth pass). So
+ * with the default allocator every array of PH_REGION_MAP_MIN bytes or more is
+ * a mapping of its own, and a freed mapping of at most PH_REGION_CACHE_ENTRY
+ * bytes is kept, up to PH_REGION_CACHE_BYTES in all, for the next array of its
+ * size: memory that has been written costs no faults.
+ * ph_release_cached_memory() returns the kept mappings to the system.
  */
 #define _DEFAULT_SOURCE 1
 #include "core/internal.h"
@@ -119,9 +119,7 @@ static void cache_unlock(void)
 /* A kept mapping of len bytes or at most an eighth more (the smallest), on a
  * 2 MiB boundary when `huge`: taken out of the cache, its size in *bytes.
  * NULL when none fits. The tolerance is small so that an array does not take
- * the mapping that a later one of a recommit needs (with a twofold one, an
- * array of the wide nodes' bound took the blocks' mapping, when the wide
- * nodes were allocated for a bound). */
+ * the mapping that a larger array of the same recommit needs later. */
 static void *cache_take(size_t len, bool huge, size_t *bytes)
 {
     cache_lock();
