@@ -14,7 +14,9 @@
  *   - rows in which single lanes have tmin < 0, a zero direction component,
  *     a NaN origin, a tmax short of their hit, a tmin beyond the nearest
  *     faces, or another origin;
- *   - groups of fewer than 8 rays.
+ *   - groups of fewer than 8 rays;
+ *   - incoherent rows (random origins and directions), which take no packet:
+ *     their lanes are traced interleaved, each as if alone.
  */
 #include "scene_meshes.h"
 
@@ -88,6 +90,10 @@ static void check_group(ph_bvh *bvh, const ph_ray *rays, int n, ph_fill_rule rul
             continue;
         ph_bvh_hit got[8];
         ph_rs_ray grs[8];
+        /* Poisoned, so that a kernel that leaves a field unwritten cannot
+         * pass on the values of the kernel before it. */
+        memset(got, 0xA5, sizeof got);
+        memset(grs, 0xA5, sizeof grs);
         const unsigned closest = ph__bvh_trace8(bvh, rays, (unsigned)n, rule, 0, got, grs);
         const unsigned any = ph__bvh_trace8(bvh, rays, (unsigned)n, rule, 1, NULL, grs);
         for (int i = 0; i < n; i++) {
@@ -167,6 +173,22 @@ static void check_mesh(const char *name, const tm_mesh *m, const ph_vec3 *inside
             check_group(&bvh, g, 8, rule, false, &t);
             /* A short group. */
             check_group(&bvh, g, 1 + i % 7, rule, false, &t);
+            /* Incoherent rows: origins on a sphere around the mesh, each
+             * towards its own point of the mesh's box, some ending early or
+             * starting late (no packet; the lanes run interleaved). */
+            for (int l = 0; l < 8; l++) {
+                const double z = test_rng_uniform(&seed, -1, 1), a = test_rng_uniform(&seed, 0, 6.283185307179586);
+                const double rad = sqrt(1.0 - z * z);
+                const ph_vec3 o = { (float)(3.0 * rad * cos(a)), (float)(3.0 * rad * sin(a)), (float)(3.0 * z) };
+                const float q[3] = { (float)test_rng_uniform(&seed, -1, 1), (float)test_rng_uniform(&seed, -1, 1),
+                                     (float)test_rng_uniform(&seed, -1, 1) };
+                g[l] = ray_to(o, q);
+                if (l == i % 8)
+                    g[l].tmax = (float)test_rng_uniform(&seed, 0.5, 1.0);
+                if (l == (i + 3) % 8)
+                    g[l].tmin = (float)test_rng_uniform(&seed, 0.5, 1.0);
+            }
+            check_group(&bvh, g, 8, rule, false, &t);
         }
         /* From inside, rows aimed exactly at consecutive vertices and edge
          * midpoints: every ray hits. */

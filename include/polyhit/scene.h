@@ -194,11 +194,14 @@ PH_API bool ph_scene_intersect_ex(const ph_scene *scene, const ph_ray *ray, unsi
 /* Closest hits of count rays into hits[0..count) (both arrays the caller's),
  * over thread_count threads (0: the scene's thread_count option, then OpenMP's
  * default). Each hit is exactly what ph_scene_intersect gives for its ray,
- * whatever the number of threads. Rays are taken 8 consecutive at a time, and
+ * whatever the number of threads. Rays are taken 8 consecutive at a time:
  * coherent ones among them (neighbouring pixels of a camera, shadow rays from
  * neighbouring points towards a light) are traced together as a packet, which
- * is faster: order camera rays so that neighbours are adjacent. No allocation
- * through the scene's hooks. */
+ * is faster (order camera rays so that neighbours are adjacent), and the
+ * others are traced each on its own but interleaved, which overlaps their
+ * waits for memory: incoherent rays (random directions, diffuse bounces) are
+ * also faster in a batch than one ph_scene_intersect call at a time, most on
+ * scenes larger than the caches. No allocation through the scene's hooks. */
 PH_API void ph_scene_intersect_batch(const ph_scene *scene, const ph_ray *rays, size_t count,
                                      ph_hit *hits, int thread_count);
 

@@ -544,7 +544,8 @@ bool ph__bvh_trace(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br,
 unsigned ph__bvh_ray_prepare8(const ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_rs_ray *rs, ph_bvh_ray *br);
 
 /* ph__bvh_ray_prepare and ph__bvh_trace on up to 8 rays (n <= 8) at once,
- * through the kernel's 8-ray form (coherent rays as a packet): closest hits
+ * through the kernel's 8-ray form (coherent rays as a packet, the others
+ * interleaved): closest hits
  * (any == 0) into hits[], or occlusion (any == 1; hits is not used); returns
  * the rays that hit, with their preparation in rs[], each as the single-ray
  * calls give them. */

@@ -6,9 +6,10 @@
  * single-ray kernel), PH_WIDE_SIMD_QUERY1 (a whole single-ray query: ray
  * preparation, kernel and hit in one function), PH_WIDE_SIMD_QUERY1_QUADS
  * (the same with the quad leaf inlined instead of the triangle leaf, for
- * scenes mostly of quads), PH_WIDE_SIMD_NAME8 (the 8-ray
- * kernel, see "packets"), PH_WIDE_SIMD_PREPARE8 (its ray preparation, for
- * the tests) and PH_WIDE_SIMD_PREPARE1 (the single-ray query's, likewise).
+ * scenes mostly of quads), PH_WIDE_SIMD_NAME8 (the 8-ray kernel: packets
+ * of coherent rays, see "packets", the others interleaved, see "interleaved
+ * rays"), PH_WIDE_SIMD_PREPARE8 (its ray preparation, for the tests) and
+ * PH_WIDE_SIMD_PREPARE1 (the single-ray query's, likewise).
  *
  * Boxes: the 8 children of a node are tested at once with the folded slab
  * test of ph__bvh_ray_setup: per axis, the entry plane's row is picked once
@@ -818,6 +819,88 @@ SIMD_INLINE bool simd_takes(const ph_rs_ray *rs, bool folded)
     return cull_lo(rs->tmin) >= 0.0f && folded;
 }
 
+/* A ray's box-test operands, broadcast (trav_ray's lanes in all 8 lanes). */
+typedef struct node_ray {
+    __m256 org[3], invn[3], invf[3];
+    size_t rn[3], oct3;
+} node_ray;
+
+SIMD_INLINE void node_ray_of(const trav_ray *tr, node_ray *nr)
+{
+    for (int a = 0; a < 3; a++) {
+        nr->org[a] = lane8(tr->org, a);
+        nr->invn[a] = lane8(tr->ninv_near, a);
+        nr->invf[a] = lane8(tr->ninv_far, a);
+        nr->rn[a] = tr->rn[a];
+    }
+    nr->oct3 = tr->oct3;
+}
+
+/* Inner node wn for one ray (the box test's interval [vtmin, vtmax]): false
+ * when it hits none of the children; else the first child to enter into
+ * *cur and the others pushed on the stack (sref[], and with their entry
+ * distances in st[] unless occl, an occlusion query), *sp entries. */
+SIMD_INLINE bool node_visit(const ph_wide_node *wn, const node_ray *nr, __m256 vtmin, __m256 vtmax, const int occl,
+                            uint32_t *sref, float *st, size_t *sp, uint32_t *cur)
+{
+    const size_t far = sizeof(float[PH_WIDE]); /* exit rows: entry rows ^ far */
+    const __m256 tx0 = slab_t(wn, nr->rn[0], nr->org[0], nr->invn[0]);
+    const __m256 ty0 = slab_t(wn, nr->rn[1], nr->org[1], nr->invn[1]);
+    const __m256 tz0 = slab_t(wn, nr->rn[2], nr->org[2], nr->invn[2]);
+    const __m256 tx1 = slab_t(wn, nr->rn[0] ^ far, nr->org[0], nr->invf[0]);
+    const __m256 ty1 = slab_t(wn, nr->rn[1] ^ far, nr->org[1], nr->invf[1]);
+    const __m256 tz1 = slab_t(wn, nr->rn[2] ^ far, nr->org[2], nr->invf[2]);
+    /* max/min return their second operand on NaN (0 * inf on a slab
+     * boundary of a ray parallel to it). Taken in pairs, two levels deep
+     * where a chain is three (each level is on the path from a node's loads
+     * to the next node's address; docs/performance.md, fourteenth pass): a
+     * NaN in x is ignored, one in y drops x as well, one in z is ignored, and
+     * the bound never drops. A NaN can only widen the interval of a box, so
+     * the test stays conservative. */
+    const __m256 tn = _mm256_max_ps(_mm256_max_ps(tx0, ty0), _mm256_max_ps(tz0, vtmin));
+    const __m256 tf = _mm256_min_ps(_mm256_min_ps(tx1, ty1), _mm256_min_ps(tz1, vtmax));
+    const __m256 hitv = _mm256_cmp_ps(tn, tf, _CMP_LE_OQ);
+    const unsigned m = (unsigned)_mm256_movemask_ps(hitv);
+    if (!m)
+        return false;
+    if (occl) {
+        /* The lowest lane at once, the others popped in their lanes' order
+         * (one or several alike, as below). An inner child's reference is
+         * computed from ref[0], which loads with the node, so the next
+         * node's address waits for one shift and add after the mask's lowest
+         * bit instead of a load (docs/performance.md, eighteenth pass). */
+        _mm256_storeu_si256((__m256i *)(void *)&sref[*sp],
+                            _mm256_permutevar8x32_epi32(_mm256_load_si256((const __m256i *)(const void *)wn->ref),
+                                                        rest_desc_of(m)));
+        *sp += (size_t)__builtin_popcount(m) - 1u;
+        const uint32_t c = (uint32_t)__builtin_ctz(m);
+        *cur = c < wn->inner ? ph__wide_inner_ref(wn, c) : wn->ref[c];
+        return true;
+    }
+    /* Taken in the node's order for the ray's octant (ph_wide_node.order):
+     * the first at once, the others pushed with their exact entry distances
+     * so that they are popped in that order. `rank` holds the slots by rank
+     * (in bits 2:0, as rest_desc_of), mr the hit ranks, refs_r and tn_r the
+     * references and entry distances in rank order. One child hit takes the
+     * same path: a branch to a shorter one is mispredicted too often on
+     * incoherent rays (docs/performance.md, twelfth pass). */
+    uint32_t ow;
+    memcpy(&ow, wn->order + nr->oct3, sizeof ow); /* little-endian (x86); bits 24-31 are ignored */
+    const __m256i rank = _mm256_srlv_epi32(_mm256_set1_epi32((int)ow), _mm256_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21));
+    const unsigned mr = (unsigned)_mm256_movemask_ps(_mm256_permutevar8x32_ps(hitv, rank));
+    const __m256i refs_r =
+        _mm256_permutevar8x32_epi32(_mm256_load_si256((const __m256i *)(const void *)wn->ref), rank);
+    const __m256 tn_r = _mm256_permutevar8x32_ps(tn, rank);
+    const __m256i rest = rest_desc_of(mr);
+    _mm256_storeu_ps(&st[*sp], _mm256_permutevar8x32_ps(tn_r, rest));
+    _mm256_storeu_si256((__m256i *)(void *)&sref[*sp], _mm256_permutevar8x32_epi32(refs_r, rest));
+    *sp += (size_t)__builtin_popcount(m) - 1u;
+    uint32_t by_rank[PH_WIDE];
+    _mm256_storeu_si256((__m256i *)(void *)by_rank, refs_r);
+    *cur = by_rank[(uint32_t)__builtin_ctz(mr)];
+    return true;
+}
+
 /* The single-ray kernel; `any` and `count` are constants at each call site,
  * and so is whether hit is NULL when any is set (an occlusion query: the
  * children are taken in their lanes' order, Embree's any-hit order, since no
@@ -841,15 +924,8 @@ SIMD_INLINE bool simd_trace_core(const ph_bvh *bvh, ph_rs_ray *rs, const trav_ra
     /* No separate test of the root's box: the root node's 8-box test culls
      * a missing ray as quickly. */
     {
-        __m256 org[3], invn[3], invf[3];
-        size_t rn[3];
-        for (int a = 0; a < 3; a++) {
-            org[a] = lane8(tr->org, a);
-            invn[a] = lane8(tr->ninv_near, a);
-            invf[a] = lane8(tr->ninv_far, a);
-            rn[a] = tr->rn[a];
-        }
-        const size_t oct3 = tr->oct3;
+        node_ray nr;
+        node_ray_of(tr, &nr);
         leaf_ray lr;
         leaf_ray_init(rs, &lr);
         const __m256 vtmin = _mm256_set1_ps(cull_tmin);
@@ -867,68 +943,9 @@ SIMD_INLINE bool simd_trace_core(const ph_bvh *bvh, ph_rs_ray *rs, const trav_ra
                     visited++;
                     boxes += wn->n;
                 }
-                const __m256 tx0 = slab_t(wn, rn[0], org[0], invn[0]);
-                const __m256 ty0 = slab_t(wn, rn[1], org[1], invn[1]);
-                const __m256 tz0 = slab_t(wn, rn[2], org[2], invn[2]);
-                const __m256 tx1 = slab_t(wn, rn[0] ^ sizeof(float[PH_WIDE]), org[0], invf[0]);
-                const __m256 ty1 = slab_t(wn, rn[1] ^ sizeof(float[PH_WIDE]), org[1], invf[1]);
-                const __m256 tz1 = slab_t(wn, rn[2] ^ sizeof(float[PH_WIDE]), org[2], invf[2]);
-                /* max/min return their second operand on NaN (0 * inf on a
-                 * slab boundary of a ray parallel to it). Taken in pairs, two
-                 * levels deep where a chain is three (each level is on the
-                 * path from a node's loads to the next node's address;
-                 * docs/performance.md, fourteenth pass): a NaN in x is
-                 * ignored, one in y drops x as well, one in z is ignored, and
-                 * the bound never drops. A NaN can only widen the interval
-                 * of a box, so the test stays conservative. */
-                const __m256 tn = _mm256_max_ps(_mm256_max_ps(tx0, ty0), _mm256_max_ps(tz0, vtmin));
-                const __m256 tf = _mm256_min_ps(_mm256_min_ps(tx1, ty1), _mm256_min_ps(tz1, vtmax));
-                const __m256 hitv = _mm256_cmp_ps(tn, tf, _CMP_LE_OQ);
-                unsigned m = (unsigned)_mm256_movemask_ps(hitv);
-                if (!m)
-                    goto pop;
-                if (occl) {
-                    /* The lowest lane at once, the others popped in their
-                     * lanes' order (one or several alike, as below). An
-                     * inner child's reference is computed from ref[0],
-                     * which loads with the node, so the next node's address
-                     * waits for one shift and add after the mask's lowest
-                     * bit instead of a load (docs/performance.md,
-                     * eighteenth pass). */
-                    _mm256_storeu_si256((__m256i *)(void *)&sref[sp],
-                                        _mm256_permutevar8x32_epi32(
-                                            _mm256_load_si256((const __m256i *)(const void *)wn->ref),
-                                            rest_desc_of(m)));
-                    sp += (size_t)__builtin_popcount(m) - 1u;
-                    const uint32_t c = (uint32_t)__builtin_ctz(m);
-                    cur = c < wn->inner ? ph__wide_inner_ref(wn, c) : wn->ref[c];
+                if (node_visit(wn, &nr, vtmin, vtmax, occl, sref, st, &sp, &cur))
                     continue;
-                }
-                /* Taken in the node's order for the ray's octant
-                 * (ph_wide_node.order): the first at once, the others pushed
-                 * with their exact entry distances so that they are popped
-                 * in that order. `rank` holds the slots by rank (in bits
-                 * 2:0, as rest_desc_of), mr the hit ranks, refs_r and tn_r
-                 * the references and entry distances in rank order. One
-                 * child hit takes the same path: a branch to a shorter one
-                 * is mispredicted too often on incoherent rays
-                 * (docs/performance.md, twelfth pass). */
-                uint32_t ow;
-                memcpy(&ow, wn->order + oct3, sizeof ow); /* little-endian (x86); bits 24-31 are ignored */
-                const __m256i rank =
-                    _mm256_srlv_epi32(_mm256_set1_epi32((int)ow), _mm256_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21));
-                const unsigned mr = (unsigned)_mm256_movemask_ps(_mm256_permutevar8x32_ps(hitv, rank));
-                const __m256i refs_r = _mm256_permutevar8x32_epi32(
-                    _mm256_load_si256((const __m256i *)(const void *)wn->ref), rank);
-                const __m256 tn_r = _mm256_permutevar8x32_ps(tn, rank);
-                const __m256i rest = rest_desc_of(mr);
-                _mm256_storeu_ps(&st[sp], _mm256_permutevar8x32_ps(tn_r, rest));
-                _mm256_storeu_si256((__m256i *)(void *)&sref[sp], _mm256_permutevar8x32_epi32(refs_r, rest));
-                sp += (size_t)__builtin_popcount(m) - 1u;
-                uint32_t by_rank[PH_WIDE];
-                _mm256_storeu_si256((__m256i *)(void *)by_rank, refs_r);
-                cur = by_rank[(uint32_t)__builtin_ctz(mr)];
-                continue;
+                goto pop;
             }
             if (count) {
                 visited++;
@@ -1002,6 +1019,115 @@ bool PH_WIDE_SIMD_NAME(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray
     if (stats)
         return any ? simd_trace(bvh, rs, br, rule, 1, hit, stats, 1, 0) : simd_trace(bvh, rs, br, rule, 0, hit, stats, 1, 0);
     return any ? simd_trace(bvh, rs, br, rule, 1, hit, NULL, 0, 0) : simd_trace(bvh, rs, br, rule, 0, hit, NULL, 0, 0);
+}
+
+/* ---------------------------------------------------------------- interleaved rays
+ *
+ * Incoherent rays of a group of 8 (random directions, diffuse bounces) that
+ * cannot share a packet are traced together but each on its own: one step of
+ * a ray (a node's box test, or a leaf's test and the pops after it, up to the
+ * next reference it enters), then a step of the next ray, round robin. A
+ * lone ray waits at every level for its next node: for the box test's chain
+ * on small scenes, for a cache miss on large ones. The steps of different
+ * rays do not depend on each other, so the core overlaps one ray's wait with
+ * the next rays' steps. This is the interleaving of independent pointer
+ * chases of Kocberber, Falsafi & Grot, "Asynchronous Memory Access Chaining"
+ * (PVLDB 9(4), 2015), without its prefetches: a prefetch of each ray's next
+ * node or leaf made large scenes' random rays 8-14% faster still, and every
+ * other kind 5-20% slower (docs/performance.md, nineteenth pass). Each ray
+ * takes exactly the steps of simd_trace_core (node_visit's order of
+ * children, the same stack, the same leaves), so its answer is the
+ * single-ray kernel's bit for bit. */
+
+/* One ray's traversal state between its steps. */
+typedef struct ilv_ray {
+    node_ray nr;
+    leaf_ray lr;
+    ph_rs_ray rs;
+    ph_bvh_hit best;
+    size_t sp;
+    float cull_tmin, cull_tmax;
+    uint32_t cur, lane;
+    bool found;
+    uint32_t sref[PH_WIDE_STACK_SIZE + PH_WIDE];
+    float st[PH_WIDE_STACK_SIZE + PH_WIDE];
+} ilv_ray;
+
+SIMD_INLINE void ilv_init(ilv_ray *s, const ph_rs_ray *rs, const ph_bvh_ray *br, uint32_t lane)
+{
+    trav_ray tr;
+    trav_of(_mm_loadu_ps(br->org), _mm_loadu_ps(br->inv_near), _mm_loadu_ps(br->inv_far),
+            ph__wide_octant(br->near_row), &tr);
+    node_ray_of(&tr, &s->nr);
+    s->rs = *rs;
+    leaf_ray_init(rs, &s->lr);
+    s->cull_tmin = cull_lo(rs->tmin);
+    s->cull_tmax = cull_hi(rs->tmax);
+    s->sp = 0;
+    s->cur = 0;
+    s->lane = lane;
+    s->found = false;
+    s->best.t = 0.0f;
+    s->best.ref = 0;
+}
+
+/* One step of ray s as simd_trace_core's loop takes it (`any` set: an
+ * occlusion query): a node, or a leaf and the pops after it, up to the next
+ * reference to enter; false when the ray is done. */
+SIMD_INLINE bool ilv_step(const ph_bvh *bvh, ilv_ray *s, ph_fill_rule rule, const int any)
+{
+    const uint32_t cur = s->cur;
+    if (!(cur & PH_WIDE_LEAF)) {
+        if (node_visit(ph__wide_node_at(bvh->wide, cur), &s->nr, _mm256_set1_ps(s->cull_tmin),
+                       _mm256_set1_ps(s->cull_tmax), any, s->sref, s->st, &s->sp, &s->cur))
+            return true;
+    } else {
+        const int r = simd_leaf(bvh, cur, &s->rs, &s->lr, rule, any, any, &s->best, &s->found, 0);
+        if (r == LEAF_DONE)
+            return false;
+        if (r == LEAF_CLOSER)
+            s->cull_tmax = cull_hi(s->rs.tmax);
+    }
+    for (;;) {
+        if (s->sp == 0)
+            return false;
+        s->sp--;
+        if (any || s->st[s->sp] <= s->cull_tmax) {
+            s->cur = s->sref[s->sp];
+            return true;
+        }
+    }
+}
+
+/* The rays `lanes` of rs[] and br[] (each taken by the SIMD kernel:
+ * simd_takes), each in a slot of its own; returns those that hit, their
+ * closest hits in out[] (any == 0) or none (any == 1: occlusion). */
+SIMD_INLINE unsigned simd_trace_ilv(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, unsigned lanes,
+                                    ph_fill_rule rule, const int any, ph_bvh_hit *out)
+{
+    ilv_ray slot[PH_WIDE];
+    unsigned live = 0, found = 0, k = 0;
+    for (unsigned m = lanes; m; m &= m - 1, k++) {
+        ilv_init(&slot[k], &rs[__builtin_ctz(m)], &br[__builtin_ctz(m)], (uint32_t)__builtin_ctz(m));
+        live |= 1u << k;
+    }
+    unsigned at = 0;
+    for (;;) {
+        ilv_ray *s = &slot[at];
+        if (!ilv_step(bvh, s, rule, any)) {
+            if (s->found) {
+                found |= 1u << s->lane;
+                if (!any)
+                    out[s->lane] = s->best;
+            }
+            live &= ~(1u << at);
+            if (!live)
+                return found;
+        }
+        /* The next live slot after `at`, cyclically. */
+        const unsigned after = live & ~((2u << at) - 1u);
+        at = (unsigned)__builtin_ctz(after ? after : live);
+    }
 }
 
 /* ---------------------------------------------------------------- the hit
@@ -1512,7 +1638,8 @@ end:;
 }
 
 /* The 8-ray entry: the rays that can share a packet with the first of them
- * that can join one (see packet_trace) go together, the others one by one.
+ * that can join one (see packet_trace) go together, the others each on its
+ * own, interleaved (simd_trace_ilv) where the SIMD kernel takes them.
  * Coherent rays only: a packet's bounds are as loose as its rays are spread,
  * so a ray joins only within PACKET_MAX_SPREAD of the leader's unit direction
  * and PACKET_MAX_ORG_SPREAD of its origin (a camera's rays, or shadow rays
@@ -1587,14 +1714,29 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned
     } else {
         mem = 0;
     }
+    /* The others each on its own: interleaved where the SIMD kernel takes
+     * them, else through the scalar kernel. */
+    ph_bvh_ray br[8];
+    unsigned ilv = 0;
     for (unsigned m = r.valid & ~mem; m; m &= m - 1) {
         const uint32_t i = (uint32_t)__builtin_ctz(m);
-        ph_bvh_ray br;
         rays8_rs(&lanes, i, &rs[i]);
-        rays8_br(&lanes, i, &br);
+        rays8_br(&lanes, i, &br[i]);
+        if (simd_takes(&rs[i], br[i].folded)) {
+            ilv |= 1u << i;
+            continue;
+        }
         ph_rs_ray ray = rs[i];
-        if (any ? simd_trace(bvh, &ray, &br, rule, 1, NULL, NULL, 0, 0)
-                : simd_trace(bvh, &ray, &br, rule, 0, &out[i], NULL, 0, 0))
+        if (ph__wide_trace_scalar(bvh, &ray, &br[i], rule, any, any ? NULL : &out[i], NULL))
+            found |= 1u << i;
+    }
+    if (ilv & (ilv - 1)) {
+        found |= simd_trace_ilv(bvh, rs, br, ilv, rule, any, out);
+    } else if (ilv) {
+        const uint32_t i = (uint32_t)__builtin_ctz(ilv);
+        ph_rs_ray ray = rs[i];
+        if (any ? simd_trace(bvh, &ray, &br[i], rule, 1, NULL, NULL, 0, 0)
+                : simd_trace(bvh, &ray, &br[i], rule, 0, &out[i], NULL, 0, 0))
             found |= 1u << i;
     }
     return found;
