@@ -7,10 +7,12 @@
  * (primary: a close camera view; random; diffuse bounces), and times closest
  * hit (ph_scene_intersect / rtcIntersect1) and any hit (ph_scene_occluded /
  * rtcOccluded1) at each thread count, interleaving the two libraries within
- * every repeat, with the same OpenMP static schedule over the rays. Coherent
- * camera rays are also traced in groups of 8 consecutive rays:
- * ph_scene_intersect_batch against rtcIntersect8 and ph_scene_occluded_batch
- * against rtcOccluded8. Prints medians as markdown rows and as `csv,` lines
+ * every repeat, with the same OpenMP static schedule over the rays. Each kind
+ * is also traced in groups of 8 consecutive rays: ph_scene_intersect_batch
+ * against rtcIntersect8 and ph_scene_occluded_batch against rtcOccluded8
+ * (coherent camera rays as packets in both libraries; the incoherent kinds
+ * interleaved in polyhit's, and in Embree's taken by its hybrid traversal,
+ * which drops to single rays when a packet scatters). Prints medians as markdown rows and as `csv,` lines
  * that bench/run.sh collects. Each ratio is the ratio of the two medians;
  * next to it, in parentheses, the lowest and highest ratio of a single repeat
  * (the two libraries' runs of one repeat follow each other, so a repeat's
@@ -257,7 +259,8 @@ static double run(const run_ctx *c, int engine, int query, int threads)
     const ptrdiff_t n = (ptrdiff_t)c->n;
     const double t0 = bench_now_ms();
     if ((query == QUERY_PACKET8 || query == QUERY_PACKET8_ANY) && engine == ENGINE_POLYHIT) {
-        /* polyhit's batch queries on groups of 8 (coherent rays as packets). */
+        /* polyhit's batch queries on groups of 8 (coherent rays as packets,
+         * the others interleaved). */
         const ptrdiff_t packets = (n + 7) / 8;
 #pragma omp parallel for schedule(static, CHUNK / 8) num_threads(threads)
         for (ptrdiff_t p = 0; p < packets; p++) {
@@ -561,7 +564,7 @@ int main(int argc, char **argv)
             printf("csv,trace,%s,%d,%s,%.4f,%.4f,%.4f,%.4f,%zu,%zu,%.4f,%.4f,%.4f,%.4f\n", name, th,
                    ph_ray_kind_name((ph_ray_kind)k), rc[0], rc[1], ra[0], ra[1], dis_c, dis_a, span_c[0], span_c[1],
                    span_a[0], span_a[1]);
-            if (k == PH_RAYS_PRIMARY) {
+            {
                 double tq[MAX_REPEATS], ap[MAX_REPEATS], aq[MAX_REPEATS];
                 for (int r = 0; r < repeats; r++) {
                     const int first = r & 1;
@@ -589,12 +592,13 @@ int main(int argc, char **argv)
                 double span_p[2], span_pa[2];
                 ratio_span(tp, tq, repeats, span_p);
                 ratio_span(ap, aq, repeats, span_pa);
-                printf("| primary, packets of 8: polyhit batch / rtcIntersect8, rtcOccluded8 | %.2f | %.2f | "
+                printf("| %s, groups of 8: polyhit batch / rtcIntersect8, rtcOccluded8 | %.2f | %.2f | "
                        "%.2f (%.2f-%.2f) | %.2f | %.2f | %.2f (%.2f-%.2f) | | %zu / %zu |\n",
-                       rq, rp, rq / rp, span_p[0], span_p[1], rqa, rpa, rqa / rpa, span_pa[0], span_pa[1], dis_p,
-                       dis_pa);
-                printf("csv,packet8,%s,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", name, th, rq, rp, rqa, rpa,
-                       span_p[0], span_p[1], span_pa[0], span_pa[1]);
+                       ph_ray_kind_name((ph_ray_kind)k), rq, rp, rq / rp, span_p[0], span_p[1], rqa, rpa, rqa / rpa,
+                       span_pa[0], span_pa[1], dis_p, dis_pa);
+                printf("csv,group8,%s,%d,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", name, th,
+                       ph_ray_kind_name((ph_ray_kind)k), rq, rp, rqa, rpa, span_p[0], span_p[1], span_pa[0],
+                       span_pa[1]);
             }
         }
         if (ti + 1 == nthreads && mesh.face_count <= tight_max) {

@@ -45,13 +45,13 @@ fi
 if command -v gnuplot >/dev/null 2>&1; then
   awk -F, '$1=="trace" { key=$2" "$4; if (!(key in seen)) { seen[key]=1; order[n++]=key }
             v[key","$3",c"]=$5/$6; v[key","$3",a"]=$7/$8 }
-           $1=="packet8" { key=$2" primary, packets of 8"; if (!(key in seen)) { seen[key]=1; order[n++]=key }
-            v[key","$3",c"]=$4/$5; v[key","$3",a"]=$6/$7 }
+           $1=="group8" { key=$2" "$4", groups of 8"; if (!(key in seen)) { seen[key]=1; order[n++]=key }
+            v[key","$3",c"]=$5/$6; v[key","$3",a"]=$7/$8 }
            END { for (i=0;i<n;i++) { k=order[i];
                  printf "\"%s\" %.3f %.3f %.3f %.3f\n", k, v[k",1,c"], v[k",2,c"], v[k",1,a"], v[k",2,a"] } }' \
     "$out/results.csv" > "$out/ratios.dat"
   gnuplot <<GP
-set terminal pngcairo size 1400,650 noenhanced font ",10"
+set terminal pngcairo size 2000,700 noenhanced font ",10"
 set rmargin 12
 set output "$here/../docs/performance.png"
 set title "polyhit / Embree 3 throughput (Mrays/s ratio; > 1: polyhit faster; goal 1.2)"
@@ -60,7 +60,7 @@ set style histogram clustered gap 1
 set style fill solid 0.8 border -1
 set boxwidth 0.9
 set xtics rotate by -30
-set yrange [0:1.8]
+set yrange [0:2]
 set grid ytics
 set key top center horizontal
 set arrow from graph 0, first 1.2 to graph 1, first 1.2 nohead dt 2 lc rgb "red"
