@@ -1100,12 +1100,12 @@ SIMD_INLINE bool ilv_step(const ph_bvh *bvh, ilv_ray *s, ph_fill_rule rule, cons
 }
 
 /* The rays `lanes` of rs[] and br[] (each taken by the SIMD kernel:
- * simd_takes), each in a slot of its own; returns those that hit, their
- * closest hits in out[] (any == 0) or none (any == 1: occlusion). */
+ * simd_takes), each in a slot of its own (slot[], PH_WIDE of them); returns
+ * those that hit, their closest hits in out[] (any == 0) or none (any == 1:
+ * occlusion). */
 SIMD_INLINE unsigned simd_trace_ilv(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, unsigned lanes,
-                                    ph_fill_rule rule, const int any, ph_bvh_hit *out)
+                                    ph_fill_rule rule, const int any, ph_bvh_hit *out, ilv_ray *slot)
 {
-    ilv_ray slot[PH_WIDE];
     unsigned live = 0, found = 0, k = 0;
     for (unsigned m = lanes; m; m &= m - 1, k++) {
         ilv_init(&slot[k], &rs[__builtin_ctz(m)], &br[__builtin_ctz(m)], (uint32_t)__builtin_ctz(m));
@@ -1645,9 +1645,9 @@ end:;
  * and PACKET_MAX_ORG_SPREAD of its origin (a camera's rays, or shadow rays
  * from neighbouring points towards a light). Closest hits (any == 0) into
  * hits[], or occlusion (any == 1, hits NULL); rs[] receives the preparation
- * of each ray that hits. */
+ * of each ray that hits. slot[]: PH_WIDE slots for simd_trace_ilv. */
 SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_fill_rule rule,
-                                 const int any, ph_bvh_hit *hits, ph_rs_ray *rs)
+                                 const int any, ph_bvh_hit *hits, ph_rs_ray *rs, ilv_ray *slot)
 {
     ph_bvh_hit tmp[8];
     ph_bvh_hit *out = any ? tmp : hits;
@@ -1731,7 +1731,7 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned
             found |= 1u << i;
     }
     if (ilv & (ilv - 1)) {
-        found |= simd_trace_ilv(bvh, rs, br, ilv, rule, any, out);
+        found |= simd_trace_ilv(bvh, rs, br, ilv, rule, any, out, slot);
     } else if (ilv) {
         const uint32_t i = (uint32_t)__builtin_ctz(ilv);
         ph_rs_ray ray = rs[i];
@@ -1745,7 +1745,11 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned
 unsigned PH_WIDE_SIMD_NAME8(const ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_fill_rule rule, int any,
                             ph_bvh_hit *hits, ph_rs_ray *rs)
 {
-    return any ? simd_trace8(bvh, rays, n, rule, 1, NULL, rs) : simd_trace8(bvh, rays, n, rule, 0, hits, rs);
+    /* The interleaved rays' slots, one array for both forms: 70 KiB of the
+     * caller's stack (their traversal stacks), about 95 KiB with the
+     * packet's and the single ray's (include/polyhit/scene.h). */
+    ilv_ray slot[PH_WIDE];
+    return any ? simd_trace8(bvh, rays, n, rule, 1, NULL, rs, slot) : simd_trace8(bvh, rays, n, rule, 0, hits, rs, slot);
 }
 
 /* ph__bvh_ray_prepare on up to 8 rays at once, by the kernels' own
