@@ -52,7 +52,7 @@ if command -v gnuplot >/dev/null 2>&1; then
     "$out/results.csv" > "$out/ratios.dat"
   gnuplot <<GP
 set terminal pngcairo size 2000,700 noenhanced font ",10"
-set rmargin 12
+set rmargin 18
 set output "$here/../docs/performance.png"
 set title "polyhit / Embree 3 throughput (Mrays/s ratio; > 1: polyhit faster; goal 1.2)"
 set style data histograms
