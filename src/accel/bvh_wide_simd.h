@@ -1035,10 +1035,9 @@ bool PH_WIDE_SIMD_NAME(const ph_bvh *bvh, const ph_rs_ray *rs0, const ph_bvh_ray
  * (PVLDB 9(4), 2015), without its prefetches: a prefetch of each ray's next
  * node or leaf made the largest scene's random rays 9-17% faster still, and
  * the other kinds and smaller scenes up to 17% slower (docs/performance.md,
- * nineteenth pass). Each ray
- * takes exactly the steps of simd_trace_core (node_visit's order of
- * children, the same stack, the same leaves), so its answer is the
- * single-ray kernel's bit for bit. */
+ * nineteenth pass). Each ray takes exactly the steps of simd_trace_core
+ * (node_visit's order of children, the same stack, the same leaves), so its
+ * answer is the single-ray kernel's bit for bit. */
 
 /* One ray's traversal state between its steps. */
 typedef struct ilv_ray {
