@@ -1053,12 +1053,9 @@ typedef struct ilv_ray {
     float st[PH_WIDE_STACK_SIZE + PH_WIDE];
 } ilv_ray;
 
-SIMD_INLINE void ilv_init(ilv_ray *s, const ph_rs_ray *rs, const ph_bvh_ray *br, uint32_t lane)
+SIMD_INLINE void ilv_init(ilv_ray *s, const ph_rs_ray *rs, const trav_ray *tr, uint32_t lane)
 {
-    trav_ray tr;
-    trav_of(_mm_loadu_ps(br->org), _mm_loadu_ps(br->inv_near), _mm_loadu_ps(br->inv_far),
-            ph__wide_octant(br->near_row), &tr);
-    node_ray_of(&tr, &s->nr);
+    node_ray_of(tr, &s->nr);
     s->rs = *rs;
     leaf_ray_init(rs, &s->lr);
     s->cull_tmin = cull_lo(rs->tmin);
@@ -1099,16 +1096,16 @@ SIMD_INLINE bool ilv_step(const ph_bvh *bvh, ilv_ray *s, ph_fill_rule rule, cons
     }
 }
 
-/* The rays `lanes` of rs[] and br[] (each taken by the SIMD kernel:
+/* The rays `lanes` of rs[] and tr[] (each taken by the SIMD kernel:
  * simd_takes), each in a slot of its own (slot[], PH_WIDE of them); returns
  * those that hit, their closest hits in out[] (any == 0) or none (any == 1:
  * occlusion). */
-SIMD_INLINE unsigned simd_trace_ilv(const ph_bvh *bvh, const ph_rs_ray *rs, const ph_bvh_ray *br, unsigned lanes,
+SIMD_INLINE unsigned simd_trace_ilv(const ph_bvh *bvh, const ph_rs_ray *rs, const trav_ray *tr, unsigned lanes,
                                     ph_fill_rule rule, const int any, ph_bvh_hit *out, ilv_ray *slot)
 {
     unsigned live = 0, found = 0, k = 0;
     for (unsigned m = lanes; m; m &= m - 1, k++) {
-        ilv_init(&slot[k], &rs[__builtin_ctz(m)], &br[__builtin_ctz(m)], (uint32_t)__builtin_ctz(m));
+        ilv_init(&slot[k], &rs[__builtin_ctz(m)], &tr[__builtin_ctz(m)], (uint32_t)__builtin_ctz(m));
         live |= 1u << k;
     }
     unsigned at = 0;
@@ -1427,6 +1424,18 @@ SIMD_INLINE void rays8_br(const rays8_lanes *l, uint32_t i, ph_bvh_ray *br)
     br->folded = l->folded >> i & 1u;
 }
 
+/* Lane i as trav_of's operands: the same floats as rays8_br's ray gives
+ * them (the octant from the signs of inv, as ph__wide_octant reads them from
+ * near_row), without that ray's other fields. */
+SIMD_INLINE void rays8_trav(const rays8_lanes *l, uint32_t i, trav_ray *tr)
+{
+    const uint32_t sgn = (signbit(l->v[0][i]) ? 1u : 0u) | (signbit(l->v[1][i]) ? 2u : 0u) |
+                         (signbit(l->v[2][i]) ? 4u : 0u);
+    trav_of(_mm_setr_ps(l->s[0][i], l->s[1][i], l->s[2][i], 0.0f),
+            _mm_setr_ps(l->v[6][i], l->v[7][i], l->v[8][i], 0.0f),
+            _mm_setr_ps(l->v[9][i], l->v[10][i], l->v[11][i], 0.0f), sgn, tr);
+}
+
 /* The lanes of a packet's rays (a per-ray register: rays as lanes) that meet
  * child c of node wn: the single-ray kernel's slab test, lane by lane. */
 SIMD_INLINE unsigned packet_box(const ph_wide_node *wn, uint32_t c, const size_t rn[3], const __m256 po[3],
@@ -1716,27 +1725,29 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned
     }
     /* The others each on its own: interleaved where the SIMD kernel takes
      * them, else through the scalar kernel. */
-    ph_bvh_ray br[8];
+    trav_ray tr[8];
     unsigned ilv = 0;
     for (unsigned m = r.valid & ~mem; m; m &= m - 1) {
         const uint32_t i = (uint32_t)__builtin_ctz(m);
         rays8_rs(&lanes, i, &rs[i]);
-        rays8_br(&lanes, i, &br[i]);
-        if (simd_takes(&rs[i], br[i].folded)) {
+        if (simd_takes(&rs[i], lanes.folded >> i & 1u)) {
+            rays8_trav(&lanes, i, &tr[i]);
             ilv |= 1u << i;
             continue;
         }
+        ph_bvh_ray br;
+        rays8_br(&lanes, i, &br);
         ph_rs_ray ray = rs[i];
-        if (ph__wide_trace_scalar(bvh, &ray, &br[i], rule, any, any ? NULL : &out[i], NULL))
+        if (ph__wide_trace_scalar(bvh, &ray, &br, rule, any, any ? NULL : &out[i], NULL))
             found |= 1u << i;
     }
     if (ilv & (ilv - 1)) {
-        found |= simd_trace_ilv(bvh, rs, br, ilv, rule, any, out, slot);
+        found |= simd_trace_ilv(bvh, rs, tr, ilv, rule, any, out, slot);
     } else if (ilv) {
         const uint32_t i = (uint32_t)__builtin_ctz(ilv);
         ph_rs_ray ray = rs[i];
-        if (any ? simd_trace(bvh, &ray, &br[i], rule, 1, NULL, NULL, 0, 0)
-                : simd_trace(bvh, &ray, &br[i], rule, 0, &out[i], NULL, 0, 0))
+        if (any ? simd_trace_core(bvh, &ray, &tr[i], rule, 1, NULL, NULL, 0, 0, 0)
+                : simd_trace_core(bvh, &ray, &tr[i], rule, 0, &out[i], NULL, 0, 0, 0))
             found |= 1u << i;
     }
     return found;
