@@ -12,8 +12,8 @@
  * against rtcIntersect8 and ph_scene_occluded_batch against rtcOccluded8
  * (coherent camera rays as packets in both libraries; the incoherent kinds
  * interleaved in polyhit's, and in Embree's taken by its hybrid traversal,
- * which drops to single rays when a packet scatters). Prints medians as markdown rows and as `csv,` lines
- * that bench/run.sh collects. Each ratio is the ratio of the two medians;
+ * which drops to single rays when a packet scatters). Prints medians as
+ * markdown rows and as `csv,` lines that bench/run.sh collects. Each ratio is the ratio of the two medians;
  * next to it, in parentheses, the lowest and highest ratio of a single repeat
  * (the two libraries' runs of one repeat follow each other, so a repeat's
  * ratio sees the host as it was then): when that span is wider than the gap
@@ -243,7 +243,7 @@ static void emb_packet8(RTCScene sc, const ph_ray *r, size_t n, uint32_t *prim, 
 /* ------------------------------------------------------------ timing */
 
 enum { ENGINE_POLYHIT, ENGINE_EMBREE };
-enum { QUERY_CLOSEST, QUERY_ANY, QUERY_PACKET8, QUERY_PACKET8_ANY };
+enum { QUERY_CLOSEST, QUERY_ANY, QUERY_GROUP8, QUERY_GROUP8_ANY };
 
 typedef struct run_ctx {
     const ph_scene *ph;
@@ -258,14 +258,14 @@ static double run(const run_ctx *c, int engine, int query, int threads)
 {
     const ptrdiff_t n = (ptrdiff_t)c->n;
     const double t0 = bench_now_ms();
-    if ((query == QUERY_PACKET8 || query == QUERY_PACKET8_ANY) && engine == ENGINE_POLYHIT) {
+    if ((query == QUERY_GROUP8 || query == QUERY_GROUP8_ANY) && engine == ENGINE_POLYHIT) {
         /* polyhit's batch queries on groups of 8 (coherent rays as packets,
          * the others interleaved). */
         const ptrdiff_t packets = (n + 7) / 8;
 #pragma omp parallel for schedule(static, CHUNK / 8) num_threads(threads)
         for (ptrdiff_t p = 0; p < packets; p++) {
             const size_t i = (size_t)p * 8, m = c->n - i < 8 ? c->n - i : 8;
-            if (query == QUERY_PACKET8_ANY) {
+            if (query == QUERY_GROUP8_ANY) {
                 ph_scene_occluded_batch(c->ph, c->rays + i, m, c->occ + i, 1);
                 continue;
             }
@@ -274,12 +274,12 @@ static double run(const run_ctx *c, int engine, int query, int threads)
             for (size_t k = 0; k < m; k++)
                 c->face[i + k] = h[k].face_id;
         }
-    } else if (query == QUERY_PACKET8 || query == QUERY_PACKET8_ANY) {
+    } else if (query == QUERY_GROUP8 || query == QUERY_GROUP8_ANY) {
         const ptrdiff_t packets = (n + 7) / 8;
 #pragma omp parallel for schedule(static, CHUNK / 8) num_threads(threads)
         for (ptrdiff_t p = 0; p < packets; p++) {
             const size_t i = (size_t)p * 8, m = c->n - i < 8 ? c->n - i : 8;
-            emb_packet8(c->emb, c->rays + i, m, query == QUERY_PACKET8 ? c->face + i : NULL, c->occ + i);
+            emb_packet8(c->emb, c->rays + i, m, query == QUERY_GROUP8 ? c->face + i : NULL, c->occ + i);
         }
     } else if (engine == ENGINE_POLYHIT && query == QUERY_CLOSEST) {
 #pragma omp parallel for schedule(static, CHUNK) num_threads(threads)
@@ -531,7 +531,7 @@ int main(int argc, char **argv)
             run_ctx e = c;
             e.face = face_emb;
             e.occ = occ_emb;
-            double tc[2][MAX_REPEATS], ta[2][MAX_REPEATS], tp[MAX_REPEATS];
+            double tc[2][MAX_REPEATS], ta[2][MAX_REPEATS];
             for (int r = 0; r < repeats; r++) {
                 /* Alternate which library goes first, so drift favours neither. */
                 const int first = r & 1;
@@ -564,42 +564,41 @@ int main(int argc, char **argv)
             printf("csv,trace,%s,%d,%s,%.4f,%.4f,%.4f,%.4f,%zu,%zu,%.4f,%.4f,%.4f,%.4f\n", name, th,
                    ph_ray_kind_name((ph_ray_kind)k), rc[0], rc[1], ra[0], ra[1], dis_c, dis_a, span_c[0], span_c[1],
                    span_a[0], span_a[1]);
-            {
-                double tq[MAX_REPEATS], ap[MAX_REPEATS], aq[MAX_REPEATS];
-                for (int r = 0; r < repeats; r++) {
-                    const int first = r & 1;
-                    for (int o = 0; o < 2; o++) {
-                        if ((o ^ first) == ENGINE_EMBREE)
-                            tp[r] = run(&e, ENGINE_EMBREE, QUERY_PACKET8, th);
-                        else
-                            tq[r] = run(&c, ENGINE_POLYHIT, QUERY_PACKET8, th);
-                    }
-                    for (int o = 0; o < 2; o++) {
-                        if ((o ^ first) == ENGINE_EMBREE)
-                            ap[r] = run(&e, ENGINE_EMBREE, QUERY_PACKET8_ANY, th);
-                        else
-                            aq[r] = run(&c, ENGINE_POLYHIT, QUERY_PACKET8_ANY, th);
-                    }
+            /* The same rays in groups of 8. */
+            double tp[MAX_REPEATS], tq[MAX_REPEATS], ap[MAX_REPEATS], aq[MAX_REPEATS];
+            for (int r = 0; r < repeats; r++) {
+                const int first = r & 1;
+                for (int o = 0; o < 2; o++) {
+                    if ((o ^ first) == ENGINE_EMBREE)
+                        tp[r] = run(&e, ENGINE_EMBREE, QUERY_GROUP8, th);
+                    else
+                        tq[r] = run(&c, ENGINE_POLYHIT, QUERY_GROUP8, th);
                 }
-                size_t dis_p = 0, dis_pa = 0;
-                emb_faces(&soup, face_emb, nrays);
-                for (size_t i = 0; i < nrays; i++) {
-                    dis_p += face_ph[i] != face_emb[i];
-                    dis_pa += occ_ph[i] != occ_emb[i];
+                for (int o = 0; o < 2; o++) {
+                    if ((o ^ first) == ENGINE_EMBREE)
+                        ap[r] = run(&e, ENGINE_EMBREE, QUERY_GROUP8_ANY, th);
+                    else
+                        aq[r] = run(&c, ENGINE_POLYHIT, QUERY_GROUP8_ANY, th);
                 }
-                const double rp = nrays / bench_median(tp, repeats) / 1e3, rq = nrays / bench_median(tq, repeats) / 1e3;
-                const double rpa = nrays / bench_median(ap, repeats) / 1e3, rqa = nrays / bench_median(aq, repeats) / 1e3;
-                double span_p[2], span_pa[2];
-                ratio_span(tp, tq, repeats, span_p);
-                ratio_span(ap, aq, repeats, span_pa);
-                printf("| %s, groups of 8: polyhit batch / rtcIntersect8, rtcOccluded8 | %.2f | %.2f | "
-                       "%.2f (%.2f-%.2f) | %.2f | %.2f | %.2f (%.2f-%.2f) | | %zu / %zu |\n",
-                       ph_ray_kind_name((ph_ray_kind)k), rq, rp, rq / rp, span_p[0], span_p[1], rqa, rpa, rqa / rpa,
-                       span_pa[0], span_pa[1], dis_p, dis_pa);
-                printf("csv,group8,%s,%d,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", name, th,
-                       ph_ray_kind_name((ph_ray_kind)k), rq, rp, rqa, rpa, span_p[0], span_p[1], span_pa[0],
-                       span_pa[1]);
             }
+            size_t dis_p = 0, dis_pa = 0;
+            emb_faces(&soup, face_emb, nrays);
+            for (size_t i = 0; i < nrays; i++) {
+                dis_p += face_ph[i] != face_emb[i];
+                dis_pa += occ_ph[i] != occ_emb[i];
+            }
+            const double rp = nrays / bench_median(tp, repeats) / 1e3, rq = nrays / bench_median(tq, repeats) / 1e3;
+            const double rpa = nrays / bench_median(ap, repeats) / 1e3, rqa = nrays / bench_median(aq, repeats) / 1e3;
+            double span_p[2], span_pa[2];
+            ratio_span(tp, tq, repeats, span_p);
+            ratio_span(ap, aq, repeats, span_pa);
+            printf("| %s, groups of 8: polyhit batch / rtcIntersect8, rtcOccluded8 | %.2f | %.2f | "
+                   "%.2f (%.2f-%.2f) | %.2f | %.2f | %.2f (%.2f-%.2f) | | %zu / %zu |\n",
+                   ph_ray_kind_name((ph_ray_kind)k), rq, rp, rq / rp, span_p[0], span_p[1], rqa, rpa, rqa / rpa,
+                   span_pa[0], span_pa[1], dis_p, dis_pa);
+            printf("csv,group8,%s,%d,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", name, th,
+                   ph_ray_kind_name((ph_ray_kind)k), rq, rp, rqa, rpa, span_p[0], span_p[1], span_pa[0],
+                   span_pa[1]);
         }
         if (ti + 1 == nthreads && mesh.face_count <= tight_max) {
             RTCScene robust = emb_build(dev, &soup, true);
