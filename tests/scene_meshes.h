@@ -494,6 +494,64 @@ static inline void tm_planks(tm_mesh *m, int n, int triangles, unsigned long lon
     }
 }
 
+/* The one-face scenes of the box-sliver tests (test_accel_simd,
+ * test_accel_packet), f < TM_SLIVER_FACES: three flat triangles, one in each
+ * axis plane, a triangle in general position whose first corner is its box's
+ * lowest, and a flat quad. Every corner of each is a corner of the face's box
+ * in at least two axes. Returns the degree; *c gets the corners' mean. */
+#define TM_SLIVER_FACES 5
+static inline int tm_sliver_face(tm_mesh *m, int f, float c[3])
+{
+    static const float faces[TM_SLIVER_FACES][4][3] = {
+        { { 0.0f, 0.0f, 0.25f }, { 1.0f, 0.0f, 0.25f }, { 0.0f, 1.0f, 0.25f } },
+        { { -0.5f, 0.0f, 0.0f }, { -0.5f, 1.5f, 0.0f }, { -0.5f, 0.0f, 0.75f } },
+        { { 0.0f, 2.0f, 0.0f }, { 0.0f, 2.0f, 1.0f }, { 0.5f, 2.0f, 0.0f } },
+        { { -0.25f, -0.5f, 0.125f }, { 1.0f, 0.5f, 0.375f }, { 0.25f, 1.0f, 0.75f } },
+        { { 0.0f, 0.0f, -1.0f }, { 2.0f, 0.0f, -1.0f }, { 2.0f, 1.0f, -1.0f }, { 0.0f, 1.0f, -1.0f } },
+    };
+    const int d = f == 4 ? 4 : 3;
+    tm_init(m);
+    uint32_t v[4];
+    for (int a = 0; a < 3; a++)
+        c[a] = 0.0f;
+    for (int k = 0; k < d; k++) {
+        v[k] = tm_vertex(m, faces[f][k][0], faces[f][k][1], faces[f][k][2]);
+        for (int a = 0; a < 3; a++)
+            c[a] += faces[f][k][a] / (float)d;
+    }
+    tm_face(m, v, (size_t)d);
+    return d;
+}
+
+/* A point inside a sliver face, 2^-e of the way from its corner q to c. */
+static inline void tm_sliver_point(const float *q, const float c[3], int e, float p[3])
+{
+    for (int a = 0; a < 3; a++)
+        p[a] = q[a] + ldexpf(c[a] - q[a], -e);
+}
+
+/* A ray towards p from about dist away, in a random direction: the origin
+ * rounded to floats, the direction p - origin (so the ray passes p within
+ * about dist 2^-24). */
+static inline ph_ray tm_far_ray_to(const float p[3], double dist, unsigned long long *seed)
+{
+    double u[3], n2;
+    do {
+        n2 = 0.0;
+        for (int a = 0; a < 3; a++) {
+            u[a] = test_rng_uniform(seed, -1.0, 1.0);
+            n2 += u[a] * u[a];
+        }
+    } while (!(n2 > 1e-2 && n2 <= 1.0));
+    const double s = dist / sqrt(n2);
+    ph_ray r = { { (float)(p[0] - s * u[0]), (float)(p[1] - s * u[1]), (float)(p[2] - s * u[2]) },
+                 0.0f, { 0.0f, 0.0f, 0.0f }, INFINITY };
+    r.dir.x = (float)((double)p[0] - r.org.x);
+    r.dir.y = (float)((double)p[1] - r.org.y);
+    r.dir.z = (float)((double)p[2] - r.org.z);
+    return r;
+}
+
 /* ----------------------------------------------------------- brute force */
 
 /* The scene's answer computed over every face of every mesh, in order. */

@@ -16,7 +16,9 @@
  *     faces, or another origin;
  *   - groups of fewer than 8 rays;
  *   - incoherent rows (random origins and directions), which take no packet:
- *     their lanes are traced interleaved, each as if alone.
+ *     their lanes are traced interleaved, each as if alone;
+ *   - packets and incoherent rows from far away through the thin corners of
+ *     boxes.
  */
 #include "scene_meshes.h"
 
@@ -247,10 +249,85 @@ static void test_soup(void)
     tm_free(&m);
 }
 
+/* Groups of 8 rays from far away through the thin corners of boxes (see
+ * test_box_slivers in test_accel_simd.c): neighbouring origins, each lane
+ * aimed at its own point inside a face, nearer and nearer one of its corners,
+ * so the group is a packet whose rays cross the boxes in slivers where their
+ * entry and exit lie a few ulps of t apart; and the same points from random
+ * sides, whose lanes run interleaved. The packet's interval bounds and
+ * its leaves' per-ray box tests are conservative like the single ray's (and
+ * an interleaved lane's box tests are the single ray's), so
+ * every lane gets the scalar kernel's answer, which the single-ray test
+ * checks against a loop over every face. Scenes: each one-face scene of
+ * tm_sliver_face (a leaf's box, the face's own) and a grid of copies of each
+ * (inner nodes whose boxes have those corners too). */
+static void test_box_slivers(void)
+{
+    unsigned long long seed = 57;
+    tally t = { 0, 0, 0, 0 };
+    for (int f = 0; f < TM_SLIVER_FACES; f++) {
+        for (int grid = 0; grid < 2; grid++) {
+            tm_mesh one, m;
+            float c[3];
+            const int d = tm_sliver_face(&one, f, c);
+            tm_init(&m);
+            const int n = grid ? 6 : 1;
+            for (int gx = 0; gx < n; gx++)
+                for (int gy = 0; gy < n; gy++) {
+                    uint32_t v[4];
+                    for (int k = 0; k < d; k++)
+                        v[k] = tm_vertex(&m, one.pos[3 * k] + 3.0f * (float)gx, one.pos[3 * k + 1] + 3.0f * (float)gy,
+                                         one.pos[3 * k + 2] + 0.5f * (float)(gx + gy));
+                    tm_face(&m, v, (size_t)d);
+                }
+            ph_bvh bvh;
+            bvh_of(&m, &bvh);
+            for (size_t face = 0; face < m.nf; face++) {
+                const float *q0 = m.pos + 3 * m.idx[m.off[face]];
+                float cf[3];
+                for (int a = 0; a < 3; a++)
+                    cf[a] = c[a] + (q0[a] - one.pos[a]);
+                for (int k = 0; k < d; k++) {
+                    const float *q = m.pos + 3 * m.idx[m.off[face] + (uint32_t)k];
+                    for (int j = 3; j <= 9; j += 3)
+                        for (int e0 = 6; e0 <= 18; e0 += 4) {
+                            float p[3];
+                            tm_sliver_point(q, cf, e0, p);
+                            const ph_ray lead = tm_far_ray_to(p, ldexp(1.0, j), &seed);
+                            ph_ray g[8];
+                            for (int l = 0; l < 8; l++) {
+                                const ph_vec3 o = { lead.org.x + 0x1p-10f * (float)l, lead.org.y,
+                                                    lead.org.z - 0x1p-11f * (float)l };
+                                tm_sliver_point(q, cf, e0 + l, p);
+                                g[l] = ray_to(o, p);
+                            }
+                            check_group(&bvh, g, 8, PH_RULE_NONZERO, false, &t);
+                            /* The same points from random sides: no packet,
+                             * the lanes interleaved. */
+                            for (int l = 0; l < 8; l++) {
+                                tm_sliver_point(q, cf, e0 + l, p);
+                                g[l] = tm_far_ray_to(p, ldexp(1.0, j), &seed);
+                            }
+                            check_group(&bvh, g, 8, PH_RULE_NONZERO, false, &t);
+                        }
+                }
+            }
+            ph__bvh_free(&bvh, NULL);
+            tm_free(&m);
+            tm_free(&one);
+        }
+    }
+    if (t.mismatches || !(t.hits > t.rays / 2))
+        fprintf(stderr, "box slivers: %ld rays, %ld hit, %ld mismatches\n", t.rays, t.hits, t.mismatches);
+    CHECK(t.hits > t.rays / 2);
+    CHECK_EQ_INT(t.mismatches, 0);
+}
+
 int main(void)
 {
     RUN(test_triangles);
     RUN(test_polygons);
     RUN(test_soup);
+    RUN(test_box_slivers);
     return test_report();
 }

@@ -10,7 +10,8 @@
  * and no escapes; the whole single-ray query (ph_bvh.wide_query1) gives the
  * same hit record, byte for byte, as the traversal and the fill in turn.
  * Rays with tmin < 0 and rays almost parallel to an axis plane exercise the
- * SIMD kernels' hand-over to the scalar one.
+ * SIMD kernels' hand-over to the scalar one, and rays from far away through
+ * the thin corners of boxes the box tests' widening of entry and exit.
  */
 #include "scene_meshes.h"
 
@@ -637,9 +638,62 @@ static void test_polygon_degrees(void)
     tm_free(&m);
 }
 
+/* Rays from far away through the thin corner of a face's box: aimed just
+ * inside the face near one of its corners that is a corner of the box, a ray
+ * crosses the box in a sliver where its entry (on one axis) and its exit (on
+ * another) lie a few ulps of t apart. The box test widens the entry down and
+ * the exit up by the projection's slack (bvh.c), so it culls none of these
+ * rays: every kernel finds what the brute-force loop finds (check_ray), and
+ * the loop finds most of the rays hitting. A box test whose exit or entry
+ * lacked its widening culls some of them: the widening of one axis' distances
+ * is checked only where the entry and the exit come from different axes (a
+ * ray through a flat box's middle enters and leaves it on the flat axis, with
+ * the same factor on both). One face per scene (tm_sliver_face), so that the
+ * leaf's box is the face's own. */
+static void test_box_slivers(void)
+{
+    unsigned long long seed = 31;
+    long aimed = 0, hits = 0;
+    tally t = { 0, 0, 0, 0 };
+    for (int f = 0; f < TM_SLIVER_FACES; f++) {
+        tm_mesh m;
+        float c[3];
+        const int d = tm_sliver_face(&m, f, c);
+        ph_bvh bvh;
+        bvh_of(&m, &bvh);
+        for (int k = 0; k < d; k++) {
+            for (int e = 8; e <= 26; e++) {
+                float p[3];
+                tm_sliver_point(m.pos + 3 * k, c, e, p);
+                for (int j = 3; j <= 12; j += 3) {
+                    for (int r = 0; r < 8; r++) {
+                        /* From 2^j away, from every side. */
+                        const ph_ray ray = tm_far_ray_to(p, ldexp(1.0, j), &seed);
+                        if (e + j <= 18) { /* the aim's rounding well within 2^-e */
+                            aimed++;
+                            hits += brute(&m, &ray, PH_RULE_NONZERO).hit;
+                        }
+                        check_ray(&bvh, &m, &ray, PH_RULE_NONZERO, false, &t);
+                    }
+                }
+            }
+        }
+        ph__bvh_free(&bvh, NULL);
+        tm_free(&m);
+    }
+    if (t.mismatches || t.any_mismatch || hits < aimed * 99 / 100)
+        fprintf(stderr, "box slivers: %ld rays (%ld of %ld well aimed hit), %ld mismatches, %ld any/closest disagreements\n",
+                t.rays, hits, aimed, t.mismatches, t.any_mismatch);
+    CHECK_EQ_INT(t.mismatches, 0);
+    CHECK_EQ_INT(t.any_mismatch, 0);
+    CHECK(aimed > t.rays / 8);
+    CHECK(hits >= aimed * 99 / 100);
+}
+
 int main(void)
 {
     RUN(test_ray_prepare_matches_reference);
+    RUN(test_box_slivers);
     RUN(test_triangle_normal_matches_newell);
     RUN(test_triangles);
     RUN(test_polygons);
