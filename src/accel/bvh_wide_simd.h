@@ -1108,8 +1108,12 @@ SIMD_INLINE unsigned simd_trace_ilv(const ph_bvh *bvh, const ph_rs_ray *rs, cons
         ilv_init(&slot[k], &rs[__builtin_ctz(m)], &tr[__builtin_ctz(m)], (uint32_t)__builtin_ctz(m));
         live |= 1u << k;
     }
-    unsigned at = 0;
+    /* Rounds over the live slots in their order: `round` holds those not
+     * yet stepped in this round. */
+    unsigned round = live;
     for (;;) {
+        const unsigned at = (unsigned)__builtin_ctz(round);
+        round &= round - 1;
         ilv_ray *s = &slot[at];
         if (!ilv_step(bvh, s, rule, any)) {
             if (s->found) {
@@ -1121,9 +1125,8 @@ SIMD_INLINE unsigned simd_trace_ilv(const ph_bvh *bvh, const ph_rs_ray *rs, cons
             if (!live)
                 return found;
         }
-        /* The next live slot after `at`, cyclically. */
-        const unsigned after = live & ~((2u << at) - 1u);
-        at = (unsigned)__builtin_ctz(after ? after : live);
+        if (!round)
+            round = live;
     }
 }
 
