@@ -17,6 +17,8 @@
  *   - groups of fewer than 8 rays;
  *   - incoherent rows (random origins and directions), which take no packet:
  *     their lanes are traced interleaved, each as if alone;
+ *   - diffuse rows (neighbouring origins, directions of every octant), a
+ *     packet whose rays test the boxes each on its own;
  *   - packets and incoherent rows from far away through the thin corners of
  *     boxes.
  */
@@ -189,6 +191,26 @@ static void check_mesh(const char *name, const tm_mesh *m, const ph_vec3 *inside
                     g[l].tmax = (float)test_rng_uniform(&seed, 0.5, 1.0);
                 if (l == (i + 3) % 8)
                     g[l].tmin = (float)test_rng_uniform(&seed, 0.5, 1.0);
+            }
+            check_group(&bvh, g, 8, rule, false, &t);
+            /* Diffuse rows: neighbouring origins, directions of every octant
+             * (a packet whose rays test the boxes each on its own), one of
+             * them ending early; every other row from points on the mesh's
+             * box, which some rays leave at once. */
+            for (int l = 0; l < 8; l++) {
+                double u[3], n2;
+                do {
+                    n2 = 0.0;
+                    for (int a = 0; a < 3; a++) {
+                        u[a] = test_rng_uniform(&seed, -1, 1);
+                        n2 += u[a] * u[a];
+                    }
+                } while (!(n2 > 1e-2 && n2 <= 1.0));
+                const float q[3] = { p[0] + step * (float)l, p[1] + 0.5f * step * (float)(l % 3),
+                                     i % 2 ? p[2] : (p[2] < 0.0f ? -1.0f : 1.0f) };
+                const ph_ray d = { { q[0], q[1], q[2] }, 0.0f, { (float)u[0], (float)u[1], (float)u[2] },
+                                   l == i % 8 ? (float)test_rng_uniform(&seed, 0.05, 0.5) : INFINITY };
+                g[l] = d;
             }
             check_group(&bvh, g, 8, rule, false, &t);
         }

@@ -197,11 +197,13 @@ PH_API bool ph_scene_intersect_ex(const ph_scene *scene, const ph_ray *ray, unsi
  * whatever the number of threads. Rays are taken 8 consecutive at a time:
  * coherent ones among them (neighbouring pixels of a camera, shadow rays from
  * neighbouring points towards a light) are traced together as a packet, which
- * is faster (order camera rays so that neighbours are adjacent), and the
- * others are traced each on its own but interleaved, which overlaps their
- * waits for memory: incoherent rays (random directions, diffuse bounces) are
- * also faster in a batch than one ph_scene_intersect call at a time, most on
- * scenes larger than the caches. No allocation through the scene's hooks: the
+ * is faster (order camera rays so that neighbours are adjacent); so are rays
+ * from neighbouring points in directions apart (diffuse bounces off
+ * neighbouring pixels' hits), each testing the boxes on its own, on scenes of
+ * up to about 64 MB of nodes and faces; the others are traced each on its own
+ * but interleaved, which overlaps their waits for memory: incoherent rays
+ * (random directions, diffuse bounces) are also faster in a batch than one
+ * ph_scene_intersect call at a time, most on scenes larger than the caches. No allocation through the scene's hooks: the
  * batch kernel's traversal stacks take about 100 KiB of each tracing thread's
  * stack. */
 PH_API void ph_scene_intersect_batch(const ph_scene *scene, const ph_ray *rays, size_t count,

@@ -7,8 +7,8 @@
  * preparation, kernel and hit in one function), PH_WIDE_SIMD_QUERY1_QUADS
  * (the same with the quad leaf inlined instead of the triangle leaf, for
  * scenes mostly of quads), PH_WIDE_SIMD_NAME8 (the 8-ray kernel: packets
- * of coherent rays, see "packets", the others interleaved, see "interleaved
- * rays"), PH_WIDE_SIMD_PREPARE8 (its ray preparation, for the tests) and
+ * of coherent rays and of rays from neighbouring origins, see "packets", the
+ * others interleaved, see "interleaved rays"), PH_WIDE_SIMD_PREPARE8 (its ray preparation, for the tests) and
  * PH_WIDE_SIMD_PREPARE1 (the single-ray query's, likewise).
  *
  * Boxes: the 8 children of a node are tested at once with the folded slab
@@ -836,12 +836,9 @@ SIMD_INLINE void node_ray_of(const trav_ray *tr, node_ray *nr)
     nr->oct3 = tr->oct3;
 }
 
-/* Inner node wn for one ray (the box test's interval [vtmin, vtmax]): false
- * when it hits none of the children; else the first child to enter into
- * *cur and the others pushed on the stack (sref[], and with their entry
- * distances in st[] unless occl, an occlusion query), *sp entries. */
-SIMD_INLINE bool node_visit(const ph_wide_node *wn, const node_ray *nr, __m256 vtmin, __m256 vtmax, const int occl,
-                            uint32_t *sref, float *st, size_t *sp, uint32_t *cur)
+/* The box test of node wn's children for one ray, within [vtmin, vtmax]:
+ * the lanes of the children it meets, their entry distances in *tn_out. */
+SIMD_INLINE __m256 node_boxes(const ph_wide_node *wn, const node_ray *nr, __m256 vtmin, __m256 vtmax, __m256 *tn_out)
 {
     const size_t far = sizeof(float[PH_WIDE]); /* exit rows: entry rows ^ far */
     const __m256 tx0 = slab_t(wn, nr->rn[0], nr->org[0], nr->invn[0]);
@@ -859,7 +856,19 @@ SIMD_INLINE bool node_visit(const ph_wide_node *wn, const node_ray *nr, __m256 v
      * the test stays conservative. */
     const __m256 tn = _mm256_max_ps(_mm256_max_ps(tx0, ty0), _mm256_max_ps(tz0, vtmin));
     const __m256 tf = _mm256_min_ps(_mm256_min_ps(tx1, ty1), _mm256_min_ps(tz1, vtmax));
-    const __m256 hitv = _mm256_cmp_ps(tn, tf, _CMP_LE_OQ);
+    *tn_out = tn;
+    return _mm256_cmp_ps(tn, tf, _CMP_LE_OQ);
+}
+
+/* Inner node wn for one ray (the box test's interval [vtmin, vtmax]): false
+ * when it hits none of the children; else the first child to enter into
+ * *cur and the others pushed on the stack (sref[], and with their entry
+ * distances in st[] unless occl, an occlusion query), *sp entries. */
+SIMD_INLINE bool node_visit(const ph_wide_node *wn, const node_ray *nr, __m256 vtmin, __m256 vtmax, const int occl,
+                            uint32_t *sref, float *st, size_t *sp, uint32_t *cur)
+{
+    __m256 tn;
+    const __m256 hitv = node_boxes(wn, nr, vtmin, vtmax, &tn);
     const unsigned m = (unsigned)_mm256_movemask_ps(hitv);
     if (!m)
         return false;
@@ -1266,10 +1275,23 @@ bool PH_WIDE_SIMD_QUERY1_QUADS(const ph_bvh *bvh, const ph_ray *ray, ph_fill_rul
  * packet (see packet_trace), so each ray tests every leaf that its own
  * traversal would, and its closest hit, the exact minimum over them, is the
  * single-ray kernel's bit for bit; any hit finds a hit exactly when the
- * single-ray query does. */
+ * single-ray query does.
+ *
+ * Rays from neighbouring origins whose directions are apart (diffuse
+ * bounces off neighbouring pixels' hits) make a packet too, but each of its
+ * rays tests a node's children on its own, with the single-ray kernel's box
+ * test: the packet shares the node's loads, its order and its stack among
+ * the rays that enter the node, which are all of them near their common
+ * origin, and a subtree that one ray enters alone goes to the single-ray
+ * kernel, as above. That is the packet half of the hybrid traversal of
+ * Benthin, Wald, Woop, Ernst & Mark ("Combining single and packet-ray
+ * tracing for arbitrary ray distributions on the Intel MIC architecture",
+ * IEEE TVCG 18(9), 2012). */
 #define PACKET_MAX_SPREAD 0x1p-4f     /* largest |unit direction - the leader's| per axis */
 #define PACKET_MAX_ORG_SPREAD 0x1p-6f /* largest |origin - the leader's| per axis, relative to
                                          the scene box's largest extent */
+#define PACKET_SPREAD_MIN 3           /* fewest rays of a packet whose directions are apart */
+#define PACKET_SPREAD_MAX_BYTES ((size_t)64 << 20) /* largest scene (nodes and blocks) for them */
 
 /* Up to 8 rays prepared at once, rays as lanes: what ph__bvh_ray_prepare
  * gives each ray (its ph_rs_ray and ph_bvh_ray fields), computed by the same
@@ -1485,12 +1507,17 @@ typedef struct packet_rays {
 } packet_rays;
 
 /* Traces the rays `act` (at least two; all with the folded test, tmin's
- * culling bound >= 0, finite reciprocals and the same entry rows) as one
- * packet: closest hit (any == 0; their hits in best[]) or occlusion (any ==
- * 1, as in simd_leaf; best[] is scratch). Returns the rays that hit. */
+ * culling bound >= 0 and finite reciprocals) as one packet: closest hit (any
+ * == 0; their hits in best[]) or occlusion (any == 1, as in simd_leaf;
+ * best[] is scratch). Returns the rays that hit. Without `spread` the rays
+ * share their entry rows, and a node's children are tested against the
+ * packet's intervals; with it (neighbouring origins, directions of any
+ * octant: diffuse bounces) each ray tests them on its own, with the
+ * single-ray kernel's box test, and a child takes the rays that meet it
+ * and the least of their entry distances as its bound. */
 SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const packet_rays *pr,
                                   const rays8_lanes *lanes, unsigned act, ph_fill_rule rule, const int any,
-                                  ph_bvh_hit best[8])
+                                  const int spread, ph_bvh_hit best[8])
 {
     const ph_wide_node *wide = bvh->wide;
     ph_rs_ray rs[8];
@@ -1516,7 +1543,18 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
     __m256 on[3], of[3], nlo[3], nhi[3], flo[3], fhi[3];
     size_t rn[3];
     const uint32_t lead = (uint32_t)__builtin_ctz(act);
-    for (int a = 0; a < 3; a++) {
+    /* With spread, each ray's own box-test operands and interval. */
+    node_ray nrs[8];
+    float ctmin[8];
+    _mm256_storeu_ps(ctmin, pr->ctmin);
+    if (spread) {
+        for (unsigned m = act; m; m &= m - 1) {
+            trav_ray tr;
+            rays8_trav(lanes, (uint32_t)__builtin_ctz(m), &tr);
+            node_ray_of(&tr, &nrs[__builtin_ctz(m)]);
+        }
+    }
+    for (int a = 0; a < 3 && !spread; a++) {
         const bool neg = signbit(lanes->v[a][lead]); /* the packet's sign of inv on this axis */
         const __m256 olo = hmin8(pr->org[a]), ohi = hmax8(pr->org[a]);
         on[a] = neg ? olo : ohi;
@@ -1563,29 +1601,52 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
         }
         if (!(cur & PH_WIDE_LEAF)) {
             const ph_wide_node *wn = ph__wide_node_at(wide, cur);
-            __m256 tn = vtmin, tf = vtmax;
-            for (int a = 2; a >= 0; a--) {
-                /* Both products of x = plane - org as slab_t makes them. */
-                tn = _mm256_max_ps(_mm256_min_ps(slab_t(wn, rn[a], on[a], nlo[a]), slab_t(wn, rn[a], on[a], nhi[a])),
-                                   tn);
-                tf = _mm256_min_ps(_mm256_max_ps(slab_t(wn, rn[a] ^ sizeof(float[PH_WIDE]), of[a], flo[a]),
-                                                 slab_t(wn, rn[a] ^ sizeof(float[PH_WIDE]), of[a], fhi[a])),
-                                   tf);
-            }
-            unsigned m = (unsigned)_mm256_movemask_ps(_mm256_cmp_ps(tn, tf, _CMP_LE_OQ));
-            if (!m)
-                goto pop;
-            /* The packet's rays for each child: its own for inner children,
-             * those that meet the box for leaves. */
-            uint32_t cmask[8];
-            _mm256_storeu_si256((__m256i *)(void *)cmask, _mm256_set1_epi32((int)cm));
             const __m256i refs = _mm256_load_si256((const __m256i *)(const void *)wn->ref);
-            const __m256 rtmax = _mm256_loadu_ps(ctmax);
-            for (unsigned lm = m & (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(refs)); lm; lm &= lm - 1) {
-                const uint32_t c = (uint32_t)__builtin_ctz(lm);
-                cmask[c] = cm & packet_box(wn, c, rn, pr->org, pr->inv_near, pr->inv_far, pr->ctmin, rtmax);
-                if (!cmask[c])
-                    m &= ~(1u << c);
+            uint32_t cmask[8];
+            __m256 tn;
+            unsigned m;
+            if (spread) {
+                /* Each ray's box test: the rays of each child as bits of
+                 * its lane, the least entry distance in its lane of tn. */
+                const __m256 inf = _mm256_set1_ps(INFINITY);
+                __m256i rays = _mm256_setzero_si256();
+                tn = inf;
+                for (unsigned rm = cm & ~done; rm; rm &= rm - 1) {
+                    const uint32_t i = (uint32_t)__builtin_ctz(rm);
+                    __m256 t;
+                    const __m256 hv =
+                        node_boxes(wn, &nrs[i], _mm256_set1_ps(ctmin[i]), _mm256_set1_ps(ctmax[i]), &t);
+                    const __m256i bit = _mm256_set1_epi32(1 << i);
+                    rays = _mm256_or_si256(rays, _mm256_and_si256(_mm256_castps_si256(hv), bit));
+                    tn = _mm256_min_ps(tn, _mm256_blendv_ps(inf, t, hv));
+                }
+                _mm256_storeu_si256((__m256i *)(void *)cmask, rays);
+                const __m256i none = _mm256_cmpeq_epi32(rays, _mm256_setzero_si256());
+                m = ~(unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(none)) & 0xFFu;
+            } else {
+                __m256 tf = vtmax;
+                tn = vtmin;
+                for (int a = 2; a >= 0; a--) {
+                    /* Both products of x = plane - org as slab_t makes them. */
+                    tn = _mm256_max_ps(
+                        _mm256_min_ps(slab_t(wn, rn[a], on[a], nlo[a]), slab_t(wn, rn[a], on[a], nhi[a])), tn);
+                    tf = _mm256_min_ps(_mm256_max_ps(slab_t(wn, rn[a] ^ sizeof(float[PH_WIDE]), of[a], flo[a]),
+                                                     slab_t(wn, rn[a] ^ sizeof(float[PH_WIDE]), of[a], fhi[a])),
+                                       tf);
+                }
+                m = (unsigned)_mm256_movemask_ps(_mm256_cmp_ps(tn, tf, _CMP_LE_OQ));
+                if (!m)
+                    goto pop;
+                /* The packet's rays for each child: its own for inner
+                 * children, those that meet the box for leaves. */
+                _mm256_storeu_si256((__m256i *)(void *)cmask, _mm256_set1_epi32((int)cm));
+                const __m256 rtmax = _mm256_loadu_ps(ctmax);
+                for (unsigned lm = m & (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(refs)); lm; lm &= lm - 1) {
+                    const uint32_t c = (uint32_t)__builtin_ctz(lm);
+                    cmask[c] = cm & packet_box(wn, c, rn, pr->org, pr->inv_near, pr->inv_far, pr->ctmin, rtmax);
+                    if (!cmask[c])
+                        m &= ~(1u << c);
+                }
             }
             if (!m)
                 goto pop;
@@ -1681,7 +1742,7 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned
     pr.ctmax = _mm256_add_ps(r.tmax, _mm256_mul_ps(_mm256_and_ps(r.tmax, abs_mask), slack));
     fine = _mm256_and_ps(fine, _mm256_cmp_ps(pr.ctmin, _mm256_setzero_ps(), _CMP_GE_OQ));
     const unsigned fit = (unsigned)_mm256_movemask_ps(fine);
-    unsigned mem = 0, found = 0;
+    unsigned mem = 0, near = 0, found = 0;
     if (fit & (fit - 1)) {
         const __m256i lead = _mm256_set1_epi32(__builtin_ctz(fit));
         /* The same entry rows (signs of inv_near) as the leader, a unit
@@ -1694,17 +1755,18 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned
             d2 = _mm256_add_ps(d2, _mm256_mul_ps(r.dir[a], r.dir[a]));
         const __m256 rlen = _mm256_div_ps(_mm256_set1_ps(1.0f), _mm256_sqrt_ps(d2));
         const __m256 spread = _mm256_set1_ps(PACKET_MAX_SPREAD);
-        __m256 join = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+        __m256 join = _mm256_castsi256_ps(_mm256_set1_epi32(-1)), close = join;
         for (int a = 0; a < 3; a++) {
             const __m256 u = _mm256_mul_ps(r.dir[a], rlen);
             const __m256 du = _mm256_and_ps(_mm256_sub_ps(u, _mm256_permutevar8x32_ps(u, lead)), abs_mask);
             const __m256 sgn = _mm256_xor_ps(r.inv_near[a], _mm256_permutevar8x32_ps(r.inv_near[a], lead));
             join = _mm256_and_ps(join, _mm256_andnot_ps(sgn, _mm256_cmp_ps(du, spread, _CMP_LE_OQ)));
             const __m256 dorg = _mm256_and_ps(_mm256_sub_ps(r.org[a], _mm256_permutevar8x32_ps(r.org[a], lead)), abs_mask);
-            join = _mm256_and_ps(join, _mm256_cmp_ps(dorg, ospread, _CMP_LE_OQ));
+            close = _mm256_and_ps(close, _mm256_cmp_ps(dorg, ospread, _CMP_LE_OQ));
         }
         /* andnot of the sign bits: movemask reads the top bit only. */
-        mem = fit & (unsigned)_mm256_movemask_ps(join);
+        near = fit & (unsigned)_mm256_movemask_ps(close);
+        mem = near & (unsigned)_mm256_movemask_ps(join);
     }
     rays8_lanes lanes;
     rays8_store(&r, &lanes);
@@ -1722,7 +1784,23 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned
         pr.ctmax = _mm256_blendv_ps(_mm256_permutevar8x32_ps(pr.ctmax, lead), pr.ctmax, in);
         for (unsigned m = mem; m; m &= m - 1)
             rays8_rs(&lanes, (uint32_t)__builtin_ctz(m), &rs[__builtin_ctz(m)]);
-        found = packet_trace(bvh, rs, &pr, &lanes, mem, rule, any, out);
+        found = packet_trace(bvh, rs, &pr, &lanes, mem, rule, any, 0, out);
+    } else if (__builtin_popcount(near) >= PACKET_SPREAD_MIN &&
+               bvh->wide_count * sizeof(ph_wide_node) + bvh->block_count * sizeof(ph_tri_block) +
+                       bvh->punit_count * PH_POLY_UNIT_WORDS * sizeof(uint32_t) <=
+                   PACKET_SPREAD_MAX_BYTES) {
+        /* Neighbouring origins, directions apart (diffuse bounces): a packet
+         * whose rays test the boxes each on its own, on scenes whose nodes
+         * and blocks are at most PACKET_SPREAD_MAX_BYTES. The packet shares
+         * each node's loads and its stack among the rays that enter it, the
+         * interleaved rays overlap their waits for memory: on the
+         * benchmark's machine (32 MiB of last-level cache) the packet was
+         * 3-17% faster than interleaving on scenes of up to 45 MB and 3-12%
+         * slower on one of 180 MB (docs/performance.md, twentieth pass). */
+        mem = near;
+        for (unsigned m = mem; m; m &= m - 1)
+            rays8_rs(&lanes, (uint32_t)__builtin_ctz(m), &rs[__builtin_ctz(m)]);
+        found = packet_trace(bvh, rs, &pr, &lanes, mem, rule, any, 1, out);
     } else {
         mem = 0;
     }
