@@ -1795,8 +1795,9 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned
          * each node's loads and its stack among the rays that enter it, the
          * interleaved rays overlap their waits for memory: on the
          * benchmark's machine (32 MiB of last-level cache) the packet was
-         * 3-17% faster than interleaving on scenes of up to 45 MB and 3-12%
-         * slower on one of 180 MB (docs/performance.md, twentieth pass). */
+         * 8-16% faster than interleaving on scenes of 3-5 MB, as fast or
+         * faster on one of 45 MB, and 5-9% slower on one of 180 MB
+         * (docs/performance.md, twentieth pass). */
         mem = near;
         for (unsigned m = mem; m; m &= m - 1)
             rays8_rs(&lanes, (uint32_t)__builtin_ctz(m), &rs[__builtin_ctz(m)]);
@@ -1838,7 +1839,7 @@ unsigned PH_WIDE_SIMD_NAME8(const ph_bvh *bvh, const ph_ray *rays, unsigned n, p
                             ph_bvh_hit *hits, ph_rs_ray *rs)
 {
     /* The interleaved rays' slots, one array for both forms: 70 KiB of the
-     * caller's stack (their traversal stacks), about 95 KiB with the
+     * caller's stack (their traversal stacks), about 97 KiB with the
      * packet's and the single ray's (include/polyhit/scene.h). */
     ilv_ray slot[PH_WIDE];
     return any ? simd_trace8(bvh, rays, n, rule, 1, NULL, rs, slot) : simd_trace8(bvh, rays, n, rule, 0, hits, rs, slot);
