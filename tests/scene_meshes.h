@@ -530,12 +530,11 @@ static inline void tm_sliver_point(const float *q, const float c[3], int e, floa
         p[a] = q[a] + ldexpf(c[a] - q[a], -e);
 }
 
-/* A ray towards p from about dist away, in a random direction: the origin
- * rounded to floats, the direction p - origin (so the ray passes p within
- * about dist 2^-24). */
-static inline ph_ray tm_far_ray_to(const float p[3], double dist, unsigned long long *seed)
+/* A random direction, uniform over the sphere (rejection from the cube), in
+ * u[], and its squared length in (1e-2, 1] returned. */
+static inline double tm_random_dir(unsigned long long *seed, double u[3])
 {
-    double u[3], n2;
+    double n2;
     do {
         n2 = 0.0;
         for (int a = 0; a < 3; a++) {
@@ -543,7 +542,16 @@ static inline ph_ray tm_far_ray_to(const float p[3], double dist, unsigned long 
             n2 += u[a] * u[a];
         }
     } while (!(n2 > 1e-2 && n2 <= 1.0));
-    const double s = dist / sqrt(n2);
+    return n2;
+}
+
+/* A ray towards p from about dist away, in a random direction: the origin
+ * rounded to floats, the direction p - origin (so the ray passes p within
+ * about dist 2^-24). */
+static inline ph_ray tm_far_ray_to(const float p[3], double dist, unsigned long long *seed)
+{
+    double u[3];
+    const double s = dist / sqrt(tm_random_dir(seed, u));
     ph_ray r = { { (float)(p[0] - s * u[0]), (float)(p[1] - s * u[1]), (float)(p[2] - s * u[2]) },
                  0.0f, { 0.0f, 0.0f, 0.0f }, INFINITY };
     r.dir.x = (float)((double)p[0] - r.org.x);

@@ -198,14 +198,8 @@ static void check_mesh(const char *name, const tm_mesh *m, const ph_vec3 *inside
              * them ending early; every other row from points on the mesh's
              * box, which some rays leave at once. */
             for (int l = 0; l < 8; l++) {
-                double u[3], n2;
-                do {
-                    n2 = 0.0;
-                    for (int a = 0; a < 3; a++) {
-                        u[a] = test_rng_uniform(&seed, -1, 1);
-                        n2 += u[a] * u[a];
-                    }
-                } while (!(n2 > 1e-2 && n2 <= 1.0));
+                double u[3];
+                tm_random_dir(&seed, u);
                 const float q[3] = { p[0] + step * (float)l, p[1] + 0.5f * step * (float)(l % 3),
                                      i % 2 ? p[2] : (p[2] < 0.0f ? -1.0f : 1.0f) };
                 const ph_ray d = { { q[0], q[1], q[2] }, 0.0f, { (float)u[0], (float)u[1], (float)u[2] },
