@@ -1659,9 +1659,13 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
             /* Sorted by the packet's entry bounds, nearest first (its rays
              * need not share an octant); occlusion too (the lane order of
              * single-ray occlusion took 7% more instructions a packet ray,
-             * measured). */
-            uint32_t nearest;
-            const __m256i idx = sort8_desc(child_keys(tn, lanes_of(m), &nearest)); /* lanes in bits 2:0 */
+             * measured), but for the spread packets' occlusion, which takes
+             * them in their lanes' order as the single ray does (3-4% faster
+             * on diffuse rays, docs/performance.md, twentieth pass). The
+             * lanes in bits 2:0 of idx. */
+            uint32_t nearest = (uint32_t)__builtin_ctz(m);
+            const __m256i idx =
+                spread && any ? rest_desc_of(m) : sort8_desc(child_keys(tn, lanes_of(m), &nearest));
             _mm256_storeu_ps(&st[sp], _mm256_permutevar8x32_ps(tn, idx));
             _mm256_storeu_si256((__m256i *)(void *)&sref[sp], _mm256_permutevar8x32_epi32(refs, idx));
             _mm256_storeu_si256((__m256i *)(void *)&smask[sp],
