@@ -203,9 +203,9 @@ PH_API bool ph_scene_intersect_ex(const ph_scene *scene, const ph_ray *ray, unsi
  * up to about 64 MB of nodes and faces; the others are traced each on its own
  * but interleaved, which overlaps their waits for memory: incoherent rays
  * (random directions, diffuse bounces) are also faster in a batch than one
- * ph_scene_intersect call at a time, most on scenes larger than the caches. No allocation through the scene's hooks: the
- * batch kernel's traversal stacks take about 100 KiB of each tracing thread's
- * stack. */
+ * ph_scene_intersect call at a time, most on scenes larger than the caches.
+ * No allocation through the scene's hooks: the batch kernel's traversal
+ * stacks take about 100 KiB of each tracing thread's stack. */
 PH_API void ph_scene_intersect_batch(const ph_scene *scene, const ph_ray *rays, size_t count,
                                      ph_hit *hits, int thread_count);
 

@@ -8,8 +8,9 @@
  * (the same with the quad leaf inlined instead of the triangle leaf, for
  * scenes mostly of quads), PH_WIDE_SIMD_NAME8 (the 8-ray kernel: packets
  * of coherent rays and of rays from neighbouring origins, see "packets", the
- * others interleaved, see "interleaved rays"), PH_WIDE_SIMD_PREPARE8 (its ray preparation, for the tests) and
- * PH_WIDE_SIMD_PREPARE1 (the single-ray query's, likewise).
+ * others interleaved, see "interleaved rays"), PH_WIDE_SIMD_PREPARE8 (its
+ * ray preparation, for the tests) and PH_WIDE_SIMD_PREPARE1 (the single-ray
+ * query's, likewise).
  *
  * Boxes: the 8 children of a node are tested at once with the folded slab
  * test of ph__bvh_ray_setup: per axis, the entry plane's row is picked once
@@ -1716,11 +1717,13 @@ end:;
 
 /* The 8-ray entry: the rays that can share a packet with the first of them
  * that can join one (see packet_trace) go together, the others each on its
- * own, interleaved (simd_trace_ilv) where the SIMD kernel takes them.
- * Coherent rays only: a packet's bounds are as loose as its rays are spread,
- * so a ray joins only within PACKET_MAX_SPREAD of the leader's unit direction
- * and PACKET_MAX_ORG_SPREAD of its origin (a camera's rays, or shadow rays
- * from neighbouring points towards a light). Closest hits (any == 0) into
+ * own, interleaved (simd_trace_ilv) where the SIMD kernel takes them. A
+ * packet's interval bounds are as loose as its rays are spread, so a ray
+ * joins one only within PACKET_MAX_SPREAD of the leader's unit direction and
+ * PACKET_MAX_ORG_SPREAD of its origin (a camera's rays, or shadow rays from
+ * neighbouring points towards a light); failing that, the rays within the
+ * origin spread alone make a spread packet, whose rays test the boxes each
+ * on its own (diffuse bounces; see "packets"). Closest hits (any == 0) into
  * hits[], or occlusion (any == 1, hits NULL); rs[] receives the preparation
  * of each ray that hits. slot[]: PH_WIDE slots for simd_trace_ilv. */
 SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned n, ph_fill_rule rule,
