@@ -322,12 +322,57 @@ static bool node_orders_ok(const ph_wide_node *wn)
     return true;
 }
 
-/* The tree's structure, for a mesh of triangles (all in blocks): every face
- * lies in exactly one leaf, and each of its corners inside the box of every
- * child slot on its path from the root; unused slots and lanes are empty;
- * each node's inner children fill its first `inner` slots, on consecutive
- * nodes (ph__wide_inner_ref), and its leaves the slots after them; each
- * node's child orders are right (node_orders_ok). */
+/* The corner count and corner c of the l-th face of leaf `ref` (triangle
+ * blocks, polygon blocks or records), its face id into *face; false for a
+ * leaf index out of its array. */
+static bool leaf_face(const ph_bvh *b, uint32_t ref, uint32_t l, uint32_t *face, uint32_t *degree)
+{
+    const uint32_t first = ref & PH_WIDE_INDEX_MASK;
+    if (!(ref & PH_WIDE_BLOCKS)) {
+        if (first + l >= b->prim_count || !b->prims)
+            return false;
+        *face = b->prims[first + l].face_id;
+        *degree = b->prims[first + l].degree;
+        return (size_t)b->prims[first + l].vstart + *degree <= b->vert_count;
+    }
+    if (!(ref & PH_WIDE_POLYS)) {
+        if (first + l / PH_WIDE_LANES >= b->block_count)
+            return false;
+        *face = b->blocks[first + l / PH_WIDE_LANES].face_id[l % PH_WIDE_LANES];
+        *degree = 3;
+        return true;
+    }
+    if (first >= b->punit_count)
+        return false;
+    const uint32_t d = ph__poly_block(b, first)[0];
+    if (d < 4 || d > PH_POLY_MAX_DEGREE)
+        return false;
+    const uint32_t unit = first + l / PH_WIDE_LANES * ph__poly_block_units(d);
+    if (unit + ph__poly_block_units(d) > b->punit_count)
+        return false;
+    *face = ph__poly_block(b, unit)[8 + 12 * d + l % PH_WIDE_LANES];
+    *degree = d;
+    return true;
+}
+
+static float leaf_corner(const ph_bvh *b, uint32_t ref, uint32_t l, uint32_t c, int a)
+{
+    const uint32_t first = ref & PH_WIDE_INDEX_MASK;
+    if (!(ref & PH_WIDE_BLOCKS))
+        return b->verts[3 * ((size_t)b->prims[first + l].vstart + c) + (size_t)a];
+    if (!(ref & PH_WIDE_POLYS))
+        return b->blocks[first + l / PH_WIDE_LANES].v[c][a][l % PH_WIDE_LANES];
+    const uint32_t d = ph__poly_block(b, first)[0];
+    const uint32_t *blk = ph__poly_block(b, first + l / PH_WIDE_LANES * ph__poly_block_units(d));
+    return ph__poly_row(blk, c, (uint32_t)a)[l % PH_WIDE_LANES];
+}
+
+/* The tree's structure: every face lies in exactly one leaf (in triangle
+ * blocks, polygon blocks or records), and each of its corners inside the
+ * box of every child slot on its path from the root; unused slots and lanes
+ * are empty; each node's inner children fill its first `inner` slots, on
+ * consecutive nodes (ph__wide_inner_ref), and its leaves the slots after
+ * them; each node's child orders are right (node_orders_ok). */
 static void check_tree(const ph_bvh *b, size_t faces)
 {
     uint32_t *seen = calloc(faces, sizeof *seen);
@@ -361,22 +406,17 @@ static void check_tree(const ph_bvh *b, size_t faces)
                 }
                 continue;
             }
-            if (!(ref & PH_WIDE_BLOCKS) || (ref & PH_WIDE_POLYS)) {
-                bad_ref++;
-                continue;
-            }
-            const uint32_t first = ref & PH_WIDE_INDEX_MASK, count = ph__wide_ref_count(ref);
+            const uint32_t count = ph__wide_ref_count(ref);
             for (uint32_t l = 0; l < count; l++) {
-                const ph_tri_block *blk = &b->blocks[first + l / PH_WIDE_LANES];
-                const uint32_t lane = l % PH_WIDE_LANES, f = blk->face_id[lane];
-                if (f >= faces) {
+                uint32_t f, d;
+                if (!leaf_face(b, ref, l, &f, &d) || f >= faces) {
                     bad_ref++;
                     continue;
                 }
                 seen[f]++;
-                for (int c = 0; c < 3; c++)
+                for (uint32_t c = 0; c < d; c++)
                     for (int a = 0; a < 3; a++) {
-                        const float x = blk->v[c][a][lane];
+                        const float x = leaf_corner(b, ref, l, c, a);
                         bad_box += !(x >= child.lo[a] && x <= child.hi[a]);
                     }
             }
@@ -418,6 +458,21 @@ static void parallel_build_same_tree(const tm_mesh *mp)
               memcmp(b.wide, ref.wide, ref.wide_count * sizeof *ref.wide) == 0);
         CHECK(b.block_count == ref.block_count &&
               memcmp(b.blocks, ref.blocks, ref.block_count * sizeof *ref.blocks) == 0);
+        CHECK(b.punit_count == ref.punit_count &&
+              memcmp(b.pblocks, ref.pblocks, ref.punit_count * PH_POLY_UNIT_WORDS * sizeof(uint32_t)) == 0);
+        CHECK(b.vert_count == ref.vert_count && memcmp(b.verts, ref.verts, ref.vert_count * 3 * sizeof(float)) == 0);
+        /* The records, through the leaves that hold them (the wide nodes, and
+         * so their references, are the same). */
+        int records_differ = 0;
+        if (b.wide_count == ref.wide_count)
+            for (size_t w = 0; w < ref.wide_count; w++)
+                for (uint32_t c = 0; c < ref.wide[w].n; c++) {
+                    const uint32_t r = ref.wide[w].ref[c];
+                    if ((r & PH_WIDE_LEAF) && !(r & PH_WIDE_BLOCKS))
+                        records_differ += memcmp(&b.prims[r & PH_WIDE_INDEX_MASK], &ref.prims[r & PH_WIDE_INDEX_MASK],
+                                                 ph__wide_ref_count(r) * sizeof *ref.prims) != 0;
+                }
+        CHECK_EQ_INT(records_differ, 0);
         ph__bvh_free(&b, NULL);
     }
     check_tree(&ref, m.nf);
@@ -425,17 +480,49 @@ static void parallel_build_same_tree(const tm_mesh *mp)
     free(src);
 }
 
+/* A torus of quads with every fifth one split into two triangles. */
+static void mixed_torus(tm_mesh *m, int nu, int nv)
+{
+    tm_mesh q;
+    tm_torus(&q, nu, nv, 2.0f, 0.7f, 0);
+    tm_init(m);
+    for (size_t v = 0; v < q.nv; v++)
+        tm_vertex(m, q.pos[3 * v], q.pos[3 * v + 1], q.pos[3 * v + 2]);
+    for (size_t f = 0; f < q.nf; f++) {
+        const uint32_t *c = q.idx + q.off[f];
+        if (f % 5 == 0) {
+            tm_tri(m, c[0], c[1], c[2]);
+            tm_tri(m, c[0], c[2], c[3]);
+        } else {
+            tm_face(m, c, q.off[f + 1] - q.off[f]);
+        }
+    }
+    tm_free(&q);
+}
+
 /* Meshes large enough for the parallel binning and partition of the top
- * levels (over fixed ranges) build the same tree, byte for byte, on 1, 2
- * and 3 threads, and a sound one (check_tree): a sphere, and a strip given in
- * order along x, whose top nodes leave whole ranges on one side. */
+ * levels (over fixed ranges) and for the collapse's tasks build the same
+ * tree, byte for byte, on 1, 2 and 3 threads, and a sound one (check_tree):
+ * a sphere, a strip given in order along x, whose top nodes leave whole
+ * ranges on one side, and two with polygons: a torus of quads and
+ * triangles (triangle blocks, quad blocks and the records of leaves that mix
+ * them) and a sphere of hexagons with six squares (hexagon blocks and
+ * records). */
 static void test_parallel_build_same_tree(void)
 {
-    tm_mesh m;
+    tm_mesh m, t;
     tm_octa_sphere(&m, 96); /* 73,728 triangles: above PH_BVH_PAR_BIN_MIN */
     parallel_build_same_tree(&m);
     tm_free(&m);
     tm_strip(&m, 36000);
+    parallel_build_same_tree(&m);
+    tm_free(&m);
+    mixed_torus(&m, 300, 200);
+    parallel_build_same_tree(&m);
+    tm_free(&m);
+    tm_octa_sphere(&t, 130);
+    tm_dual(&t, &m);
+    tm_free(&t);
     parallel_build_same_tree(&m);
     tm_free(&m);
 }

@@ -121,6 +121,7 @@ typedef struct ph_bvh_piece {
 #define PH_WIDE_FILL_PARALLEL_MIN 1024 /* fewer leaves are filled on one thread */
 #define PH_WIDE_FILL_CHUNK 256      /* leaves per scheduling chunk of the parallel fill */
 #define PH_WIDE_PLAN_TASK_DEPTH 6   /* the collapse's plan runs as tasks down to this depth */
+#define PH_WIDE_COLLAPSE_TASK_MIN 256 /* subtrees of this many wide nodes or more are collapsed as tasks */
 
 /* A child reference. Inner child: ph__wide_ref_of(the index of its wide
  * node), top bit clear.

@@ -12,9 +12,12 @@
  * one degree from 4 to PH_POLY_MAX_DEGREE into polygon blocks (see
  * bvh_wide_simd.h for the kernels' lane tests, bit-identical to the shared
  * scalar kernel); other leaves keep records and corner copies. The collapse
- * runs on one thread and only hands out node, block and record slots; the
- * leaves are then filled in a parallel loop, each into its own slots, so the
- * bytes do not depend on the thread count.
+ * makes the wide nodes in the order of one depth-first walk, its large
+ * subtrees as tasks that start at the node and leaf slots the walk would give
+ * them (the plan counts each subtree's nodes and leaves); the leaves' blocks
+ * and records are then handed out in that order and filled in a parallel
+ * loop, each into its own slots, so the bytes do not depend on the thread
+ * count.
  *
  * The scalar reference tests one child box and one primitive at a time with
  * the shared kernels; closest hit visits children nearest first, any hit stops
@@ -35,7 +38,6 @@
 #include <string.h>
 
 #if defined(PH_HAVE_OPENMP)
-#  include <omp.h>
 #  define PH_OMP(x) _Pragma(#x)
 #else
 #  define PH_OMP(x)
@@ -51,26 +53,18 @@ static double node_area(const ph_bvh_node *nd)
 }
 
 /* A leaf whose blocks (or records and corners) are filled after the
- * collapse: the collapse only hands out the slots, in its own fixed order, so
- * the fill can run over threads and still write the same bytes. */
+ * collapse: the collapse notes the leaves in its own fixed order, and
+ * leaves_place hands out their slots in that order, so the fill can run over
+ * threads and still write the same bytes. */
 typedef struct wide_leaf {
-    uint32_t first, count; /* its primitives, leaf-order positions [first, first + count) */
+    uint32_t first;        /* its primitives, leaf-order positions [first, first + count) */
+    uint8_t  count;
+    uint8_t  kind;         /* LEAF_RECORDS, LEAF_TRIANGLES or LEAF_POLYGONS */
+    uint32_t at;           /* where its reference goes: wide node * PH_WIDE + slot */
     uint32_t dst;          /* its first triangle block or polygon unit, or first record */
     uint32_t vstart;       /* first corner in verts (records only); UINT32_MAX for blocks */
     uint32_t degree;       /* blocks: the corners of each of its faces (3: triangle blocks) */
 } wide_leaf;
-
-typedef struct collapse_ctx {
-    const ph_bvh_node *nodes;    /* the binary tree */
-    const uint32_t  *degree;     /* corners of each primitive, in leaf order */
-    ph_wide_node    *wide;       /* the wide nodes, made in place (ph_bvh.wide) */
-    uint32_t       (*work)[2];   /* binary node, wide slot */
-    size_t           wp;
-    uint32_t         next_wide, next_block, next_punit, next_vert, next_prim;
-    size_t           quad_blocks;  /* polygon blocks of degree 4 */
-    wide_leaf       *leaves;     /* every leaf with the slots it fills, in collapse order */
-    size_t           leaf_count;
-} collapse_ctx;
 
 /* How a leaf stores its primitives: triangle blocks when all are triangles,
  * polygon blocks when all have one degree from 4 to PH_POLY_MAX_DEGREE, else
@@ -124,40 +118,47 @@ static void fill_block_leaf(ph_bvh *bvh, const ph_bvh_source *src, const uint32_
     }
 }
 
-/* The reference of a leaf over leaf-order positions [c->first, c->first +
- * c->count): triangles and polygons of one degree go to blocks; otherwise
- * its corners get copied to the vertex stream. The copies are made later by
- * fill_leaf; this hands out the slots. */
-static uint32_t leaf_ref(collapse_ctx *cc, const ph_bvh_node *c)
+/* The slots the leaves take, in order: triangle blocks, polygon block
+ * units, records and corners. */
+typedef struct leaf_slots {
+    size_t blocks, punits, prims, verts;
+    size_t quad_blocks; /* polygon blocks of degree 4 */
+} leaf_slots;
+
+/* Hands out the slots of leaves[0 .. n) in order and sets each leaf's
+ * reference in its wide node: triangles and polygons of one degree go to
+ * blocks; otherwise the corners get copied to the vertex stream. The copies
+ * are made later by fill_leaf. The counts can pass the references' index
+ * limit; the caller checks them before anything reads the references. */
+static void leaves_place(ph_wide_node *wide, wide_leaf *leaves, size_t n, const uint32_t *degree,
+                         leaf_slots *ls)
 {
-    uint32_t ref = PH_WIDE_LEAF | (c->count - 1u) << PH_WIDE_COUNT_SHIFT;
-    wide_leaf *l = &cc->leaves[cc->leaf_count++];
-    l->first = c->first;
-    l->count = c->count;
-    l->degree = cc->degree[c->first];
-    const int kind = leaf_kind(cc->degree, c);
-    const uint32_t nblocks = (c->count + PH_WIDE_LANES - 1) / PH_WIDE_LANES;
-    if (kind == LEAF_TRIANGLES) {
-        ref |= PH_WIDE_BLOCKS | cc->next_block;
-        l->dst = cc->next_block;
-        l->vstart = UINT32_MAX;
-        cc->next_block += nblocks;
-    } else if (kind == LEAF_POLYGONS) {
-        ref |= PH_WIDE_BLOCKS | PH_WIDE_POLYS | cc->next_punit;
-        l->dst = cc->next_punit;
-        l->vstart = UINT32_MAX;
-        cc->next_punit += nblocks * ph__poly_block_units(l->degree);
-        if (l->degree == 4)
-            cc->quad_blocks += nblocks;
-    } else {
-        ref |= cc->next_prim;
-        l->dst = cc->next_prim;
-        l->vstart = cc->next_vert;
-        cc->next_prim += c->count;
-        for (uint32_t i = 0; i < c->count; i++)
-            cc->next_vert += cc->degree[c->first + i];
+    memset(ls, 0, sizeof *ls);
+    for (size_t i = 0; i < n; i++) {
+        wide_leaf *l = &leaves[i];
+        const size_t nblocks = ((size_t)l->count + PH_WIDE_LANES - 1) / PH_WIDE_LANES;
+        uint32_t ref = PH_WIDE_LEAF | (uint32_t)(l->count - 1u) << PH_WIDE_COUNT_SHIFT;
+        if (l->kind == LEAF_TRIANGLES) {
+            l->dst = (uint32_t)ls->blocks;
+            l->vstart = UINT32_MAX;
+            ref |= PH_WIDE_BLOCKS;
+            ls->blocks += nblocks;
+        } else if (l->kind == LEAF_POLYGONS) {
+            l->dst = (uint32_t)ls->punits;
+            l->vstart = UINT32_MAX;
+            ref |= PH_WIDE_BLOCKS | PH_WIDE_POLYS;
+            ls->punits += nblocks * ph__poly_block_units(l->degree);
+            if (l->degree == 4)
+                ls->quad_blocks += nblocks;
+        } else {
+            l->dst = (uint32_t)ls->prims;
+            l->vstart = (uint32_t)ls->verts;
+            ls->prims += l->count;
+            for (uint32_t k = 0; k < l->count; k++)
+                ls->verts += degree[l->first + k];
+        }
+        wide[l->at / PH_WIDE].ref[l->at % PH_WIDE] = ref | (l->dst & PH_WIDE_INDEX_MASK);
     }
-    return ref;
 }
 
 /* The fill gathers through two levels of indices (source, then its corner
@@ -321,19 +322,37 @@ static void node_set_order(ph_wide_node *wn)
 typedef uint8_t collapse_plan[PH_WIDE + 2]; /* [i], 2 <= i <= PH_WIDE: left child's slots when
                                                n fills i slots (0: n takes one slot) */
 
+/* What the subtree at a binary node of depth <= PH_WIDE_TOP_DEPTH makes as
+ * one wide node (its own included) and its leaves, for the collapse's tasks.
+ * Indexed by the node's path: 1 for the root, 2 p and 2 p + 1 for the
+ * children of p. */
+#define PH_WIDE_TOP_DEPTH 12
+#define PH_WIDE_TOP_PATHS (2u << PH_WIDE_TOP_DEPTH)
+typedef struct plan_top {
+    uint32_t wide, leaves;
+} plan_top;
+
 static double plan_leaf_cost(double area, uint32_t n)
 {
     return area * PH_BVH_INTERSECT_COST * (double)((n + PH_WIDE_LANES - 1) / PH_WIDE_LANES);
 }
 
-/* Plans the subtree at binary node b: its choices into plan[b] (and its
- * descendants'), its costs into cost[i - 1] for i slots, the number of wide
- * nodes that the collapse makes of it then into wide[i - 1], its primitive
- * count into *count. Above depth PH_WIDE_PLAN_TASK_DEPTH the left subtree is
- * a task (each subtree writes only its own nodes' plans, so the plan is the
- * same for any number of threads). */
-static void plan_node(const ph_bvh_node *nodes, collapse_plan *plan, uint32_t b, double cost[PH_WIDE],
-                      uint32_t wide[PH_WIDE], uint32_t *count, uint32_t depth)
+/* What plan_node gives for each number of slots i: the least cost, and the
+ * wide nodes and leaves that the collapse then makes (index i - 1). */
+typedef struct plan_costs {
+    double   cost[PH_WIDE];
+    uint32_t wide[PH_WIDE], leaves[PH_WIDE];
+} plan_costs;
+
+/* Plans the subtree at binary node b (depth `depth`, path `path` as in
+ * plan_top, 0 below PH_WIDE_TOP_DEPTH): its choices into plan[b] (and its
+ * descendants'), its costs and counts into *pc, its primitive count into
+ * *count, and at paths within the table what it makes as one wide node into
+ * top[path]. Above depth PH_WIDE_PLAN_TASK_DEPTH the left subtree is a task
+ * (each subtree writes only its own nodes' plans and paths, so the plan is
+ * the same for any number of threads). */
+static void plan_node(const ph_bvh_node *nodes, collapse_plan *plan, plan_top *top, uint32_t b, uint32_t path,
+                      plan_costs *pc, uint32_t *count, uint32_t depth)
 {
     const ph_bvh_node *nd = &nodes[b];
     const double area = node_area(nd);
@@ -341,22 +360,26 @@ static void plan_node(const ph_bvh_node *nodes, collapse_plan *plan, uint32_t b,
         *count = nd->count;
         plan[b][PLAN_LEAF] = 1;
         for (uint32_t i = 0; i < PH_WIDE; i++) {
-            cost[i] = plan_leaf_cost(area, nd->count);
-            wide[i] = 0;
+            pc->cost[i] = plan_leaf_cost(area, nd->count);
+            pc->wide[i] = 0;
+            pc->leaves[i] = 1;
         }
+        if (path)
+            top[path] = (plan_top){ 0, 1 };
         return;
     }
-    double cl[PH_WIDE], cr[PH_WIDE];
-    uint32_t wl[PH_WIDE], wr[PH_WIDE], nl, nr;
+    plan_costs l, r;
+    uint32_t nl, nr;
     const uint32_t left = nd->first, next = depth + 1;
+    const uint32_t lp = path < PH_WIDE_TOP_PATHS / 2 ? 2u * path : 0u, rp = lp ? lp + 1u : 0u;
     if (depth < PH_WIDE_PLAN_TASK_DEPTH) {
-        PH_OMP(omp task default(none) firstprivate(nodes, plan, left, next) shared(cl, wl, nl))
-        plan_node(nodes, plan, left, cl, wl, &nl, next);
-        plan_node(nodes, plan, left + 1, cr, wr, &nr, next);
+        PH_OMP(omp task default(none) firstprivate(nodes, plan, top, left, lp, next) shared(l, nl))
+        plan_node(nodes, plan, top, left, lp, &l, &nl, next);
+        plan_node(nodes, plan, top, left + 1, rp, &r, &nr, next);
         PH_OMP(omp taskwait)
     } else {
-        plan_node(nodes, plan, left, cl, wl, &nl, next);
-        plan_node(nodes, plan, left + 1, cr, wr, &nr, next);
+        plan_node(nodes, plan, top, left, lp, &l, &nl, next);
+        plan_node(nodes, plan, top, left + 1, rp, &r, &nr, next);
     }
     *count = nl + nr;
     double dist[PH_WIDE + 1];
@@ -365,7 +388,7 @@ static void plan_node(const ph_bvh_node *nodes, collapse_plan *plan, uint32_t b,
         dist[j] = INFINITY;
         arg[j] = 1;
         for (uint32_t k = 1; k < j; k++) {
-            const double c = cl[k - 1] + cr[j - k - 1];
+            const double c = l.cost[k - 1] + r.cost[j - k - 1];
             if (c < dist[j]) {
                 dist[j] = c;
                 arg[j] = (uint8_t)k;
@@ -377,37 +400,49 @@ static void plan_node(const ph_bvh_node *nodes, collapse_plan *plan, uint32_t b,
     uint8_t *p = plan[b];
     p[PLAN_LEAF] = c_leaf <= c_inner;
     p[PLAN_INNER] = arg[PH_WIDE];
-    cost[0] = c_leaf <= c_inner ? c_leaf : c_inner;
-    /* In one slot: a leaf, or a wide node over its children's slots. */
-    wide[0] = c_leaf <= c_inner ? 0u : 1u + wl[arg[PH_WIDE] - 1] + wr[PH_WIDE - arg[PH_WIDE] - 1];
+    /* As one wide node over its children's slots, and in one slot: that or
+     * a leaf. */
+    const uint32_t kw = arg[PH_WIDE];
+    const plan_top as_node = { 1u + l.wide[kw - 1] + r.wide[PH_WIDE - kw - 1],
+                               l.leaves[kw - 1] + r.leaves[PH_WIDE - kw - 1] };
+    if (path)
+        top[path] = as_node;
+    pc->cost[0] = c_leaf <= c_inner ? c_leaf : c_inner;
+    pc->wide[0] = c_leaf <= c_inner ? 0u : as_node.wide;
+    pc->leaves[0] = c_leaf <= c_inner ? 1u : as_node.leaves;
     p[1] = 0;
     for (uint32_t i = 2; i <= PH_WIDE; i++) {
-        if (dist[i] < cost[i - 2]) {
-            cost[i - 1] = dist[i];
-            wide[i - 1] = wl[arg[i] - 1] + wr[i - arg[i] - 1];
+        if (dist[i] < pc->cost[i - 2]) {
+            pc->cost[i - 1] = dist[i];
+            pc->wide[i - 1] = l.wide[arg[i] - 1] + r.wide[i - arg[i] - 1];
+            pc->leaves[i - 1] = l.leaves[arg[i] - 1] + r.leaves[i - arg[i] - 1];
             p[i] = arg[i];
         } else {
-            cost[i - 1] = cost[i - 2];
-            wide[i - 1] = wide[i - 2];
+            pc->cost[i - 1] = pc->cost[i - 2];
+            pc->wide[i - 1] = pc->wide[i - 2];
+            pc->leaves[i - 1] = pc->leaves[i - 2];
             p[i] = p[i - 1];
         }
     }
 }
 
-/* The binary nodes that fill at most `slots` slots for the subtree at b, in
- * order, into kids[*n ..]; leaf[k]: whether kid k is a leaf. */
-static void plan_gather(const ph_bvh_node *nodes, const collapse_plan *plan, uint32_t b, uint32_t slots,
-                        uint32_t *kids, bool *leaf, uint32_t *n)
+/* The binary nodes that fill at most `slots` slots for the subtree at b (of
+ * path `path`, as in plan_top), in order, into kids[*n ..]; leaf[k]: whether
+ * kid k is a leaf, kpath[k] its path. */
+static void plan_gather(const ph_bvh_node *nodes, const collapse_plan *plan, uint32_t b, uint32_t path,
+                        uint32_t slots, uint32_t *kids, bool *leaf, uint32_t *kpath, uint32_t *n)
 {
     const uint32_t k = nodes[b].count || slots < 2 ? 0u : plan[b][slots];
     if (k == 0) {
         kids[*n] = b;
         leaf[*n] = plan[b][PLAN_LEAF] != 0;
+        kpath[*n] = path;
         (*n)++;
         return;
     }
-    plan_gather(nodes, plan, nodes[b].first, k, kids, leaf, n);
-    plan_gather(nodes, plan, nodes[b].first + 1, slots - k, kids, leaf, n);
+    const uint32_t lp = path < PH_WIDE_TOP_PATHS / 2 ? 2u * path : 0u, rp = lp ? lp + 1u : 0u;
+    plan_gather(nodes, plan, nodes[b].first, lp, k, kids, leaf, kpath, n);
+    plan_gather(nodes, plan, nodes[b].first + 1, rp, slots - k, kids, leaf, kpath, n);
 }
 
 /* The first primitive and the number of primitives of the subtree at b
@@ -423,19 +458,58 @@ static void subtree_range(const ph_bvh_node *nodes, uint32_t b, uint32_t *first,
     *count = nodes[hi].first + nodes[hi].count - nodes[lo].first;
 }
 
-/* Fills wide node w from binary inner node b as planned; pushes its inner
- * children on the work stack with the wide slots they will fill. The inner
- * children take the node's first slots and consecutive nodes, the leaves the
- * slots after them, each in the plan's order (ph_wide_node.inner). */
-static void collapse_node(collapse_ctx *cc, const collapse_plan *plan, uint32_t b, uint32_t w)
+/* What the collapse reads, and the arrays it writes: each walk writes only
+ * the wide nodes and leaf entries from its own first ones. */
+typedef struct collapse_ctx {
+    const ph_bvh_node   *nodes;  /* the binary tree */
+    const collapse_plan *plan;
+    const plan_top      *top;
+    const uint32_t      *degree; /* corners of each primitive, in leaf order */
+    ph_wide_node        *wide;   /* the wide nodes, made in place (ph_bvh.wide) */
+    wide_leaf           *leaves; /* every leaf, in the walk's order */
+} collapse_ctx;
+
+/* A walk's next wide node and next leaf entry. */
+typedef struct collapse_at {
+    uint32_t wide, leaf;
+} collapse_at;
+
+/* An inner child that collapse_node made: its binary node, path and wide node. */
+typedef struct collapse_kid {
+    uint32_t b, path, w;
+} collapse_kid;
+
+/* The leaf entry of leaf child `slot` of wide node w: the binary subtree at b
+ * (its primitives are contiguous in leaf order: the build partitions in
+ * place). Its slots come later (leaves_place). */
+static void leaf_note(const collapse_ctx *cc, collapse_at *at, uint32_t b, uint32_t w, uint32_t slot)
+{
+    ph_bvh_node range = cc->nodes[b];
+    subtree_range(cc->nodes, b, &range.first, &range.count);
+    wide_leaf *l = &cc->leaves[at->leaf++];
+    l->first = range.first;
+    l->count = (uint8_t)range.count;
+    l->kind = (uint8_t)leaf_kind(cc->degree, &range);
+    l->at = w * PH_WIDE + slot;
+    l->degree = cc->degree[range.first];
+}
+
+/* Fills wide node w from binary inner node b (path `path`) as planned; its
+ * inner children, in slot order, into kids[] (returns how many), each with
+ * the wide node it will fill. The inner children take the node's first slots
+ * and the next wide nodes, the leaves the slots after them, each in the
+ * plan's order (ph_wide_node.inner). */
+static uint32_t collapse_node(const collapse_ctx *cc, collapse_at *at, uint32_t b, uint32_t path, uint32_t w,
+                              collapse_kid kids[PH_WIDE])
 {
     const ph_bvh_node *nodes = cc->nodes;
-    uint32_t kids[PH_WIDE];
+    uint32_t kb[PH_WIDE], kp[PH_WIDE];
     bool leaf[PH_WIDE];
-    uint32_t n = 0;
-    const uint32_t k = plan[b][PLAN_INNER];
-    plan_gather(nodes, plan, nodes[b].first, k, kids, leaf, &n);
-    plan_gather(nodes, plan, nodes[b].first + 1, PH_WIDE - k, kids, leaf, &n);
+    uint32_t n = 0, inner = 0;
+    const uint32_t k = cc->plan[b][PLAN_INNER];
+    const uint32_t lp = path < PH_WIDE_TOP_PATHS / 2 ? 2u * path : 0u, rp = lp ? lp + 1u : 0u;
+    plan_gather(nodes, cc->plan, nodes[b].first, lp, k, kb, leaf, kp, &n);
+    plan_gather(nodes, cc->plan, nodes[b].first + 1, rp, PH_WIDE - k, kb, leaf, kp, &n);
     ph_wide_node *wn = &cc->wide[w];
     node_clear(wn);
     wn->n = (uint16_t)n;
@@ -444,21 +518,55 @@ static void collapse_node(collapse_ctx *cc, const collapse_plan *plan, uint32_t 
         for (uint32_t c = 0; c < n; c++) {
             if (leaf[c] != (pass == 1))
                 continue;
-            const ph_bvh_node *kid = &nodes[kids[c]];
-            node_set_box(wn, used, kid);
+            node_set_box(wn, used, &nodes[kb[c]]);
             if (leaf[c]) {
-                ph_bvh_node range = *kid;
-                subtree_range(nodes, kids[c], &range.first, &range.count);
-                wn->ref[used] = leaf_ref(cc, &range);
+                leaf_note(cc, at, kb[c], w, used);
             } else {
-                const uint32_t slot = cc->next_wide++;
-                wn->ref[used] = ph__wide_ref_of(slot);
-                wn->inner++;
-                cc->work[cc->wp][0] = kids[c];
-                cc->work[cc->wp][1] = slot;
-                cc->wp++;
+                const uint32_t kw = at->wide++;
+                wn->ref[used] = ph__wide_ref_of(kw);
+                kids[inner++] = (collapse_kid){ kb[c], kp[c], kw };
             }
             used++;
+        }
+    }
+    wn->inner = (uint16_t)inner;
+    return inner;
+}
+
+/* Collapses the subtree of wide node w (binary node b) depth first, the last
+ * inner child first, on one thread: its nodes and leaves go from *at on. The
+ * work stack holds, while a node at wide depth d is collapsed, at most
+ * PH_WIDE - 1 siblings for each of its d ancestors and its own PH_WIDE
+ * children, and d is below the binary tree's depth (< PH_BVH_STACK_SIZE). */
+static void collapse_walk(const collapse_ctx *cc, collapse_at *at, uint32_t b, uint32_t path, uint32_t w)
+{
+    collapse_kid work[PH_WIDE * PH_BVH_STACK_SIZE];
+    size_t wp = 0;
+    work[wp++] = (collapse_kid){ b, path, w };
+    while (wp) {
+        const collapse_kid cur = work[--wp];
+        wp += collapse_node(cc, at, cur.b, cur.path, cur.w, &work[wp]);
+    }
+}
+
+/* collapse_walk's nodes and leaves, in its order, with the subtrees of inner
+ * children that make PH_WIDE_COLLAPSE_TASK_MIN wide nodes or more as tasks:
+ * the plan's counts (plan_top) give each child's first node and leaf as the
+ * walk would reach them, the last child first. */
+static void collapse_tree(const collapse_ctx *cc, collapse_at at, uint32_t b, uint32_t path, uint32_t w)
+{
+    collapse_kid kids[PH_WIDE];
+    uint32_t c = collapse_node(cc, &at, b, path, w, kids);
+    while (c--) {
+        const collapse_kid k = kids[c];
+        if (k.path && cc->top[k.path].wide >= PH_WIDE_COLLAPSE_TASK_MIN) {
+            const collapse_at from = at;
+            PH_OMP(omp task default(none) firstprivate(cc, from, k))
+            collapse_tree(cc, from, k.b, k.path, k.w);
+            at.wide += cc->top[k.path].wide - 1u;
+            at.leaf += cc->top[k.path].leaves;
+        } else {
+            collapse_walk(cc, &at, k.b, k.path, k.w);
         }
     }
 }
@@ -549,31 +657,20 @@ static void release(const ph_allocator *a, ph_bvh_release *rel, bool nodes)
         ph__region_free(a, &rel->nodes);
 }
 
-/* Runs the collapse planned in plan, and frees rel's early blocks on the
- * calling thread meanwhile when a second thread can take the collapse (the
- * same nodes either way: the collapse is one sequential walk). */
-static void collapse_all(collapse_ctx *cc, const collapse_plan *plan, ph_bvh_release *rel, bool two,
+/* Runs the collapse from the root (wide node 0, its children from wide node
+ * 1 on) on up to `threads` threads, and frees rel's early blocks on the
+ * calling thread meanwhile (the same nodes for any number of threads). */
+static void collapse_all(const collapse_ctx *cc, ph_bvh_release *rel, int threads, bool parallel,
                          const ph_allocator *a)
 {
-    (void)two;
-    PH_OMP(omp parallel num_threads(2) if(two) default(none) shared(cc, plan, rel, a))
+    (void)threads;
+    (void)parallel;
+    PH_OMP(omp parallel num_threads(threads) if(parallel) default(none) shared(cc, rel, a))
     {
-        int me = 0, team = 1;
-#if defined(PH_HAVE_OPENMP)
-        me = omp_get_thread_num();
-        team = omp_get_num_threads();
-#endif
-        if (me == team - 1) {
-            cc->work[0][0] = 0;
-            cc->work[0][1] = 0;
-            cc->wp = 1;
-            while (cc->wp) {
-                cc->wp--;
-                collapse_node(cc, plan, cc->work[cc->wp][0], cc->work[cc->wp][1]);
-            }
-        }
-        if (me == 0)
-            release(a, rel, false);
+        PH_OMP(omp master)
+        release(a, rel, false);
+        PH_OMP(omp single)
+        collapse_tree(cc, (collapse_at){ 1, 0 }, 0, 1, 0);
     }
 }
 
@@ -591,30 +688,30 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, size_t node_
     memset(&cc, 0, sizeof cc);
     cc.nodes = nodes;
     cc.degree = degree;
-    cc.next_wide = 1;
     /* The collapse's temporaries are regions, as the build's (bvh.c); the
      * plan has a slot for each of the tree's, and like the tree it is written
-     * from the front. The work stack holds, while a node at wide depth d is
-     * collapsed, at most PH_WIDE - 1 siblings for each of its d ancestors and
-     * its own PH_WIDE children; a wide inner node's binary node is at least
-     * as deep and above the deepest leaf, so d < max_depth. */
+     * from the front; the collapse makes at most one leaf of each binary
+     * leaf. */
     ph_region leaves_r, plan_r;
-    const size_t work_cap = PH_WIDE * (bvh->max_depth + 1);
-    cc.work = ph__alloc_array(a, work_cap, sizeof *cc.work);
+    plan_top *top = ph__alloc_array(a, PH_WIDE_TOP_PATHS, sizeof *top);
     cc.leaves = ph__region_alloc(a, bvh->leaf_count, sizeof *cc.leaves, PH_WIDE_ALIGN, &leaves_r);
     collapse_plan *plan = ph__region_alloc(a, node_slots, sizeof *plan, PH_WIDE_ALIGN, &plan_r);
-    if (!cc.work || !cc.leaves || !plan)
+    cc.plan = plan;
+    cc.top = top;
+    if (!top || !cc.leaves || !plan)
         goto oom;
     uint32_t wide_count;
+    size_t leaf_count;
     {
-        double cost[PH_WIDE];
-        uint32_t wide[PH_WIDE], count;
+        plan_costs pc;
+        uint32_t count;
         (void)threads;
-        PH_OMP(omp parallel num_threads(threads) if(parallel) default(none) shared(nodes, plan, cost, wide, count))
+        PH_OMP(omp parallel num_threads(threads) if(parallel) default(none) shared(nodes, plan, top, pc, count))
         PH_OMP(omp single)
-        plan_node(nodes, plan, 0, cost, wide, &count, 0);
+        plan_node(nodes, plan, top, 0, 1, &pc, &count, 0);
         /* The root is a wide node, over one leaf when the plan makes it one. */
-        wide_count = plan[0][PLAN_LEAF] ? 1u : wide[0];
+        wide_count = plan[0][PLAN_LEAF] ? 1u : top[1].wide;
+        leaf_count = plan[0][PLAN_LEAF] ? 1u : top[1].leaves;
     }
     /* An inner child's reference (ph__wide_ref_of) keeps its top bit clear. */
     if (wide_count >= PH_WIDE_LEAF / PH_WIDE_REF_STEP) {
@@ -631,21 +728,22 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, size_t node_
         goto oom;
     if (plan[0][PLAN_LEAF]) {
         /* A root leaf: one wide node with one leaf child. */
-        ph_bvh_node range = nodes[0];
-        subtree_range(nodes, 0, &range.first, &range.count);
+        collapse_at at = { 1, 0 };
         node_clear(&cc.wide[0]);
         cc.wide[0].n = 1;
         node_set_box(&cc.wide[0], 0, &nodes[0]);
-        cc.wide[0].ref[0] = leaf_ref(&cc, &range);
+        leaf_note(&cc, &at, 0, 0, 0);
     } else {
-        collapse_all(&cc, plan, rel, parallel, a);
+        collapse_all(&cc, rel, threads, parallel, a);
     }
     ph__region_free(a, &plan_r);
-    ph__free(a, cc.work, work_cap * sizeof *cc.work);
-    cc.work = NULL;
-    bvh->wide_count = cc.next_wide; /* == wide_count */
-    /* The collapse has counted the blocks, records and corners. */
-    const size_t blocks = cc.next_block, punits = cc.next_punit, records = cc.next_prim, corners = cc.next_vert;
+    ph__free(a, top, PH_WIDE_TOP_PATHS * sizeof *top);
+    top = NULL;
+    bvh->wide_count = wide_count;
+    /* The leaves' slots, in the collapse's order. */
+    leaf_slots ls;
+    leaves_place(cc.wide, cc.leaves, leaf_count, degree, &ls);
+    const size_t blocks = ls.blocks, punits = ls.punits, records = ls.prims, corners = ls.verts;
     if (blocks > PH_WIDE_INDEX_MASK || punits > PH_WIDE_INDEX_MASK || records > PH_WIDE_INDEX_MASK) {
         st = ph__error_set(err, PH_ERROR_LIMIT,
                            "%zu triangle blocks, %zu polygon block units or %zu records exceed the wide BVH "
@@ -660,7 +758,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, size_t node_
                                              &bvh->pblocks_region)
                           : NULL;
     bvh->punit_count = punits;
-    bvh->quad_block_count = cc.quad_blocks;
+    bvh->quad_block_count = ls.quad_blocks;
     bvh->verts = corners ? ph__alloc_array(a, corners, 3 * sizeof(float)) : NULL;
     bvh->vert_count = corners;
     bvh->prims = records ? ph__region_alloc(a, records, sizeof *bvh->prims, PH_WIDE_ALIGN, &bvh->prims_region)
@@ -680,7 +778,7 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, size_t node_
          * nodes' child orders. */
         ph_bvh *bv = bvh;
         const wide_leaf *leaves = cc.leaves;
-        const ptrdiff_t nl = (ptrdiff_t)cc.leaf_count, nw = (ptrdiff_t)cc.next_wide;
+        const ptrdiff_t nl = (ptrdiff_t)leaf_count, nw = (ptrdiff_t)wide_count;
         (void)threads;
         PH_OMP(omp parallel num_threads(threads) if(nl >= PH_WIDE_FILL_PARALLEL_MIN && threads > 1) \
                default(none) shared(bv, leaves, nl, nw, src, order, piece, rel, a))
@@ -718,7 +816,7 @@ fail:
      * was made of the wide tree. */
     ph__region_free(a, &plan_r);
     ph__region_free(a, &leaves_r);
-    ph__free(a, cc.work, work_cap * sizeof *cc.work);
+    ph__free(a, top, PH_WIDE_TOP_PATHS * sizeof *top);
     release(a, rel, true);
     ph__bvh_free_wide(bvh, a);
     return st;
