@@ -434,6 +434,12 @@ static void check_tree(const ph_bvh *b, size_t faces)
     free(seen);
 }
 
+/* Whether n bytes at a and b are the same (arrays of no elements may be NULL). */
+static bool same_bytes(const void *a, const void *b, size_t n)
+{
+    return n == 0 || memcmp(a, b, n) == 0;
+}
+
 /* One mesh of parallel_build_same_tree below. */
 static void parallel_build_same_tree(const tm_mesh *mp)
 {
@@ -454,13 +460,12 @@ static void parallel_build_same_tree(const tm_mesh *mp)
         ph_bvh_params pt = { PH_BUILD_QUALITY_DEFAULT, t };
         CHECK_EQ_INT(ph__bvh_build(&b, src, m.nf, &pt, NULL, NULL), PH_OK);
         CHECK(b.wide_count == ref.wide_count && b.block_count == ref.block_count);
-        CHECK(b.wide_count == ref.wide_count &&
-              memcmp(b.wide, ref.wide, ref.wide_count * sizeof *ref.wide) == 0);
+        CHECK(b.wide_count == ref.wide_count && same_bytes(b.wide, ref.wide, ref.wide_count * sizeof *ref.wide));
         CHECK(b.block_count == ref.block_count &&
-              memcmp(b.blocks, ref.blocks, ref.block_count * sizeof *ref.blocks) == 0);
+              same_bytes(b.blocks, ref.blocks, ref.block_count * sizeof *ref.blocks));
         CHECK(b.punit_count == ref.punit_count &&
-              memcmp(b.pblocks, ref.pblocks, ref.punit_count * PH_POLY_UNIT_WORDS * sizeof(uint32_t)) == 0);
-        CHECK(b.vert_count == ref.vert_count && memcmp(b.verts, ref.verts, ref.vert_count * 3 * sizeof(float)) == 0);
+              same_bytes(b.pblocks, ref.pblocks, ref.punit_count * PH_POLY_UNIT_WORDS * sizeof(uint32_t)));
+        CHECK(b.vert_count == ref.vert_count && same_bytes(b.verts, ref.verts, ref.vert_count * 3 * sizeof(float)));
         /* The records, through the leaves that hold them (the wide nodes, and
          * so their references, are the same). */
         int records_differ = 0;
