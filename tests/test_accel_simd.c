@@ -322,9 +322,9 @@ static bool node_orders_ok(const ph_wide_node *wn)
     return true;
 }
 
-/* The corner count and corner c of the l-th face of leaf `ref` (triangle
- * blocks, polygon blocks or records), its face id into *face; false for a
- * leaf index out of its array. */
+/* The face id and the corner count of the l-th face of leaf `ref` (triangle
+ * blocks, polygon blocks or records); false for a leaf index out of its
+ * array. */
 static bool leaf_face(const ph_bvh *b, uint32_t ref, uint32_t l, uint32_t *face, uint32_t *degree)
 {
     const uint32_t first = ref & PH_WIDE_INDEX_MASK;
@@ -355,6 +355,7 @@ static bool leaf_face(const ph_bvh *b, uint32_t ref, uint32_t l, uint32_t *face,
     return true;
 }
 
+/* Axis a of corner c of that face (leaf_face accepted it). */
 static float leaf_corner(const ph_bvh *b, uint32_t ref, uint32_t l, uint32_t c, int a)
 {
     const uint32_t first = ref & PH_WIDE_INDEX_MASK;
