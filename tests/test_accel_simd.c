@@ -368,12 +368,13 @@ static float leaf_corner(const ph_bvh *b, uint32_t ref, uint32_t l, uint32_t c, 
     return ph__poly_row(blk, c, (uint32_t)a)[l % PH_WIDE_LANES];
 }
 
-/* The tree's structure: every face lies in exactly one leaf (in triangle
- * blocks, polygon blocks or records), and each of its corners inside the
- * box of every child slot on its path from the root; unused slots and lanes
- * are empty; each node's inner children fill its first `inner` slots, on
- * consecutive nodes (ph__wide_inner_ref), and its leaves the slots after
- * them; each node's child orders are right (node_orders_ok). */
+/* The tree's structure: every wide node is reached once from the root; every
+ * face lies in exactly one leaf (in triangle blocks, polygon blocks or
+ * records), and each of its corners inside the box of every child slot on
+ * its path from the root; unused slots and lanes are empty; each node's inner
+ * children fill its first `inner` slots, on consecutive nodes
+ * (ph__wide_inner_ref), and its leaves the slots after them; each node's
+ * child orders are right (node_orders_ok). */
 static void check_tree(const ph_bvh *b, size_t faces)
 {
     uint32_t *seen = calloc(faces, sizeof *seen);
@@ -381,8 +382,9 @@ static void check_tree(const ph_bvh *b, size_t faces)
     item *stack = malloc((b->wide_count + 1) * sizeof *stack);
     size_t sp = 0;
     int bad_box = 0, bad_ref = 0, bad_order = 0, bad_inner = 0;
+    size_t reached = 0;
     stack[sp++] = (item){ 0, { -INFINITY, -INFINITY, -INFINITY }, { INFINITY, INFINITY, INFINITY } };
-    while (sp) {
+    while (sp && reached++ < b->wide_count) {
         const item it = stack[--sp];
         const ph_wide_node *wn = &b->wide[it.node];
         bad_order += !node_orders_ok(wn);
@@ -426,6 +428,7 @@ static void check_tree(const ph_bvh *b, size_t faces)
     int not_once = 0;
     for (size_t f = 0; f < faces; f++)
         not_once += seen[f] != 1;
+    CHECK(reached == b->wide_count && sp == 0);
     CHECK_EQ_INT(bad_ref, 0);
     CHECK_EQ_INT(bad_box, 0);
     CHECK_EQ_INT(bad_order, 0);
@@ -530,6 +533,47 @@ static void test_parallel_build_same_tree(void)
     tm_dual(&t, &m);
     tm_free(&t);
     parallel_build_same_tree(&m);
+    tm_free(&m);
+}
+
+/* Faces of very different sizes, whose subtrees' costs tie in double (a tiny
+ * subtree's cost is below an ulp of a huge one's): the collapse's plan then
+ * keeps a split for more slots without gain, and the nodes and leaves it
+ * counts for it must be those the collapse makes (check_tree: every wide
+ * node reached, none left unwritten), on 1 and 2 threads. */
+static void test_collapse_counts_with_cost_ties(void)
+{
+    /* A huge triangle, a large one to its right, then 9 small ones: the
+     * binary tree holds the large one and the small ones' subtree (which
+     * cannot be one leaf) as the left and right child of one node, beside
+     * the huge leaf; the large leaf's cost hides every choice inside the
+     * small ones' subtree. */
+    tm_mesh m;
+    tm_init(&m);
+    const float big[2][2] = { { -1e16f, 1e15f }, { -1e13f, 1e12f } }; /* x, size */
+    for (int h = 0; h < 2; h++) {
+        const float x = big[h][0], e = big[h][1];
+        tm_tri(&m, tm_vertex(&m, x, 0, 0), tm_vertex(&m, x + e, 0, 0), tm_vertex(&m, x, e, e));
+    }
+    for (int f = 0; f < 9; f++) {
+        const float x = (float)f;
+        tm_tri(&m, tm_vertex(&m, x, 0, 0), tm_vertex(&m, x + 0.5f, 0, 0), tm_vertex(&m, x, 0.5f, 0.5f));
+    }
+    ph_bvh_source *src = calloc(m.nf, sizeof *src);
+    for (size_t f = 0; f < m.nf; f++) {
+        src[f].pos = m.pos;
+        src[f].idx = m.idx + m.off[f];
+        src[f].degree = m.off[f + 1] - m.off[f];
+        src[f].face_id = (uint32_t)f;
+    }
+    for (int t = 1; t <= 2; t++) {
+        ph_bvh b;
+        ph_bvh_params p = { PH_BUILD_QUALITY_DEFAULT, t };
+        CHECK_EQ_INT(ph__bvh_build(&b, src, m.nf, &p, NULL, NULL), PH_OK);
+        check_tree(&b, m.nf);
+        ph__bvh_free(&b, NULL);
+    }
+    free(src);
     tm_free(&m);
 }
 
@@ -794,5 +838,6 @@ int main(void)
     RUN(test_soup);
     RUN(test_polygon_soups);
     RUN(test_parallel_build_same_tree);
+    RUN(test_collapse_counts_with_cost_ties);
     return test_report();
 }

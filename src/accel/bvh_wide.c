@@ -418,9 +418,14 @@ static void plan_node(const ph_bvh_node *nodes, collapse_plan *plan, plan_top *t
             pc->leaves[i - 1] = l.leaves[arg[i] - 1] + r.leaves[i - arg[i] - 1];
             p[i] = arg[i];
         } else {
+            /* No better than in i - 1 slots: the same split, which
+             * plan_gather then takes with its right child in one slot
+             * more, so the counts are those of that split with i slots
+             * (the cost is the same, C being non-increasing in the slots). */
+            const uint32_t k = p[i - 1];
             pc->cost[i - 1] = pc->cost[i - 2];
-            pc->wide[i - 1] = pc->wide[i - 2];
-            pc->leaves[i - 1] = pc->leaves[i - 2];
+            pc->wide[i - 1] = k ? l.wide[k - 1] + r.wide[i - k - 1] : pc->wide[0];
+            pc->leaves[i - 1] = k ? l.leaves[k - 1] + r.leaves[i - k - 1] : pc->leaves[0];
             p[i] = p[i - 1];
         }
     }
