@@ -444,18 +444,25 @@ static bool same_bytes(const void *a, const void *b, size_t n)
     return n == 0 || memcmp(a, b, n) == 0;
 }
 
+/* The build's sources for the faces of m, in order (free them). */
+static ph_bvh_source *mesh_sources(const tm_mesh *m)
+{
+    ph_bvh_source *src = calloc(m->nf, sizeof *src);
+    for (size_t f = 0; f < m->nf; f++) {
+        src[f].pos = m->pos;
+        src[f].idx = m->idx + m->off[f];
+        src[f].degree = m->off[f + 1] - m->off[f];
+        src[f].face_id = (uint32_t)f;
+    }
+    return src;
+}
+
 /* One mesh of parallel_build_same_tree below. */
 static void parallel_build_same_tree(const tm_mesh *mp)
 {
     const tm_mesh m = *mp;
     CHECK(m.nf >= PH_BVH_PAR_BIN_MIN);
-    ph_bvh_source *src = calloc(m.nf, sizeof *src);
-    for (size_t f = 0; f < m.nf; f++) {
-        src[f].pos = m.pos;
-        src[f].idx = m.idx + m.off[f];
-        src[f].degree = m.off[f + 1] - m.off[f];
-        src[f].face_id = (uint32_t)f;
-    }
+    ph_bvh_source *src = mesh_sources(&m);
     ph_bvh ref;
     ph_bvh_params p1 = { PH_BUILD_QUALITY_DEFAULT, 1 };
     CHECK_EQ_INT(ph__bvh_build(&ref, src, m.nf, &p1, NULL, NULL), PH_OK);
@@ -559,13 +566,7 @@ static void test_collapse_counts_with_cost_ties(void)
         const float x = (float)f;
         tm_tri(&m, tm_vertex(&m, x, 0, 0), tm_vertex(&m, x + 0.5f, 0, 0), tm_vertex(&m, x, 0.5f, 0.5f));
     }
-    ph_bvh_source *src = calloc(m.nf, sizeof *src);
-    for (size_t f = 0; f < m.nf; f++) {
-        src[f].pos = m.pos;
-        src[f].idx = m.idx + m.off[f];
-        src[f].degree = m.off[f + 1] - m.off[f];
-        src[f].face_id = (uint32_t)f;
-    }
+    ph_bvh_source *src = mesh_sources(&m);
     for (int t = 1; t <= 2; t++) {
         ph_bvh b;
         ph_bvh_params p = { PH_BUILD_QUALITY_DEFAULT, t };
