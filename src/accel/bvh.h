@@ -272,6 +272,7 @@ typedef struct ph_bvh {
     uint32_t    *pblocks;    /* polygon blocks, punit_count units of 64 bytes (PH_WIDE_ALIGN aligned) */
     ph_region    pblocks_region;
     size_t       punit_count;
+    size_t       trace_bytes; /* the nodes' and blocks' bytes, which traversal reads */
     size_t       quad_block_count; /* polygon blocks of degree 4 (ph_bvh.block_count counts triangle blocks) */
     ph_bvh_piece *pieces;    /* piece_count references of split faces (PH_BUILD_QUALITY_HIGH), or NULL */
     size_t       piece_count;

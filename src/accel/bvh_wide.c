@@ -332,6 +332,13 @@ typedef struct plan_top {
     uint32_t wide, leaves;
 } plan_top;
 
+/* The path of child `side` (0 left, 1 right) of the node of path `path`; 0
+ * below the table (and below a node without a path). */
+static inline uint32_t path_child(uint32_t path, uint32_t side)
+{
+    return path && path < PH_WIDE_TOP_PATHS / 2 ? 2u * path + side : 0u;
+}
+
 static double plan_leaf_cost(double area, uint32_t n)
 {
     return area * PH_BVH_INTERSECT_COST * (double)((n + PH_WIDE_LANES - 1) / PH_WIDE_LANES);
@@ -371,7 +378,7 @@ static void plan_node(const ph_bvh_node *nodes, collapse_plan *plan, plan_top *t
     plan_costs l, r;
     uint32_t nl, nr;
     const uint32_t left = nd->first, next = depth + 1;
-    const uint32_t lp = path < PH_WIDE_TOP_PATHS / 2 ? 2u * path : 0u, rp = lp ? lp + 1u : 0u;
+    const uint32_t lp = path_child(path, 0), rp = path_child(path, 1);
     if (depth < PH_WIDE_PLAN_TASK_DEPTH) {
         PH_OMP(omp task default(none) firstprivate(nodes, plan, top, left, lp, next) shared(l, nl))
         plan_node(nodes, plan, top, left, lp, &l, &nl, next);
@@ -445,7 +452,7 @@ static void plan_gather(const ph_bvh_node *nodes, const collapse_plan *plan, uin
         (*n)++;
         return;
     }
-    const uint32_t lp = path < PH_WIDE_TOP_PATHS / 2 ? 2u * path : 0u, rp = lp ? lp + 1u : 0u;
+    const uint32_t lp = path_child(path, 0), rp = path_child(path, 1);
     plan_gather(nodes, plan, nodes[b].first, lp, k, kids, leaf, kpath, n);
     plan_gather(nodes, plan, nodes[b].first + 1, rp, slots - k, kids, leaf, kpath, n);
 }
@@ -512,7 +519,7 @@ static uint32_t collapse_node(const collapse_ctx *cc, collapse_at *at, uint32_t 
     bool leaf[PH_WIDE];
     uint32_t n = 0, inner = 0;
     const uint32_t k = cc->plan[b][PLAN_INNER];
-    const uint32_t lp = path < PH_WIDE_TOP_PATHS / 2 ? 2u * path : 0u, rp = lp ? lp + 1u : 0u;
+    const uint32_t lp = path_child(path, 0), rp = path_child(path, 1);
     plan_gather(nodes, cc->plan, nodes[b].first, lp, k, kb, leaf, kp, &n);
     plan_gather(nodes, cc->plan, nodes[b].first + 1, rp, PH_WIDE - k, kb, leaf, kp, &n);
     ph_wide_node *wn = &cc->wide[w];
@@ -763,6 +770,8 @@ ph_status ph__bvh_build_wide(ph_bvh *bvh, const ph_bvh_node *nodes, size_t node_
                                              &bvh->pblocks_region)
                           : NULL;
     bvh->punit_count = punits;
+    bvh->trace_bytes = (size_t)wide_count * sizeof(ph_wide_node) + blocks * sizeof(ph_tri_block) +
+                       punits * PH_POLY_UNIT_WORDS * sizeof(uint32_t);
     bvh->quad_block_count = ls.quad_blocks;
     bvh->verts = corners ? ph__alloc_array(a, corners, 3 * sizeof(float)) : NULL;
     bvh->vert_count = corners;

@@ -1547,8 +1547,8 @@ SIMD_INLINE unsigned packet_trace(const ph_bvh *bvh, const ph_rs_ray *rs0, const
     /* With spread, each ray's own box-test operands and interval. */
     node_ray nrs[8];
     float ctmin[8];
-    _mm256_storeu_ps(ctmin, pr->ctmin);
     if (spread) {
+        _mm256_storeu_ps(ctmin, pr->ctmin);
         for (unsigned m = act; m; m &= m - 1) {
             trav_ray tr;
             rays8_trav(lanes, (uint32_t)__builtin_ctz(m), &tr);
@@ -1792,10 +1792,7 @@ SIMD_INLINE unsigned simd_trace8(const ph_bvh *bvh, const ph_ray *rays, unsigned
         for (unsigned m = mem; m; m &= m - 1)
             rays8_rs(&lanes, (uint32_t)__builtin_ctz(m), &rs[__builtin_ctz(m)]);
         found = packet_trace(bvh, rs, &pr, &lanes, mem, rule, any, 0, out);
-    } else if (__builtin_popcount(near) >= PACKET_SPREAD_MIN &&
-               bvh->wide_count * sizeof(ph_wide_node) + bvh->block_count * sizeof(ph_tri_block) +
-                       bvh->punit_count * PH_POLY_UNIT_WORDS * sizeof(uint32_t) <=
-                   PACKET_SPREAD_MAX_BYTES) {
+    } else if (__builtin_popcount(near) >= PACKET_SPREAD_MIN && bvh->trace_bytes <= PACKET_SPREAD_MAX_BYTES) {
         /* Neighbouring origins, directions apart (diffuse bounces): a packet
          * whose rays test the boxes each on its own, on scenes whose nodes
          * and blocks are at most PACKET_SPREAD_MAX_BYTES. The packet shares
